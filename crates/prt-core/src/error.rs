@@ -1,0 +1,122 @@
+//! The one error type of the crate.
+//!
+//! Every variant carries what a user needs to find and fix the input: the
+//! route id, the index of the waypoint or element, the field and the value.
+//! The `Display` text is the message the CLI and the Python bindings show.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// `Result` with [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Which of the two loss-map axes a lookup left.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    Speed,
+    Curvature,
+}
+
+/// A displayable route id: `route "r17"`, or `route #3` for an unnamed one.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct RouteId(pub String);
+
+impl fmt::Display for RouteId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "route {:?}", self.0)
+    }
+}
+
+impl From<&str> for RouteId {
+    fn from(s: &str) -> Self {
+        RouteId(s.to_owned())
+    }
+}
+
+impl From<String> for RouteId {
+    fn from(s: String) -> Self {
+        RouteId(s)
+    }
+}
+
+/// Everything that can go wrong in prt-core.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    #[error("{route}: {count} waypoint(s) given, at least 2 are needed")]
+    TooFewWaypoints { route: RouteId, count: usize },
+
+    #[error("{route}: waypoint {index} has a non-finite coordinate {axis} = {value}")]
+    NonFiniteWaypoint { route: RouteId, index: usize, axis: char, value: f64 },
+
+    #[error(
+        "{route}: waypoint {index} ({x}, {y}) is {distance_m:e} m from waypoint {prev} in plan; \
+         consecutive waypoints must differ"
+    )]
+    DuplicateWaypoint { route: RouteId, index: usize, prev: usize, x: f64, y: f64, distance_m: f64 },
+
+    #[error("{route}: waypoint {index} has {found} coordinates, expected {expected} like waypoint 0")]
+    WaypointDimension { route: RouteId, index: usize, found: usize, expected: usize },
+
+    #[error("{route}: no elements given")]
+    NoElements { route: RouteId },
+
+    #[error("{route}: element {index} ({kind}): {field} = {value} {reason}")]
+    InvalidElement {
+        route: RouteId,
+        index: usize,
+        kind: &'static str,
+        field: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
+
+    #[error("{route}: step_m = {step_m} {reason} (route length {length_m:.3} m)")]
+    InvalidStep { route: RouteId, step_m: f64, length_m: f64, reason: &'static str },
+
+    #[error("{route}: max_speed_mps = {value} must be finite and positive")]
+    InvalidRouteSpeed { route: RouteId, value: f64 },
+
+    #[error("limits: {field} = {value} must be finite and positive")]
+    InvalidLimit { field: &'static str, value: f64 },
+
+    #[error("vehicle: {field} = {value} {reason}")]
+    InvalidVehicle { field: &'static str, value: f64, reason: &'static str },
+
+    #[error("{field} = {value} must be finite")]
+    InvalidParameter { field: &'static str, value: f64 },
+
+    #[error(
+        "{route}: radius {radius_m:.3} m at s = {s_m:.1} m is below the loss map's smallest radius {min_radius_m} m"
+    )]
+    CurvatureOutsideLossMap { route: RouteId, s_m: f64, radius_m: f64, min_radius_m: f64 },
+
+    #[error(
+        "{route}: speed {speed_mps:.3} m/s at s = {s_m:.1} m is above the loss map's largest speed {max_speed_mps} m/s"
+    )]
+    SpeedOutsideLossMap { route: RouteId, s_m: f64, speed_mps: f64, max_speed_mps: f64 },
+
+    #[error("{field} = {value} is outside the loss map, whose {bound}")]
+    StateOutsideLossMap { field: &'static str, value: f64, bound: String },
+
+    #[error("{route}: speed {speed_mps} m/s at s = {s_m:.1} m is negative or not finite")]
+    InvalidSpeed { route: RouteId, s_m: f64, speed_mps: f64 },
+
+    #[error("loss map {source_name}: line {line}, column {column}: {value:?} {reason}")]
+    LossMapFormat { source_name: String, line: u64, column: usize, value: String, reason: String },
+
+    #[error("loss map {source_name}: {reason}")]
+    LossMapShape { source_name: String, reason: String },
+
+    #[error("cannot read {path}: {reason}")]
+    Io { path: PathBuf, reason: String },
+
+    #[error("unknown {kind} preset {name:?}; known: {known}")]
+    UnknownPreset { kind: &'static str, name: String, known: &'static str },
+
+    #[error("{route}: speed trace: {reason}")]
+    InvalidTrace { route: RouteId, reason: String },
+
+    #[error("{route}: the vehicle stands still between s = {s0_m:.2} m and s = {s1_m:.2} m, so it never arrives")]
+    Standstill { route: RouteId, s0_m: f64, s1_m: f64 },
+}

@@ -1,0 +1,847 @@
+//! The track centerline: alignment elements and waypoint splines, sampled
+//! along arc length into a [`Track`].
+//!
+//! Conventions:
+//! - `s` is the horizontal arc length (chainage), as in railway alignment
+//!   design; elevation `z` and grade `i = dz/ds` ride on it. For the grades
+//!   of a guideway (a few per cent) the 3-D length differs by less than
+//!   0.2 % (1 − cos(atan 0.06)).
+//! - Heading is measured from the +x axis, counter-clockwise, in radians, and
+//!   is continuous (unwrapped) along the route.
+//! - Curvature is signed: positive turning left (counter-clockwise), negative
+//!   turning right.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, RouteId};
+
+/// Which way a curve turns, seen in the direction of travel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    Left,
+    Right,
+}
+
+impl Direction {
+    fn sign(self) -> f64 {
+        match self {
+            Direction::Left => 1.0,
+            Direction::Right => -1.0,
+        }
+    }
+}
+
+/// The shape of one alignment element.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ElementKind {
+    /// A straight.
+    Line,
+    /// A circular arc of constant radius.
+    Arc { radius_m: f64, direction: Direction },
+    /// A clothoid (Euler spiral): curvature linear in arc length from
+    /// 1/start_radius to 1/end_radius; `None` is a straight end (curvature 0).
+    Clothoid { start_radius_m: Option<f64>, end_radius_m: Option<f64>, direction: Direction },
+}
+
+/// One alignment element, as railway alignments are designed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Element {
+    pub kind: ElementKind,
+    pub length_m: f64,
+    /// Rise per 1000 m of run along this element (positive uphill).
+    pub grade_permille: f64,
+}
+
+impl Element {
+    pub fn line(length_m: f64) -> Element {
+        Element { kind: ElementKind::Line, length_m, grade_permille: 0.0 }
+    }
+
+    pub fn arc(length_m: f64, radius_m: f64, direction: Direction) -> Element {
+        Element { kind: ElementKind::Arc { radius_m, direction }, length_m, grade_permille: 0.0 }
+    }
+
+    pub fn clothoid(
+        length_m: f64,
+        start_radius_m: Option<f64>,
+        end_radius_m: Option<f64>,
+        direction: Direction,
+    ) -> Element {
+        Element { kind: ElementKind::Clothoid { start_radius_m, end_radius_m, direction }, length_m, grade_permille: 0.0 }
+    }
+
+    pub fn with_grade_permille(mut self, grade_permille: f64) -> Element {
+        self.grade_permille = grade_permille;
+        self
+    }
+
+    /// "line", "arc" or "clothoid".
+    pub fn kind_name(&self) -> &'static str {
+        match self.kind {
+            ElementKind::Line => "line",
+            ElementKind::Arc { .. } => "arc",
+            ElementKind::Clothoid { .. } => "clothoid",
+        }
+    }
+
+    fn validate(&self, route: &str, index: usize) -> Result<()> {
+        let kind = self.kind_name();
+        let bad = |field: &'static str, value: f64, reason: &'static str| Error::InvalidElement {
+            route: RouteId::from(route),
+            index,
+            kind,
+            field,
+            value,
+            reason,
+        };
+        if !(self.length_m.is_finite() && self.length_m > 0.0) {
+            return Err(bad("length_m", self.length_m, "must be finite and positive"));
+        }
+        if !self.grade_permille.is_finite() {
+            return Err(bad("grade_permille", self.grade_permille, "must be finite"));
+        }
+        let radius_ok = |r: f64| r.is_finite() && r > 0.0;
+        match self.kind {
+            ElementKind::Line => {}
+            ElementKind::Arc { radius_m, .. } => {
+                if !radius_ok(radius_m) {
+                    return Err(bad("radius_m", radius_m, "must be finite and positive"));
+                }
+            }
+            ElementKind::Clothoid { start_radius_m, end_radius_m, .. } => {
+                if let Some(r) = start_radius_m
+                    && !radius_ok(r)
+                {
+                    return Err(bad("start_radius_m", r, "must be finite and positive (null for a straight end)"));
+                }
+                if let Some(r) = end_radius_m
+                    && !radius_ok(r)
+                {
+                    return Err(bad("end_radius_m", r, "must be finite and positive (null for a straight end)"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Signed curvature at the start and at the end, 1/m.
+    fn end_curvatures(&self) -> (f64, f64) {
+        let k = |r: Option<f64>| r.map_or(0.0, |r| 1.0 / r);
+        match self.kind {
+            ElementKind::Line => (0.0, 0.0),
+            ElementKind::Arc { radius_m, direction } => {
+                let c = direction.sign() / radius_m;
+                (c, c)
+            }
+            ElementKind::Clothoid { start_radius_m, end_radius_m, direction } => {
+                (direction.sign() * k(start_radius_m), direction.sign() * k(end_radius_m))
+            }
+        }
+    }
+}
+
+/// Where and how a route given by elements begins.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+    pub heading_rad: f64,
+}
+
+/// A route's centerline before sampling.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Geometry {
+    /// Points `[x, y, z]` in m, interpolated by a C2 cubic spline.
+    Waypoints(Vec<[f64; 3]>),
+    /// Alignment elements in order, from a starting pose.
+    Elements { start: Pose, elements: Vec<Element> },
+}
+
+/// A stretch of the route with its own top speed (e.g. a network link's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedZone {
+    pub start_m: f64,
+    pub end_m: f64,
+    pub max_speed_mps: f64,
+}
+
+/// A route between two stops.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route {
+    pub id: String,
+    pub geometry: Geometry,
+    /// Overrides the limits' top speed along the whole route when lower.
+    pub max_speed_mps: Option<f64>,
+}
+
+impl Route {
+    /// A route through plan waypoints `[x, y]` (elevation 0).
+    pub fn from_waypoints_2d(id: impl Into<String>, points: &[[f64; 2]]) -> Route {
+        let points = points.iter().map(|&[x, y]| [x, y, 0.0]).collect();
+        Route { id: id.into(), geometry: Geometry::Waypoints(points), max_speed_mps: None }
+    }
+
+    /// A route through waypoints `[x, y, z]`.
+    pub fn from_waypoints(id: impl Into<String>, points: Vec<[f64; 3]>) -> Route {
+        Route { id: id.into(), geometry: Geometry::Waypoints(points), max_speed_mps: None }
+    }
+
+    /// A route of alignment elements starting at the origin heading along +x.
+    pub fn from_elements(id: impl Into<String>, elements: Vec<Element>) -> Route {
+        Route { id: id.into(), geometry: Geometry::Elements { start: Pose::default(), elements }, max_speed_mps: None }
+    }
+
+    pub fn with_max_speed_mps(mut self, max_speed_mps: f64) -> Route {
+        self.max_speed_mps = Some(max_speed_mps);
+        self
+    }
+
+    /// Samples the centerline every `step_m` (rounded so the end is a sample).
+    pub fn sample(&self, step_m: f64) -> Result<Track> {
+        let route = RouteId::from(self.id.as_str());
+        let mut zones = Vec::new();
+        let mut track = match &self.geometry {
+            Geometry::Waypoints(points) => {
+                let spline = Spline::new(&self.id, points)?;
+                spline.sample(&self.id, step_m)?
+            }
+            Geometry::Elements { start, elements } => {
+                let alignment = Alignment::new(&self.id, *start, elements)?;
+                alignment.sample(&self.id, step_m)?
+            }
+        };
+        if let Some(v) = self.max_speed_mps {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::InvalidRouteSpeed { route, value: v });
+            }
+            zones.push(SpeedZone { start_m: 0.0, end_m: track.length_m, max_speed_mps: v });
+        }
+        track.speed_zones = zones;
+        Ok(track)
+    }
+}
+
+/// A centerline sampled at a uniform arc-length step.
+///
+/// Per sample (n + 1 of them, s = 0 … length): position, heading, curvature,
+/// grade. Per segment (n of them, between samples i and i + 1): the curvature
+/// at the segment's middle, which the loss-map lookup uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track {
+    pub route_id: String,
+    pub length_m: f64,
+    /// The step actually used: length / n.
+    pub step_m: f64,
+    pub s_m: Vec<f64>,
+    pub x_m: Vec<f64>,
+    pub y_m: Vec<f64>,
+    pub z_m: Vec<f64>,
+    pub heading_rad: Vec<f64>,
+    /// Signed curvature; at a joint between elements, the element that begins there.
+    pub curvature_per_m: Vec<f64>,
+    /// |curvature| for the speed limit: at a joint with a jump, the larger of the two sides.
+    pub limit_curvature_per_m: Vec<f64>,
+    /// Grade dz/ds; at a joint, the element that begins there.
+    pub grade: Vec<f64>,
+    /// Signed curvature at the middle of each segment.
+    pub segment_curvature_per_m: Vec<f64>,
+    /// Stretches with a lower top speed than the limits'.
+    pub speed_zones: Vec<SpeedZone>,
+}
+
+impl Track {
+    pub fn sample_count(&self) -> usize {
+        self.s_m.len()
+    }
+
+    pub fn segment_count(&self) -> usize {
+        self.s_m.len() - 1
+    }
+
+    fn with_capacity(route_id: &str, length_m: f64, n: usize) -> Track {
+        let v = || Vec::with_capacity(n + 1);
+        Track {
+            route_id: route_id.to_owned(),
+            length_m,
+            step_m: length_m / n as f64,
+            s_m: v(),
+            x_m: v(),
+            y_m: v(),
+            z_m: v(),
+            heading_rad: v(),
+            curvature_per_m: v(),
+            limit_curvature_per_m: v(),
+            grade: v(),
+            segment_curvature_per_m: Vec::with_capacity(n),
+            speed_zones: Vec::new(),
+        }
+    }
+
+    /// Heading at any s (clamped to the route), linear between samples.
+    pub fn heading_at(&self, s_m: f64) -> f64 {
+        let s = s_m.clamp(0.0, self.length_m);
+        let n = self.segment_count();
+        let f = s / self.step_m;
+        let i = (f.floor() as usize).min(n - 1);
+        let t = f - i as f64;
+        (1.0 - t) * self.heading_rad[i] + t * self.heading_rad[i + 1]
+    }
+}
+
+/// The number of segments for a route of `length_m` at `step_m`.
+fn segment_count(route: &str, length_m: f64, step_m: f64) -> Result<usize> {
+    let bad = |reason| Error::InvalidStep { route: RouteId::from(route), step_m, length_m, reason };
+    if !(step_m.is_finite() && step_m > 0.0) {
+        return Err(bad("must be finite and positive"));
+    }
+    let n = (length_m / step_m).round();
+    if n < 2.0 {
+        return Err(bad("must be at most half the route length, so the route has two segments or more"));
+    }
+    if n > MAX_SEGMENTS as f64 {
+        return Err(bad("gives more than 100 million samples; use a larger step"));
+    }
+    Ok(n as usize)
+}
+
+/// A bound on samples per route: 100 million samples of the track are ~8 GB.
+pub const MAX_SEGMENTS: usize = 100_000_000;
+
+// ---------------------------------------------------------------------------
+// Gauss–Legendre quadrature
+
+const GL5_X: [f64; 5] = [-0.906_179_845_938_664, -0.538_469_310_105_683_1, 0.0, 0.538_469_310_105_683_1, 0.906_179_845_938_664];
+const GL5_W: [f64; 5] =
+    [0.236_926_885_056_189_1, 0.478_628_670_499_366_5, 0.568_888_888_888_888_9, 0.478_628_670_499_366_5, 0.236_926_885_056_189_1];
+
+fn gl5(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    half * GL5_X.iter().zip(GL5_W).map(|(&x, w)| w * f(mid + half * x)).sum::<f64>()
+}
+
+/// Adaptive Gauss–Legendre: splits until the two halves agree with the whole to `rel_tol`.
+fn integrate_adaptive(f: &impl Fn(f64) -> f64, a: f64, b: f64, whole: f64, rel_tol: f64, depth: u32) -> f64 {
+    let m = 0.5 * (a + b);
+    let (left, right) = (gl5(f, a, m), gl5(f, m, b));
+    let halves = left + right;
+    if depth == 0 || (halves - whole).abs() <= rel_tol * halves.abs().max(f64::MIN_POSITIVE) {
+        return halves;
+    }
+    integrate_adaptive(f, a, m, left, rel_tol, depth - 1) + integrate_adaptive(f, m, b, right, rel_tol, depth - 1)
+}
+
+fn integrate(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    integrate_adaptive(&f, a, b, gl5(&f, a, b), 1e-13, 40)
+}
+
+fn unwrap_angle(prev: f64, raw: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let mut d = (raw - prev) % TAU;
+    if d > PI {
+        d -= TAU;
+    } else if d < -PI {
+        d += TAU;
+    }
+    prev + d
+}
+
+// ---------------------------------------------------------------------------
+// Alignment elements
+
+struct PreparedElement {
+    start_m: f64,
+    length_m: f64,
+    k0: f64,
+    /// dκ/ds along the element.
+    k_slope: f64,
+    heading0: f64,
+    z0: f64,
+    grade: f64,
+}
+
+impl PreparedElement {
+    fn curvature(&self, u: f64) -> f64 {
+        self.k0 + self.k_slope * u
+    }
+    fn heading(&self, u: f64) -> f64 {
+        self.heading0 + u * (self.k0 + 0.5 * self.k_slope * u)
+    }
+    fn end_m(&self) -> f64 {
+        self.start_m + self.length_m
+    }
+    /// ∫ (cos θ, sin θ) du from u0 to u1 within this element.
+    fn displacement(&self, u0: f64, u1: f64) -> (f64, f64) {
+        let h = u1 - u0;
+        if h <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let kmax = self.curvature(u0).abs().max(self.curvature(u1).abs());
+        let panels = ((kmax * h / 0.25).ceil() as usize).max(1);
+        let w = h / panels as f64;
+        let (mut dx, mut dy) = (0.0, 0.0);
+        for p in 0..panels {
+            let (a, b) = (u0 + p as f64 * w, u0 + (p + 1) as f64 * w);
+            dx += gl5(|u| self.heading(u).cos(), a, b);
+            dy += gl5(|u| self.heading(u).sin(), a, b);
+        }
+        (dx, dy)
+    }
+}
+
+struct Alignment {
+    start: Pose,
+    elements: Vec<PreparedElement>,
+    length_m: f64,
+}
+
+impl Alignment {
+    fn new(route: &str, start: Pose, elements: &[Element]) -> Result<Alignment> {
+        if elements.is_empty() {
+            return Err(Error::NoElements { route: RouteId::from(route) });
+        }
+        let mut prepared = Vec::with_capacity(elements.len());
+        let (mut s, mut heading, mut z) = (0.0, start.heading_rad, start.z_m);
+        for (index, el) in elements.iter().enumerate() {
+            el.validate(route, index)?;
+            let (k0, k1) = el.end_curvatures();
+            let p = PreparedElement {
+                start_m: s,
+                length_m: el.length_m,
+                k0,
+                k_slope: (k1 - k0) / el.length_m,
+                heading0: heading,
+                z0: z,
+                grade: el.grade_permille / 1000.0,
+            };
+            s += el.length_m;
+            heading = p.heading(el.length_m);
+            z += p.grade * el.length_m;
+            prepared.push(p);
+        }
+        Ok(Alignment { start, elements: prepared, length_m: s })
+    }
+
+    fn sample(&self, route: &str, step_m: f64) -> Result<Track> {
+        let n = segment_count(route, self.length_m, step_m)?;
+        let mut t = Track::with_capacity(route, self.length_m, n);
+        let ds = t.step_m;
+        // joints closer than this to a sample count as lying on it
+        let joint_tol = 1e-9 * self.length_m.max(1.0);
+        let last = self.elements.len() - 1;
+        let (mut k, mut x, mut y) = (0usize, self.start.x_m, self.start.y_m);
+        let mut s_prev = 0.0;
+        for i in 0..=n {
+            let s = if i == n { self.length_m } else { i as f64 * ds };
+            // integrate the position from the previous sample across any joints
+            let mut from = s_prev;
+            while k < last && self.elements[k].end_m() <= s + joint_tol {
+                let el = &self.elements[k];
+                let (dx, dy) = el.displacement(from - el.start_m, el.length_m);
+                x += dx;
+                y += dy;
+                from = el.end_m();
+                k += 1;
+            }
+            let el = &self.elements[k];
+            let u = (s - el.start_m).clamp(0.0, el.length_m);
+            let (dx, dy) = el.displacement((from - el.start_m).clamp(0.0, el.length_m), u);
+            x += dx;
+            y += dy;
+            s_prev = s;
+
+            let curvature = el.curvature(u);
+            let mut limit = curvature.abs();
+            if k > 0 && u <= joint_tol {
+                let before = &self.elements[k - 1];
+                limit = limit.max(before.curvature(before.length_m).abs());
+            }
+            t.s_m.push(s);
+            t.x_m.push(x);
+            t.y_m.push(y);
+            t.z_m.push(el.z0 + el.grade * u);
+            t.heading_rad.push(el.heading(u));
+            t.curvature_per_m.push(curvature);
+            t.limit_curvature_per_m.push(limit);
+            t.grade.push(el.grade);
+        }
+        // the curvature at each segment's middle
+        let mut k = 0usize;
+        for i in 0..n {
+            let s_mid = (i as f64 + 0.5) * ds;
+            while k < last && self.elements[k].end_m() <= s_mid {
+                k += 1;
+            }
+            let el = &self.elements[k];
+            t.segment_curvature_per_m.push(el.curvature((s_mid - el.start_m).clamp(0.0, el.length_m)));
+        }
+        Ok(t)
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Waypoint spline
+
+/// A natural C2 cubic spline through the waypoints, parametrised by the
+/// plan chord length; each coordinate is a cubic per span.
+struct Spline {
+    /// Per span: coefficients [a, b, c, d] of p(u) = a + b u + c u² + d u³, each [x, y, z].
+    spans: Vec<[[f64; 3]; 4]>,
+    /// Per span: parameter length h.
+    widths: Vec<f64>,
+    /// Per span: horizontal arc length.
+    lengths_m: Vec<f64>,
+}
+
+impl Spline {
+    fn new(route: &str, points: &[[f64; 3]]) -> Result<Spline> {
+        let rid = || RouteId::from(route);
+        if points.len() < 2 {
+            return Err(Error::TooFewWaypoints { route: rid(), count: points.len() });
+        }
+        for (index, p) in points.iter().enumerate() {
+            for (axis, &value) in ['x', 'y', 'z'].iter().zip(p) {
+                if !value.is_finite() {
+                    return Err(Error::NonFiniteWaypoint { route: rid(), index, axis: *axis, value });
+                }
+            }
+        }
+        let n = points.len() - 1;
+        let mut h = Vec::with_capacity(n);
+        for j in 0..n {
+            let (a, b) = (points[j], points[j + 1]);
+            let d = (b[0] - a[0]).hypot(b[1] - a[1]);
+            let scale = a[0].abs().max(a[1].abs()).max(1.0);
+            if !(d > 1e-9 * scale) {
+                return Err(Error::DuplicateWaypoint {
+                    route: rid(),
+                    index: j + 1,
+                    prev: j,
+                    x: b[0],
+                    y: b[1],
+                    distance_m: d,
+                });
+            }
+            h.push(d);
+        }
+        // second derivatives m_j with natural ends (m_0 = m_n = 0): tridiagonal solve (Thomas)
+        let mut m = vec![[0.0f64; 3]; n + 1];
+        if n >= 2 {
+            let size = n - 1;
+            let mut diag = vec![0.0; size];
+            let mut upper = vec![0.0; size];
+            let mut rhs = vec![[0.0f64; 3]; size];
+            for r in 0..size {
+                let j = r + 1;
+                diag[r] = 2.0 * (h[j - 1] + h[j]);
+                upper[r] = h[j];
+                for c in 0..3 {
+                    rhs[r][c] = 6.0
+                        * ((points[j + 1][c] - points[j][c]) / h[j] - (points[j][c] - points[j - 1][c]) / h[j - 1]);
+                }
+            }
+            // forward sweep; lower[r] = h[r] (= h[j - 1])
+            for r in 1..size {
+                let w = h[r] / diag[r - 1];
+                diag[r] -= w * upper[r - 1];
+                for c in 0..3 {
+                    rhs[r][c] -= w * rhs[r - 1][c];
+                }
+            }
+            for r in (0..size).rev() {
+                for c in 0..3 {
+                    let next = if r + 1 < size { m[r + 2][c] } else { 0.0 };
+                    m[r + 1][c] = (rhs[r][c] - upper[r] * next) / diag[r];
+                }
+            }
+        }
+        let mut spans = Vec::with_capacity(n);
+        for j in 0..n {
+            let hj = h[j];
+            let mut coef = [[0.0; 3]; 4];
+            for c in 0..3 {
+                let (y0, y1, m0, m1) = (points[j][c], points[j + 1][c], m[j][c], m[j + 1][c]);
+                coef[0][c] = y0;
+                coef[1][c] = (y1 - y0) / hj - hj * (2.0 * m0 + m1) / 6.0;
+                coef[2][c] = m0 / 2.0;
+                coef[3][c] = (m1 - m0) / (6.0 * hj);
+            }
+            spans.push(coef);
+        }
+        let mut spline = Spline { spans, widths: h, lengths_m: Vec::with_capacity(n) };
+        for j in 0..n {
+            let len = integrate(|u| spline.plan_speed(j, u), 0.0, spline.widths[j]);
+            spline.lengths_m.push(len);
+        }
+        Ok(spline)
+    }
+
+    fn point(&self, j: usize, u: f64) -> [f64; 3] {
+        let [a, b, c, d] = &self.spans[j];
+        std::array::from_fn(|k| a[k] + u * (b[k] + u * (c[k] + u * d[k])))
+    }
+
+    fn d1(&self, j: usize, u: f64) -> [f64; 3] {
+        let [_, b, c, d] = &self.spans[j];
+        std::array::from_fn(|k| b[k] + u * (2.0 * c[k] + 3.0 * u * d[k]))
+    }
+
+    fn d2(&self, j: usize, u: f64) -> [f64; 3] {
+        let [_, _, c, d] = &self.spans[j];
+        std::array::from_fn(|k| 2.0 * c[k] + 6.0 * u * d[k])
+    }
+
+    /// |dp/du| in plan.
+    fn plan_speed(&self, j: usize, u: f64) -> f64 {
+        let d = self.d1(j, u);
+        d[0].hypot(d[1])
+    }
+
+    fn sample(&self, route: &str, step_m: f64) -> Result<Track> {
+        let length_m: f64 = self.lengths_m.iter().sum();
+        let n = segment_count(route, length_m, step_m)?;
+        let mut t = Track::with_capacity(route, length_m, n);
+        let half = t.step_m / 2.0;
+        let last = self.spans.len() - 1;
+        // march over samples and segment middles, s = k * ds / 2
+        let (mut j, mut span_start, mut u, mut s_at_u) = (0usize, 0.0f64, 0.0f64, 0.0f64);
+        for k in 0..=2 * n {
+            let target = if k == 2 * n { length_m } else { k as f64 * half };
+            while j < last && span_start + self.lengths_m[j] <= target {
+                span_start += self.lengths_m[j];
+                j += 1;
+                u = 0.0;
+                s_at_u = span_start;
+            }
+            let width = self.widths[j];
+            // Newton on the arc length from the last solved point of this span
+            let (u_ref, s_ref) = (u, s_at_u);
+            let mut uu = (u_ref + (target - s_ref) / self.plan_speed(j, u_ref).max(1e-300)).clamp(0.0, width);
+            for _ in 0..8 {
+                let f = s_ref + integral_signed(|x| self.plan_speed(j, x), u_ref, uu) - target;
+                let step = f / self.plan_speed(j, uu).max(1e-300);
+                uu = (uu - step).clamp(0.0, width);
+                if step.abs() <= 1e-13 * width.max(1.0) {
+                    break;
+                }
+            }
+            if k == 2 * n {
+                uu = width;
+            }
+            u = uu;
+            s_at_u = target;
+
+            let d1 = self.d1(j, u);
+            let d2 = self.d2(j, u);
+            let speed2 = d1[0] * d1[0] + d1[1] * d1[1];
+            let speed = speed2.sqrt();
+            let curvature = (d1[0] * d2[1] - d1[1] * d2[0]) / (speed2 * speed);
+            if k % 2 == 1 {
+                t.segment_curvature_per_m.push(curvature);
+                continue;
+            }
+            let p = self.point(j, u);
+            let raw = d1[1].atan2(d1[0]);
+            let heading = match t.heading_rad.last() {
+                Some(&prev) => unwrap_angle(prev, raw),
+                None => raw,
+            };
+            t.s_m.push(target);
+            t.x_m.push(p[0]);
+            t.y_m.push(p[1]);
+            t.z_m.push(p[2]);
+            t.heading_rad.push(heading);
+            t.curvature_per_m.push(curvature);
+            t.limit_curvature_per_m.push(curvature.abs());
+            t.grade.push(d1[2] / speed);
+        }
+        Ok(t)
+    }
+}
+
+/// ∫ f from a to b, b may be below a.
+fn integral_signed(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    if b >= a { integrate(f, a, b) } else { -integrate(f, b, a) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn line_samples_round_so_the_end_is_a_sample() {
+        let t = Route::from_elements("r", vec![Element::line(10.04)]).sample(0.1).unwrap();
+        assert_eq!(t.segment_count(), 100); // 100.4 rounds to 100
+        assert_eq!(*t.s_m.last().unwrap(), 10.04);
+        assert_relative_eq!(t.step_m, 0.1004, max_relative = 1e-12);
+        assert_relative_eq!(*t.x_m.last().unwrap(), 10.04, max_relative = 1e-12);
+        assert!(t.curvature_per_m.iter().all(|&k| k == 0.0));
+    }
+
+    #[test]
+    fn arc_closes_a_circle() {
+        let r = 20.0;
+        let t = Route::from_elements("c", vec![Element::arc(2.0 * PI * r, r, Direction::Left)]).sample(0.1).unwrap();
+        assert_relative_eq!(*t.x_m.last().unwrap(), 0.0, epsilon = 1e-9);
+        assert_relative_eq!(*t.y_m.last().unwrap(), 0.0, epsilon = 1e-9);
+        assert_relative_eq!(*t.heading_rad.last().unwrap(), 2.0 * PI, max_relative = 1e-12);
+        // every sample lies on the circle about (0, R)
+        for i in 0..t.sample_count() {
+            assert_relative_eq!(t.x_m[i].hypot(t.y_m[i] - r), r, max_relative = 1e-12);
+        }
+        assert!(t.curvature_per_m.iter().all(|&k| (k - 1.0 / r).abs() < 1e-15));
+    }
+
+    #[test]
+    fn right_arc_turns_clockwise() {
+        let t = Route::from_elements("c", vec![Element::arc(10.0, 10.0, Direction::Right)]).sample(0.1).unwrap();
+        assert!(t.curvature_per_m[5] < 0.0);
+        assert_relative_eq!(*t.heading_rad.last().unwrap(), -1.0, max_relative = 1e-12);
+        assert!(*t.y_m.last().unwrap() < 0.0);
+    }
+
+    #[test]
+    fn clothoid_curvature_is_linear_and_matches_fresnel_series() {
+        // from straight to R = 50 over 40 m: A^2 = R L = 2000
+        let (l, r) = (40.0, 50.0);
+        let t = Route::from_elements("k", vec![Element::clothoid(l, None, Some(r), Direction::Left)]).sample(0.01).unwrap();
+        let mid = t.sample_count() / 2;
+        assert_relative_eq!(t.curvature_per_m[mid], 0.5 / r, max_relative = 1e-9);
+        assert_relative_eq!(*t.heading_rad.last().unwrap(), l / (2.0 * r), max_relative = 1e-12);
+        // x = L (1 - θ²/10 + θ⁴/216), y = L (θ/3 - θ³/42 + θ⁵/1320), θ = L / 2R
+        let th: f64 = l / (2.0 * r);
+        let x = l * (1.0 - th.powi(2) / 10.0 + th.powi(4) / 216.0 - th.powi(6) / 9360.0);
+        let y = l * (th / 3.0 - th.powi(3) / 42.0 + th.powi(5) / 1320.0 - th.powi(7) / 75600.0);
+        assert_relative_eq!(*t.x_m.last().unwrap(), x, max_relative = 1e-9);
+        assert_relative_eq!(*t.y_m.last().unwrap(), y, max_relative = 1e-8);
+    }
+
+    #[test]
+    fn curvature_jump_uses_the_larger_side_for_the_limit() {
+        let t = Route::from_elements("j", vec![Element::line(5.0), Element::arc(5.0, 10.0, Direction::Left), Element::line(5.0)])
+            .sample(0.1)
+            .unwrap();
+        assert_eq!(t.curvature_per_m[50], 0.1); // the arc begins at sample 50
+        assert_eq!(t.limit_curvature_per_m[50], 0.1);
+        assert_eq!(t.curvature_per_m[100], 0.0); // the line begins at sample 100
+        assert_eq!(t.limit_curvature_per_m[100], 0.1); // but the arc ends there
+        assert_eq!(t.limit_curvature_per_m[101], 0.0);
+        assert_eq!(t.segment_curvature_per_m[49], 0.0);
+        assert_eq!(t.segment_curvature_per_m[50], 0.1);
+        assert_eq!(t.segment_curvature_per_m[99], 0.1);
+        assert_eq!(t.segment_curvature_per_m[100], 0.0);
+    }
+
+    #[test]
+    fn grade_gives_elevation() {
+        let t = Route::from_elements("g", vec![Element::line(100.0).with_grade_permille(20.0), Element::line(50.0).with_grade_permille(-10.0)])
+            .sample(0.5)
+            .unwrap();
+        assert_relative_eq!(t.z_m[200], 2.0, max_relative = 1e-12);
+        assert_relative_eq!(*t.z_m.last().unwrap(), 1.5, max_relative = 1e-12);
+        assert_eq!(t.grade[199], 0.02);
+        assert_eq!(t.grade[200], -0.01);
+    }
+
+    #[test]
+    fn spline_through_two_points_is_a_straight() {
+        let t = Route::from_waypoints_2d("w", &[[0.0, 0.0], [30.0, 40.0]]).sample(0.1).unwrap();
+        assert_relative_eq!(t.length_m, 50.0, max_relative = 1e-14);
+        assert!(t.curvature_per_m.iter().all(|k| k.abs() < 1e-12));
+        assert_relative_eq!(t.x_m[250], 15.0, max_relative = 1e-12);
+        assert_relative_eq!(t.heading_rad[0], (40.0f64).atan2(30.0), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn spline_interpolates_and_samples_at_true_arc_length() {
+        let pts: Vec<[f64; 2]> = vec![[0.0, 0.0], [20.0, 5.0], [40.0, -3.0], [55.0, 10.0], [60.0, 30.0]];
+        let route = Route::from_waypoints_2d("w", &pts);
+        let t = route.sample(0.05).unwrap();
+        // each sample is step_m of arc length from the previous: check by a fine polyline
+        let fine = route.sample(0.001).unwrap();
+        let poly: f64 = (1..fine.sample_count())
+            .map(|i| (fine.x_m[i] - fine.x_m[i - 1]).hypot(fine.y_m[i] - fine.y_m[i - 1]))
+            .sum();
+        // a polyline at 1 mm under-measures by ~ L κ² h² / 24, far below 1e-6
+        assert_relative_eq!(poly, t.length_m, max_relative = 1e-7);
+        // every waypoint lies on the sampled curve
+        for p in &pts {
+            let d = (0..fine.sample_count())
+                .map(|i| (fine.x_m[i] - p[0]).hypot(fine.y_m[i] - p[1]))
+                .fold(f64::MAX, f64::min);
+            assert!(d < 1e-3, "waypoint {p:?} is {d} m from the curve");
+        }
+    }
+
+    #[test]
+    fn spline_arc_length_integration_is_below_1e_minus_6() {
+        // compare the adaptive Gauss-Legendre span lengths with a composite Simpson rule at 200k panels
+        let pts = [[0.0, 0.0, 0.0], [10.0, 30.0, 1.0], [50.0, 20.0, 2.0], [60.0, -40.0, 0.0]];
+        let spline = Spline::new("w", &pts).unwrap();
+        for j in 0..3 {
+            let h = spline.widths[j];
+            let m = 200_000;
+            let dx = h / m as f64;
+            let mut simpson = spline.plan_speed(j, 0.0) + spline.plan_speed(j, h);
+            for k in 1..m {
+                simpson += if k % 2 == 1 { 4.0 } else { 2.0 } * spline.plan_speed(j, k as f64 * dx);
+            }
+            simpson *= dx / 3.0;
+            assert_relative_eq!(spline.lengths_m[j], simpson, max_relative = 1e-10);
+        }
+    }
+
+    #[test]
+    fn spline_on_a_circle_has_its_curvature() {
+        let r = 25.0;
+        let pts: Vec<[f64; 2]> = (0..=72).map(|k| {
+            let a = k as f64 * 2.0 * PI / 72.0;
+            [r * a.sin(), r * (1.0 - a.cos())]
+        }).collect();
+        let t = Route::from_waypoints_2d("o", &pts).sample(0.1).unwrap();
+        assert_relative_eq!(t.length_m, 2.0 * PI * r, max_relative = 1e-4);
+        // away from the natural ends the curvature is 1/R
+        let n = t.sample_count();
+        for i in n / 4..3 * n / 4 {
+            assert_relative_eq!(t.curvature_per_m[i], 1.0 / r, max_relative = 2e-3);
+        }
+        assert_relative_eq!(*t.heading_rad.last().unwrap() - t.heading_rad[0], 2.0 * PI, max_relative = 1e-2);
+    }
+
+    #[test]
+    fn spline_with_elevation_has_grade() {
+        let t = Route::from_waypoints("z", vec![[0.0, 0.0, 0.0], [100.0, 0.0, 3.0]]).sample(0.1).unwrap();
+        assert_relative_eq!(t.grade[300], 0.03, max_relative = 1e-12);
+        assert_relative_eq!(t.length_m, 100.0, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn bad_geometry_is_named() {
+        let msg = |r: Route| r.sample(0.1).unwrap_err().to_string();
+        assert_eq!(msg(Route::from_waypoints_2d("a", &[[0.0, 0.0]])), "route \"a\": 1 waypoint(s) given, at least 2 are needed");
+        assert_eq!(
+            msg(Route::from_waypoints_2d("b", &[[0.0, 0.0], [1.0, f64::NAN]])),
+            "route \"b\": waypoint 1 has a non-finite coordinate y = NaN"
+        );
+        assert!(msg(Route::from_waypoints_2d("c", &[[0.0, 0.0], [5.0, 0.0], [5.0, 0.0]]))
+            .starts_with("route \"c\": waypoint 2 (5, 0) is 0e0 m from waypoint 1"));
+        assert_eq!(
+            msg(Route::from_elements("d", vec![Element::line(10.0), Element::arc(5.0, -3.0, Direction::Left)])),
+            "route \"d\": element 1 (arc): radius_m = -3 must be finite and positive"
+        );
+        assert_eq!(
+            msg(Route::from_elements("e", vec![Element::line(0.0)])),
+            "route \"e\": element 0 (line): length_m = 0 must be finite and positive"
+        );
+        assert!(msg(Route::from_elements("f", vec![Element::clothoid(5.0, None, Some(0.0), Direction::Left)]))
+            .starts_with("route \"f\": element 0 (clothoid): end_radius_m = 0 must be finite and positive"));
+        assert_eq!(msg(Route::from_elements("g", vec![])), "route \"g\": no elements given");
+        let err = Route::from_elements("h", vec![Element::line(1.0)]).sample(0.8).unwrap_err().to_string();
+        assert!(err.starts_with("route \"h\": step_m = 0.8 must be at most half the route length"), "{err}");
+        let err = Route::from_elements("i", vec![Element::line(1.0)]).sample(-0.1).unwrap_err().to_string();
+        assert!(err.starts_with("route \"i\": step_m = -0.1 must be finite and positive"), "{err}");
+    }
+}

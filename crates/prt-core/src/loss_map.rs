@@ -1,0 +1,490 @@
+//! The map of additional power loss P_D(v, R) (the paper's Tables 1 and 2).
+//!
+//! # File format
+//!
+//! A CSV file; lines starting with `#` are comments. The first row is the
+//! header: `speed_mps`, then one column per curve radius in metres, `inf`
+//! (or `straight`) for the straight track. Radii must strictly decrease
+//! from left to right, so curvature 1/R strictly increases. Each further row
+//! is one speed in m/s (strictly increasing) followed by the mean additional
+//! power loss in **W** at that speed and radius. A cell of `-` (or empty) is
+//! a combination that was not simulated.
+//!
+//! # Axes and lookup
+//!
+//! Internally the axes are speed (m/s) and curvature κ = 1/R (1/m), so the
+//! straight is the grid line κ = 0. A row of zeros at speed 0 is implied
+//! (no speed, no loss) unless the file has a row for speed 0. The lookup is
+//! bilinear in (speed, |κ|) and returns the table's value exactly at a grid
+//! point.
+//!
+//! # Filling the '-' cells
+//!
+//! In the paper a '-' marks speeds whose centripetal acceleration v²/R
+//! exceeds 1.5 m/s². A minimum-time profile stays below that limit at every
+//! sample, but the segment between two samples may straddle an entry into a
+//! curve, so the lookup may touch such cells. Each missing cell is filled
+//! from its own speed row, linearly in curvature: between the nearest
+//! feasible cells on either side where there are both, otherwise by
+//! extrapolation through the two nearest feasible cells on the side that has
+//! them; a result below zero is set to zero. A row with a missing cell and
+//! fewer than two values is an error.
+//!
+//! # Outside the map
+//!
+//! A speed above the largest row or a curvature above the largest column
+//! (radius below the smallest) is an error naming the value, never a silent
+//! clamp; [`OutOfRange::Extrapolate`] opts into linear extrapolation from the
+//! edge cells instead.
+
+use std::path::Path;
+
+use crate::error::{Axis, Error, Result};
+
+const ECO_MOBILITY_CSV: &str = include_str!("../../../data/loss_maps/eco-mobility.csv");
+
+/// Names accepted by [`LossMap::preset`].
+pub const LOSS_MAP_PRESETS: &str = "eco-mobility";
+
+/// Relative slack at the map's edges, so a 3 m arc sampled from a spline
+/// (curvature 0.33333334) still counts as inside a map whose smallest radius is 3 m.
+const EDGE_TOLERANCE: f64 = 1e-9;
+
+/// What a lookup outside the map does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OutOfRange {
+    /// Refuse: the caller reports the route, the position and the value.
+    #[default]
+    Error,
+    /// Extend the edge cells linearly (an explicit opt-in).
+    Extrapolate,
+}
+
+/// The loss map: a filled grid over (speed, curvature).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LossMap {
+    name: String,
+    speeds_mps: Vec<f64>,
+    curvatures_per_m: Vec<f64>,
+    /// Row-major: `power_w[i * curvatures.len() + j]` at speed i, curvature j.
+    power_w: Vec<f64>,
+    /// Whether a cell was given in the source (false: filled by the rule above).
+    given: Vec<bool>,
+    out_of_range: OutOfRange,
+}
+
+/// Where a value falls on one axis: the lower grid index and the weight of the upper one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Bracket {
+    index: usize,
+    weight: f64,
+}
+
+fn bracket(axis: &[f64], x: f64, policy: OutOfRange) -> Option<Bracket> {
+    let n = axis.len();
+    let last = axis[n - 1];
+    if x > last {
+        if x <= last * (1.0 + EDGE_TOLERANCE) {
+            return Some(Bracket { index: n - 2, weight: 1.0 });
+        }
+        return match policy {
+            OutOfRange::Error => None,
+            OutOfRange::Extrapolate => {
+                Some(Bracket { index: n - 2, weight: (x - axis[n - 2]) / (last - axis[n - 2]) })
+            }
+        };
+    }
+    // first index whose value is > x, minus one: axis[index] <= x < axis[index + 1]
+    let upper = axis.partition_point(|&a| a <= x);
+    let index = upper.saturating_sub(1).min(n - 2);
+    let weight = (x - axis[index]) / (axis[index + 1] - axis[index]);
+    Some(Bracket { index, weight })
+}
+
+impl LossMap {
+    /// A shipped map by name (see `data/loss_maps/`).
+    pub fn preset(name: &str) -> Result<LossMap> {
+        match name {
+            "eco-mobility" => Ok(LossMap::from_csv_str(ECO_MOBILITY_CSV, "eco-mobility")
+                .expect("the shipped loss map is well formed")),
+            _ => Err(Error::UnknownPreset { kind: "loss map", name: name.to_owned(), known: LOSS_MAP_PRESETS }),
+        }
+    }
+
+    /// The paper's map (the "eco-mobility" preset).
+    pub fn eco_mobility() -> LossMap {
+        LossMap::preset("eco-mobility").expect("the preset exists")
+    }
+
+    /// Reads a map from a CSV file of the form described in the module docs.
+    pub fn from_csv_path(path: impl AsRef<Path>) -> Result<LossMap> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Io { path: path.to_owned(), reason: e.to_string() })?;
+        LossMap::from_csv_str(&text, &path.display().to_string())
+    }
+
+    /// Parses a map from CSV text; `source_name` names it in errors.
+    pub fn from_csv_str(text: &str, source_name: &str) -> Result<LossMap> {
+        let format_err = |line: u64, column: usize, value: &str, reason: String| Error::LossMapFormat {
+            source_name: source_name.to_owned(),
+            line,
+            column,
+            value: value.to_owned(),
+            reason,
+        };
+        let shape_err = |reason: String| Error::LossMapShape { source_name: source_name.to_owned(), reason };
+
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .comment(Some(b'#'))
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+
+        let mut curvatures: Vec<f64> = Vec::new();
+        let mut speeds: Vec<f64> = Vec::new();
+        let mut cells: Vec<Option<f64>> = Vec::new();
+        let mut header_seen = false;
+
+        for record in reader.records() {
+            let record = record.map_err(|e| {
+                let line = e.position().map(|p| p.line()).unwrap_or(0);
+                format_err(line, 0, "", format!("is not valid CSV: {e}"))
+            })?;
+            let line = record.position().map(|p| p.line()).unwrap_or(0);
+            if record.iter().all(|c| c.is_empty()) {
+                continue;
+            }
+            if !header_seen {
+                header_seen = true;
+                let first = record.get(0).unwrap_or("");
+                if !first.eq_ignore_ascii_case("speed_mps") {
+                    return Err(format_err(line, 1, first, "should be the header `speed_mps`".into()));
+                }
+                if record.len() < 3 {
+                    return Err(shape_err(format!(
+                        "the header on line {line} has {} radius column(s); at least 2 are needed",
+                        record.len() - 1
+                    )));
+                }
+                for (j, cell) in record.iter().enumerate().skip(1) {
+                    let curvature = if cell.eq_ignore_ascii_case("inf") || cell.eq_ignore_ascii_case("straight") {
+                        0.0
+                    } else {
+                        let radius: f64 = cell.parse().map_err(|_| {
+                            format_err(line, j + 1, cell, "is not a radius in m (a number, or `inf` for straight)".into())
+                        })?;
+                        if !(radius.is_finite() && radius > 0.0) {
+                            return Err(format_err(line, j + 1, cell, "must be a positive radius in m".into()));
+                        }
+                        1.0 / radius
+                    };
+                    if let Some(&prev) = curvatures.last()
+                        && curvature <= prev
+                    {
+                        return Err(format_err(
+                            line,
+                            j + 1,
+                            cell,
+                            "breaks the order: radii must strictly decrease from left to right".into(),
+                        ));
+                    }
+                    curvatures.push(curvature);
+                }
+                continue;
+            }
+            let width = curvatures.len() + 1;
+            if record.len() != width {
+                return Err(shape_err(format!(
+                    "line {line} has {} cells, the header has {width}",
+                    record.len()
+                )));
+            }
+            let speed_cell = record.get(0).unwrap_or("");
+            let speed: f64 = speed_cell
+                .parse()
+                .map_err(|_| format_err(line, 1, speed_cell, "is not a speed in m/s".into()))?;
+            if !(speed.is_finite() && speed >= 0.0) {
+                return Err(format_err(line, 1, speed_cell, "must be a finite speed >= 0".into()));
+            }
+            if let Some(&prev) = speeds.last()
+                && speed <= prev
+            {
+                return Err(format_err(line, 1, speed_cell, "breaks the order: speeds must strictly increase".into()));
+            }
+            if speeds.is_empty() && speed > 0.0 {
+                // the implied row of zeros at standstill
+                speeds.push(0.0);
+                cells.extend(std::iter::repeat_n(Some(0.0), curvatures.len()));
+            }
+            speeds.push(speed);
+            for (j, cell) in record.iter().enumerate().skip(1) {
+                if cell.is_empty() || cell == "-" {
+                    cells.push(None);
+                    continue;
+                }
+                let value: f64 = cell
+                    .parse()
+                    .map_err(|_| format_err(line, j + 1, cell, "is not a power loss in W (a number, or `-`)".into()))?;
+                if !(value.is_finite() && value >= 0.0) {
+                    return Err(format_err(line, j + 1, cell, "must be a finite power loss >= 0 W".into()));
+                }
+                cells.push(Some(value));
+            }
+        }
+        if !header_seen {
+            return Err(shape_err("has no header row (`speed_mps,inf,150,...`)".into()));
+        }
+        if speeds.len() < 2 {
+            return Err(shape_err("has no speed rows".into()));
+        }
+
+        let width = curvatures.len();
+        let mut power_w = Vec::with_capacity(cells.len());
+        let mut given = Vec::with_capacity(cells.len());
+        for (i, row) in cells.chunks(width).enumerate() {
+            let known: Vec<usize> = (0..width).filter(|&j| row[j].is_some()).collect();
+            if known.len() < width && known.len() < 2 {
+                return Err(shape_err(format!(
+                    "the row for speed {} m/s has {} value(s); at least 2 are needed to fill its '-' cells",
+                    speeds[i],
+                    known.len()
+                )));
+            }
+            for j in 0..width {
+                given.push(row[j].is_some());
+                let value = match row[j] {
+                    Some(v) => v,
+                    None => {
+                        let left = known.iter().rev().find(|&&k| k < j).copied();
+                        let right = known.iter().find(|&&k| k > j).copied();
+                        let (a, b) = match (left, right) {
+                            (Some(l), Some(r)) => (l, r),
+                            (Some(l), None) => (known[known.len() - 2], l),
+                            (None, Some(r)) => (r, known[1]),
+                            (None, None) => unreachable!("a row with two values has a neighbour"),
+                        };
+                        let (ka, kb) = (curvatures[a], curvatures[b]);
+                        let (pa, pb) = (row[a].unwrap(), row[b].unwrap());
+                        (pa + (pb - pa) * (curvatures[j] - ka) / (kb - ka)).max(0.0)
+                    }
+                };
+                power_w.push(value);
+            }
+        }
+
+        Ok(LossMap {
+            name: source_name.to_owned(),
+            speeds_mps: speeds,
+            curvatures_per_m: curvatures,
+            power_w,
+            given,
+            out_of_range: OutOfRange::Error,
+        })
+    }
+
+    /// The same map with another policy for lookups outside it.
+    pub fn with_out_of_range(mut self, policy: OutOfRange) -> LossMap {
+        self.out_of_range = policy;
+        self
+    }
+
+    pub fn out_of_range(&self) -> OutOfRange {
+        self.out_of_range
+    }
+
+    /// The preset name or the path the map came from.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The speed axis, m/s, ascending, starting at 0.
+    pub fn speeds_mps(&self) -> &[f64] {
+        &self.speeds_mps
+    }
+
+    /// The curvature axis, 1/m, ascending (0 is the straight).
+    pub fn curvatures_per_m(&self) -> &[f64] {
+        &self.curvatures_per_m
+    }
+
+    /// The grid value at speed index `i`, curvature index `j`, W.
+    pub fn cell_w(&self, i: usize, j: usize) -> f64 {
+        self.power_w[i * self.curvatures_per_m.len() + j]
+    }
+
+    /// Whether that cell was given in the source (false: filled by the '-' rule).
+    pub fn cell_given(&self, i: usize, j: usize) -> bool {
+        self.given[i * self.curvatures_per_m.len() + j]
+    }
+
+    /// The largest speed of the map, m/s.
+    pub fn max_speed_mps(&self) -> f64 {
+        *self.speeds_mps.last().expect("a map has rows")
+    }
+
+    /// The largest curvature of the map, 1/m.
+    pub fn max_curvature_per_m(&self) -> f64 {
+        *self.curvatures_per_m.last().expect("a map has columns")
+    }
+
+    /// The smallest radius of the map, m.
+    pub fn min_radius_m(&self) -> f64 {
+        1.0 / self.max_curvature_per_m()
+    }
+
+    /// Additional power loss in W at `speed_mps` (≥ 0) on a curve of curvature
+    /// `curvature_per_m` (either sign), bilinear. `Err(axis)` when the point is
+    /// outside the map and the policy is [`OutOfRange::Error`].
+    pub fn power_loss_w(&self, speed_mps: f64, curvature_per_m: f64) -> Result<f64, Axis> {
+        let sb = bracket(&self.speeds_mps, speed_mps, self.out_of_range).ok_or(Axis::Speed)?;
+        let cb = bracket(&self.curvatures_per_m, curvature_per_m.abs(), self.out_of_range).ok_or(Axis::Curvature)?;
+        let w = self.curvatures_per_m.len();
+        let row = sb.index * w + cb.index;
+        let (p00, p01) = (self.power_w[row], self.power_w[row + 1]);
+        let (p10, p11) = (self.power_w[row + w], self.power_w[row + w + 1]);
+        // (1 - t) a + t b is exact at t = 0 and t = 1, so grid points return the table
+        let lerp = |a: f64, b: f64, t: f64| (1.0 - t) * a + t * b;
+        Ok(lerp(lerp(p00, p01, cb.weight), lerp(p10, p11, cb.weight), sb.weight))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// Table 1 as printed (kW), rows V = 0.1 ... 15 m/s, columns R = 3 ... 150 m, None for '-'.
+    fn table1() -> Vec<(f64, [Option<f64>; 13])> {
+        const D: Option<f64> = None;
+        let s = |v: f64| Some(v);
+        vec![
+            (0.1, [s(0.01); 13]),
+            (0.5, [s(0.05); 13]),
+            (1.0, [0.18, 0.16, 0.16, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15].map(Some)),
+            (1.5, [0.39, 0.36, 0.35, 0.32, 0.31, 0.31, 0.31, 0.31, 0.30, 0.30, 0.30, 0.29, 0.29].map(Some)),
+            (2.0, [0.80, 0.69, 0.65, 0.61, 0.59, 0.58, 0.57, 0.56, 0.55, 0.54, 0.54, 0.51, 0.50].map(Some)),
+            (2.5, [D, D, s(1.18), s(1.05), s(0.98), s(0.95), s(0.92), s(0.89), s(0.86), s(0.85), s(0.84), s(0.78), s(0.77)]),
+            (5.0, [D, D, D, D, D, D, D, s(4.01), s(3.72), s(3.57), s(3.48), s(3.29), s(3.22)]),
+            (7.5, [D, D, D, D, D, D, D, D, D, s(6.69), s(6.36), s(5.75), s(5.52)]),
+            (10.0, [D, D, D, D, D, D, D, D, D, D, D, s(8.34), s(7.81)]),
+            (12.5, [D, D, D, D, D, D, D, D, D, D, D, D, s(10.50)]),
+            (15.0, [D, D, D, D, D, D, D, D, D, D, D, D, s(13.70)]),
+        ]
+    }
+    const RADII: [f64; 13] = [3.0, 4.0, 5.0, 7.5, 10.0, 12.5, 15.0, 20.0, 30.0, 40.0, 50.0, 100.0, 150.0];
+    /// Table 2, column P_D (kW): the straight.
+    const TABLE2_PD: [(f64, f64); 11] = [
+        (0.1, 0.0148), (0.5, 0.0493), (1.0, 0.1506), (1.5, 0.3016), (2.0, 0.5043), (2.5, 0.7762),
+        (5.0, 3.2222), (7.5, 5.5192), (10.0, 7.8112), (12.5, 10.5112), (15.0, 13.6770),
+    ];
+
+    #[test]
+    fn every_table1_cell_at_its_grid_point() {
+        let map = LossMap::eco_mobility();
+        let mut checked = 0;
+        for (v, row) in table1() {
+            for (r, cell) in RADII.iter().zip(row) {
+                let got = map.power_loss_w(v, 1.0 / r).unwrap();
+                match cell {
+                    Some(kw) => {
+                        // the table's own value, to the floating-point digit
+                        assert_relative_eq!(got, kw * 1000.0, max_relative = 1e-15);
+                        checked += 1;
+                    }
+                    // a '-' cell is a filled one, and really beyond the paper's 1.5 m/s^2
+                    None => assert!(v * v / r > 1.5, "V = {v}, R = {r}: '-' inside the limit"),
+                }
+            }
+        }
+        assert_eq!(checked, 13 * 5 + 11 + 6 + 4 + 2 + 1 + 1);
+    }
+
+    #[test]
+    fn table2_straight_column_at_its_grid_points() {
+        let map = LossMap::eco_mobility();
+        for (v, kw) in TABLE2_PD {
+            // the file's cell, which is the table's kW value times 1000 to the last bit
+            assert_relative_eq!(map.power_loss_w(v, 0.0).unwrap(), kw * 1000.0, max_relative = 1e-15);
+            // curvature sign does not matter
+            assert_eq!(map.power_loss_w(v, -0.0).unwrap(), map.power_loss_w(v, 0.0).unwrap());
+        }
+    }
+
+    #[test]
+    fn dash_cells_follow_the_fill_rule() {
+        let map = LossMap::eco_mobility();
+        let k = map.curvatures_per_m().to_vec();
+        // row V = 10 m/s (index 9: 0 is the implied zero row): given inf, 150, 100
+        let i = map.speeds_mps().iter().position(|&v| v == 10.0).unwrap();
+        assert!(map.cell_given(i, 2) && !map.cell_given(i, 3));
+        let slope = (8340.0 - 7810.0) / (k[2] - k[1]);
+        for j in 3..k.len() {
+            assert_relative_eq!(map.cell_w(i, j), 8340.0 + slope * (k[j] - k[2]), max_relative = 1e-12);
+        }
+        // row V = 12.5: only inf and 150 given, the loss falls with curvature there
+        let i = map.speeds_mps().iter().position(|&v| v == 12.5).unwrap();
+        let slope = (10500.0 - 10511.2) / (k[1] - k[0]);
+        assert_relative_eq!(map.cell_w(i, k.len() - 1), 10500.0 + slope * (1.0 / 3.0 - 1.0 / 150.0), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn implied_zero_row_and_bilinear_between() {
+        let map = LossMap::eco_mobility();
+        assert_eq!(map.power_loss_w(0.0, 0.1).unwrap(), 0.0);
+        assert_relative_eq!(map.power_loss_w(0.05, 0.0).unwrap(), 7.4, max_relative = 1e-12);
+        // halfway between V = 2 and 2.5 on R = 10 and R = 7.5
+        let (k0, k1) = (1.0 / 10.0, 1.0 / 7.5);
+        let mid = map.power_loss_w(2.25, 0.5 * (k0 + k1)).unwrap();
+        assert_relative_eq!(mid, (590.0 + 610.0 + 980.0 + 1050.0) / 4.0, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn outside_the_map_is_refused_or_extrapolated_on_request() {
+        let map = LossMap::eco_mobility();
+        assert_eq!(map.power_loss_w(15.01, 0.0), Err(Axis::Speed));
+        assert_eq!(map.power_loss_w(5.0, 1.0 / 2.9), Err(Axis::Curvature));
+        assert_eq!(map.power_loss_w(5.0, -1.0 / 2.9), Err(Axis::Curvature));
+        // a hair above 1/3 from rounding is inside
+        assert!(map.power_loss_w(1.0, 1.0 / 3.0 * (1.0 + 1e-12)).is_ok());
+        assert_eq!(map.min_radius_m(), 3.0);
+        assert_eq!(map.max_speed_mps(), 15.0);
+
+        let ext = map.clone().with_out_of_range(OutOfRange::Extrapolate);
+        let p = ext.power_loss_w(16.0, 0.0).unwrap();
+        let slope = (13677.0 - 10511.2) / 2.5;
+        assert_relative_eq!(p, 13677.0 + slope, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn malformed_files_name_line_column_and_value() {
+        let cases: [(&str, &str); 9] = [
+            ("speed,inf,10\n1,2,3\n", "line 1, column 1: \"speed\" should be the header `speed_mps`"),
+            ("speed_mps,inf,10\n1,2,x\n", "line 2, column 3: \"x\" is not a power loss in W"),
+            ("speed_mps,inf,10\n1,2,-3\n", "line 2, column 3: \"-3\" must be a finite power loss >= 0 W"),
+            ("speed_mps,inf,10\n1,2\n", "line 2 has 2 cells, the header has 3"),
+            ("speed_mps,10,20\n1,2,3\n", "line 1, column 3: \"20\" breaks the order"),
+            ("speed_mps,inf,10\n2,2,3\n1,2,3\n", "line 3, column 1: \"1\" breaks the order"),
+            ("speed_mps,inf,0\n1,2,3\n", "line 1, column 3: \"0\" must be a positive radius"),
+            ("speed_mps,inf,10,5\n1,2,-,-\n", "the row for speed 1 m/s has 1 value(s)"),
+            ("# only a comment\n", "has no header row"),
+        ];
+        for (text, want) in cases {
+            let err = LossMap::from_csv_str(text, "mine.csv").unwrap_err().to_string();
+            assert!(err.starts_with("loss map mine.csv: "), "{err}");
+            assert!(err.contains(want), "{text:?}: got {err:?}, want {want:?}");
+        }
+    }
+
+    #[test]
+    fn a_users_map_round_trips() {
+        let text = "# mine\nspeed_mps,straight,20,10\n0,0,0,0\n5,100,200,-\n10,400,600,-\n";
+        let map = LossMap::from_csv_str(text, "mine").unwrap();
+        assert_eq!(map.speeds_mps(), &[0.0, 5.0, 10.0]);
+        assert_eq!(map.power_loss_w(5.0, 0.05).unwrap(), 200.0);
+        assert_eq!(map.power_loss_w(5.0, 0.1).unwrap(), 300.0); // extrapolated in the row
+        assert_eq!(map.power_loss_w(10.0, 0.1).unwrap(), 800.0);
+        assert_eq!(map.power_loss_w(10.0, 0.2).unwrap_err(), Axis::Curvature);
+    }
+}

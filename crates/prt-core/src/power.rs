@@ -1,0 +1,391 @@
+//! The traction power P_T = P_K + P_V + P_D (eq. 5–8) along a driven track,
+//! its energies, and the same breakdown for one vehicle state.
+//!
+//! Per segment between samples i and i + 1, with mean speed
+//! vm = (v[i] + v[i+1]) / 2 and duration dt:
+//! - kinetic P_K = ΔE / dt with E = m k_W v² / 2 + J_Y ω² / 2 (eq. 6 integrated,
+//!   so exact in energy), where the yaw rate ω = v · (θ(s + w/2) − θ(s − w/2)) / w
+//!   is the body's heading change across its wheelbase w (the window clipped
+//!   to the route). A jump in curvature between a line and an arc therefore
+//!   gives a finite yaw power that converges as the step shrinks;
+//! - aerodynamic P_V = ρ S_0 c_x (vm + v_w) |vm + v_w| vm (eq. 3 and 7, no
+//!   factor 1/2), v_w the head wind;
+//! - additional P_D = map(vm, κ at the segment's middle) + m g i vm (eq. 8),
+//!   with the segment's grade i = Δz / Δs, so the grade energy is exactly
+//!   m g Δz.
+
+use serde::Serialize;
+
+use crate::error::{Axis, Error, Result, RouteId};
+use crate::geometry::Track;
+use crate::loss_map::LossMap;
+use crate::profile::Profile;
+use crate::vehicle::{GRAVITY_MPS2, Vehicle};
+
+/// The four parts of the traction power and their sum, W.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct PowerBreakdown {
+    /// P_K: translational and yaw kinetic energy rate (eq. 6).
+    pub power_kinetic_w: f64,
+    /// P_V: aerodynamic resistance (eq. 7).
+    pub power_aero_w: f64,
+    /// The loss-map part of P_D (eq. 8, F_R v).
+    pub power_loss_w: f64,
+    /// The grade part of P_D (eq. 8, m g i v).
+    pub power_grade_w: f64,
+    /// P_T, the sum of the four.
+    pub power_traction_w: f64,
+}
+
+/// W_V v: ρ S_0 c_x (v + v_w) |v + v_w| v (eq. 3 and 7), v_w a head wind.
+pub fn aero_power_w(vehicle: &Vehicle, speed_mps: f64, headwind_mps: f64) -> f64 {
+    let air = speed_mps + headwind_mps;
+    vehicle.drag_factor_kgpm() * air * air.abs() * speed_mps
+}
+
+/// m g i v: the grade part of eq. (8).
+pub fn grade_power_w(vehicle: &Vehicle, grade: f64, speed_mps: f64) -> f64 {
+    vehicle.mass_kg * GRAVITY_MPS2 * grade * speed_mps
+}
+
+/// One vehicle's state, as a simulator that moves vehicles itself knows it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VehicleState {
+    pub speed_mps: f64,
+    pub accel_mps2: f64,
+    /// Signed curvature of the path under the vehicle, 1/m.
+    pub curvature_per_m: f64,
+    /// dκ/dt, 1/(m s): the rate at which the curvature under the vehicle changes.
+    pub curvature_rate_per_m_s: f64,
+    /// Grade dz/ds (0.02 = 20 ‰).
+    pub grade: f64,
+    pub headwind_mps: f64,
+}
+
+/// The power breakdown of one vehicle state, without a route.
+///
+/// P_K = m k_W v a + J_Y ω ε with the yaw rate ω = v κ and the yaw
+/// acceleration ε = dω/dt = a κ + v dκ/dt (eq. 6 at an instant); the rest as
+/// for a route. Outside the loss map: an error naming the field and value.
+pub fn power_breakdown(vehicle: &Vehicle, loss_map: &LossMap, state: &VehicleState) -> Result<PowerBreakdown> {
+    let VehicleState { speed_mps: v, accel_mps2: a, curvature_per_m: k, curvature_rate_per_m_s: k_dot, grade, headwind_mps } =
+        *state;
+    for (field, value) in [
+        ("speed_mps", v),
+        ("accel_mps2", a),
+        ("curvature_per_m", k),
+        ("curvature_rate_per_m_s", k_dot),
+        ("grade", grade),
+        ("headwind_mps", headwind_mps),
+    ] {
+        if !value.is_finite() {
+            return Err(Error::InvalidParameter { field, value });
+        }
+    }
+    if v < 0.0 {
+        return Err(Error::InvalidSpeed { route: RouteId::from("(vehicle state)"), s_m: 0.0, speed_mps: v });
+    }
+    let omega = v * k;
+    let epsilon = a * k + v * k_dot;
+    let power_kinetic_w = vehicle.effective_mass_kg() * v * a + vehicle.yaw_inertia_kgm2 * omega * epsilon;
+    let power_aero_w = aero_power_w(vehicle, v, headwind_mps);
+    let power_loss_w = loss_map.power_loss_w(v, k).map_err(|axis| match axis {
+        Axis::Speed => Error::StateOutsideLossMap {
+            field: "speed_mps",
+            value: v,
+            bound: format!("largest speed is {} m/s", loss_map.max_speed_mps()),
+        },
+        Axis::Curvature => Error::StateOutsideLossMap {
+            field: "curvature_per_m",
+            value: k,
+            bound: format!("largest curvature is {} 1/m (radius {} m)", loss_map.max_curvature_per_m(), loss_map.min_radius_m()),
+        },
+    })?;
+    let power_grade_w = grade_power_w(vehicle, grade, v);
+    Ok(PowerBreakdown {
+        power_kinetic_w,
+        power_aero_w,
+        power_loss_w,
+        power_grade_w,
+        power_traction_w: power_kinetic_w + power_aero_w + power_loss_w + power_grade_w,
+    })
+}
+
+/// What one route costs: the figures of the paper's section 6, SI units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub route_id: String,
+    pub length_m: f64,
+    pub time_s: f64,
+    pub mean_speed_mps: f64,
+    pub max_speed_mps: f64,
+    /// max v² |κ| over the samples (the larger side at a curvature jump).
+    pub max_lateral_accel_mps2: f64,
+    /// Largest acceleration over a segment, m/s².
+    pub max_accel_mps2: f64,
+    /// Largest deceleration over a segment (positive), m/s².
+    pub max_decel_mps2: f64,
+    /// ∫ P_T dt: the traction energy with ideal regeneration.
+    pub energy_net_j: f64,
+    /// ∫ max(P_T, 0) dt: drawn by the drive.
+    pub energy_motoring_j: f64,
+    /// ∫ min(P_T, 0) dt: returned by braking (not positive).
+    pub energy_braking_j: f64,
+    /// ∫ P_K dt: the net change of kinetic energy (zero between two stops).
+    pub energy_kinetic_j: f64,
+    pub energy_aero_j: f64,
+    /// The loss-map part of P_D.
+    pub energy_loss_j: f64,
+    /// The grade part of P_D: m g Δz.
+    pub energy_grade_j: f64,
+    pub peak_power_w: f64,
+    /// energy_net / time.
+    pub mean_power_w: f64,
+    /// peak / mean; NaN when the mean is not positive (a downhill run).
+    pub peak_factor: f64,
+    pub sample_count: usize,
+}
+
+/// The per-sample trace of a route.
+///
+/// One row per sample. `accel_mps2` and the power columns hold the values of
+/// the segment that starts at the sample, held until the next one (as a
+/// simulator logs step by step), so Σ power[i] (t[i+1] − t[i]) is the
+/// energy; the last row, the arrival, holds zeros there.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct Trace {
+    pub s_m: Vec<f64>,
+    pub t_s: Vec<f64>,
+    pub speed_mps: Vec<f64>,
+    pub accel_mps2: Vec<f64>,
+    pub curvature_per_m: Vec<f64>,
+    pub grade: Vec<f64>,
+    pub power_kinetic_w: Vec<f64>,
+    pub power_aero_w: Vec<f64>,
+    pub power_loss_w: Vec<f64>,
+    pub power_grade_w: Vec<f64>,
+    pub power_traction_w: Vec<f64>,
+}
+
+impl Trace {
+    fn with_capacity(n: usize) -> Trace {
+        let v = || Vec::with_capacity(n);
+        Trace {
+            s_m: v(),
+            t_s: v(),
+            speed_mps: v(),
+            accel_mps2: v(),
+            curvature_per_m: v(),
+            grade: v(),
+            power_kinetic_w: v(),
+            power_aero_w: v(),
+            power_loss_w: v(),
+            power_grade_w: v(),
+            power_traction_w: v(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.s_m.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.s_m.is_empty()
+    }
+}
+
+/// A route's summary and, when asked for, its trace.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    pub summary: Summary,
+    pub trace: Option<Trace>,
+}
+
+/// The yaw-rate factor ω / v at every sample: the heading change across the
+/// wheelbase, per metre (the window clipped to the route).
+fn yaw_curvature_per_m(track: &Track, wheelbase_m: f64, s_m: f64) -> f64 {
+    let half = 0.5 * wheelbase_m;
+    let lo = (s_m - half).max(0.0);
+    let hi = (s_m + half).min(track.length_m);
+    (track.heading_at(hi) - track.heading_at(lo)) / (hi - lo)
+}
+
+/// Powers and energies of a track driven with a profile.
+pub fn evaluate(
+    track: &Track,
+    profile: &Profile,
+    vehicle: &Vehicle,
+    loss_map: &LossMap,
+    headwind_mps: f64,
+    with_trace: bool,
+) -> Result<Evaluation> {
+    vehicle.validate()?;
+    if !headwind_mps.is_finite() {
+        return Err(Error::InvalidParameter { field: "headwind_mps", value: headwind_mps });
+    }
+    let route = || RouteId::from(track.route_id.as_str());
+    let n = track.segment_count();
+    let v = &profile.speed_mps;
+    let t = &profile.time_s;
+    assert_eq!(v.len(), n + 1, "the profile belongs to the track");
+    let ds = track.step_m;
+    let m_eff = vehicle.effective_mass_kg();
+    let kinetic = |i: usize| {
+        let omega = v[i] * yaw_curvature_per_m(track, vehicle.wheelbase_m, track.s_m[i]);
+        0.5 * m_eff * v[i] * v[i] + 0.5 * vehicle.yaw_inertia_kgm2 * omega * omega
+    };
+
+    let mut trace = with_trace.then(|| Trace::with_capacity(n + 1));
+    let mut e = [0.0f64; 7]; // net, motoring, braking, kinetic, aero, loss, grade
+    let (mut peak, mut max_lat, mut max_acc, mut max_dec) = (f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
+    let mut e_kin0 = kinetic(0);
+    for i in 0..=n {
+        max_lat = max_lat.max(v[i] * v[i] * track.limit_curvature_per_m[i]);
+        if i == n {
+            break;
+        }
+        let (v0, v1) = (v[i], v[i + 1]);
+        let dt = t[i + 1] - t[i];
+        let vm = 0.5 * (v0 + v1);
+        let s_mid = 0.5 * (track.s_m[i] + track.s_m[i + 1]);
+        let accel = (v1 * v1 - v0 * v0) / (2.0 * ds);
+        max_acc = max_acc.max(accel);
+        max_dec = max_dec.max(-accel);
+
+        let e_kin1 = kinetic(i + 1);
+        let d_kin = e_kin1 - e_kin0;
+        e_kin0 = e_kin1;
+        let p_kin = d_kin / dt;
+        let p_aero = aero_power_w(vehicle, vm, headwind_mps);
+        let curvature = track.segment_curvature_per_m[i];
+        let p_loss = loss_map.power_loss_w(vm, curvature).map_err(|axis| match axis {
+            Axis::Speed => Error::SpeedOutsideLossMap {
+                route: route(),
+                s_m: s_mid,
+                speed_mps: vm,
+                max_speed_mps: loss_map.max_speed_mps(),
+            },
+            Axis::Curvature => Error::CurvatureOutsideLossMap {
+                route: route(),
+                s_m: s_mid,
+                radius_m: 1.0 / curvature.abs(),
+                min_radius_m: loss_map.min_radius_m(),
+            },
+        })?;
+        let grade = (track.z_m[i + 1] - track.z_m[i]) / ds;
+        let p_grade = grade_power_w(vehicle, grade, vm);
+        let p_total = p_kin + p_aero + p_loss + p_grade;
+        peak = peak.max(p_total);
+        e[0] += p_total * dt;
+        e[1] += p_total.max(0.0) * dt;
+        e[2] += p_total.min(0.0) * dt;
+        e[3] += d_kin;
+        e[4] += p_aero * dt;
+        e[5] += p_loss * dt;
+        e[6] += p_grade * dt;
+        if let Some(tr) = trace.as_mut() {
+            push_row(tr, track, profile, i, accel, [p_kin, p_aero, p_loss, p_grade, p_total]);
+        }
+    }
+    if let Some(tr) = trace.as_mut() {
+        push_row(tr, track, profile, n, 0.0, [0.0; 5]);
+    }
+    let time_s = profile.total_time_s();
+    let mean_power_w = e[0] / time_s;
+    let summary = Summary {
+        route_id: track.route_id.clone(),
+        length_m: track.length_m,
+        time_s,
+        mean_speed_mps: track.length_m / time_s,
+        max_speed_mps: v.iter().cloned().fold(0.0, f64::max),
+        max_lateral_accel_mps2: max_lat,
+        max_accel_mps2: max_acc,
+        max_decel_mps2: max_dec,
+        energy_net_j: e[0],
+        energy_motoring_j: e[1],
+        energy_braking_j: e[2],
+        energy_kinetic_j: e[3],
+        energy_aero_j: e[4],
+        energy_loss_j: e[5],
+        energy_grade_j: e[6],
+        peak_power_w: peak,
+        mean_power_w,
+        peak_factor: if mean_power_w > 0.0 { peak / mean_power_w } else { f64::NAN },
+        sample_count: n + 1,
+    };
+    Ok(Evaluation { summary, trace })
+}
+
+fn push_row(tr: &mut Trace, track: &Track, profile: &Profile, i: usize, accel: f64, p: [f64; 5]) {
+    tr.s_m.push(track.s_m[i]);
+    tr.t_s.push(profile.time_s[i]);
+    tr.speed_mps.push(profile.speed_mps[i]);
+    tr.accel_mps2.push(accel);
+    tr.curvature_per_m.push(track.curvature_per_m[i]);
+    tr.grade.push(track.grade[i]);
+    tr.power_kinetic_w.push(p[0]);
+    tr.power_aero_w.push(p[1]);
+    tr.power_loss_w.push(p[2]);
+    tr.power_grade_w.push(p[3]);
+    tr.power_traction_w.push(p[4]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Table 2: V [m/s], P_W1 [kW] (no wind), P_W2 [kW] (25 km/h head wind).
+    const TABLE2_AERO: [(f64, f64, f64); 11] = [
+        (0.1, 0.000, 0.006),
+        (0.5, 0.000, 0.034),
+        (1.0, 0.001, 0.077),
+        (1.5, 0.004, 0.131),
+        (2.0, 0.010, 0.196),
+        (2.5, 0.019, 0.273),
+        (5.0, 0.153, 0.874),
+        (7.5, 0.517, 1.917),
+        (10.0, 1.225, 3.517),
+        (12.5, 2.392, 5.788),
+        (15.0, 4.134, 8.847),
+    ];
+
+    /// Rounds W to kW at the table's three decimals.
+    fn kw3(w: f64) -> f64 {
+        (w / 1000.0 * 1000.0).round() / 1000.0
+    }
+
+    #[test]
+    fn table2_aerodynamic_power_to_the_printed_digit() {
+        let vehicle = Vehicle::eco_mobility();
+        let wind = 25.0 / 3.6;
+        for (v, pw1, pw2) in TABLE2_AERO {
+            assert_eq!(kw3(aero_power_w(&vehicle, v, 0.0)), pw1, "P_W1 at {v} m/s");
+            assert_eq!(kw3(aero_power_w(&vehicle, v, wind)), pw2, "P_W2 at {v} m/s");
+        }
+    }
+
+    #[test]
+    fn state_breakdown_parts() {
+        let vehicle = Vehicle::eco_mobility();
+        let map = LossMap::eco_mobility();
+        let s = VehicleState { speed_mps: 5.0, accel_mps2: 0.5, curvature_per_m: 1.0 / 20.0, curvature_rate_per_m_s: 0.01, grade: 0.01, headwind_mps: 0.0 };
+        let p = power_breakdown(&vehicle, &map, &s).unwrap();
+        let (omega, eps) = (5.0 / 20.0, 0.5 / 20.0 + 5.0 * 0.01);
+        let want_k = 1332.0 * 1.062 * 5.0 * 0.5 + 1800.0 * omega * eps;
+        assert!((p.power_kinetic_w - want_k).abs() < 1e-9);
+        assert_eq!(p.power_loss_w, 4010.0);
+        assert!((p.power_grade_w - 1332.0 * GRAVITY_MPS2 * 0.01 * 5.0).abs() < 1e-9);
+        let sum = p.power_kinetic_w + p.power_aero_w + p.power_loss_w + p.power_grade_w;
+        assert_eq!(p.power_traction_w, sum);
+
+        let far = VehicleState { speed_mps: 16.0, ..s };
+        assert_eq!(
+            power_breakdown(&vehicle, &map, &far).unwrap_err().to_string(),
+            "speed_mps = 16 is outside the loss map, whose largest speed is 15 m/s"
+        );
+        let tight = VehicleState { curvature_per_m: -0.5, ..s };
+        assert!(power_breakdown(&vehicle, &map, &tight).unwrap_err().to_string().contains("curvature_per_m = -0.5"));
+        let nan = VehicleState { grade: f64::NAN, ..s };
+        assert_eq!(power_breakdown(&vehicle, &map, &nan).unwrap_err().to_string(), "grade = NaN must be finite");
+    }
+}

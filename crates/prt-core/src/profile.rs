@@ -1,0 +1,356 @@
+//! The speed profile along a track: the minimum-time ("strenuous") driving
+//! under the limits, or a driving given from outside as a speed trace.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, RouteId};
+use crate::geometry::Track;
+
+/// The driving limits.
+///
+/// The lateral limit is the paper's 1.5 m/s² (its Table 1 and section 6).
+/// The paper does not print its linear-acceleration limit; the default of
+/// 1.0 m/s² for both acceleration and braking is a passenger-comfort value
+/// for standing-free seated travel (service braking of automated people
+/// movers and PRT is usually specified at 1.0–1.5 m/s²). Override it to match
+/// a system's own specification.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Limits {
+    /// Top speed, m/s (a route or a network link may set a lower one).
+    pub max_speed_mps: f64,
+    /// v² |κ| never exceeds this, m/s².
+    pub max_lateral_accel_mps2: f64,
+    /// Largest tractive acceleration, m/s².
+    pub max_accel_mps2: f64,
+    /// Largest braking deceleration (a positive number), m/s².
+    pub max_decel_mps2: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_speed_mps: 10.0, max_lateral_accel_mps2: 1.5, max_accel_mps2: 1.0, max_decel_mps2: 1.0 }
+    }
+}
+
+impl Limits {
+    /// Every limit must be finite and positive; the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        for (field, value) in [
+            ("max_speed_mps", self.max_speed_mps),
+            ("max_lateral_accel_mps2", self.max_lateral_accel_mps2),
+            ("max_accel_mps2", self.max_accel_mps2),
+            ("max_decel_mps2", self.max_decel_mps2),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::InvalidLimit { field, value });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Speed at every sample of a track and the time of arrival there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    pub speed_mps: Vec<f64>,
+    /// Cumulative time, s; `time_s[0] = 0`.
+    pub time_s: Vec<f64>,
+}
+
+impl Profile {
+    /// Trip time, s.
+    pub fn total_time_s(&self) -> f64 {
+        *self.time_s.last().expect("a profile has samples")
+    }
+}
+
+/// The square of the speed limit at every sample: top speed (the lowest of
+/// the limits' and the track's zones covering the sample) and the
+/// centripetal limit a_lat / |κ|.
+pub fn speed_limit_squared(track: &Track, limits: &Limits) -> Vec<f64> {
+    let mut out = Vec::with_capacity(track.sample_count());
+    let top2 = limits.max_speed_mps * limits.max_speed_mps;
+    for i in 0..track.sample_count() {
+        let s = track.s_m[i];
+        let mut cap2 = top2;
+        for z in &track.speed_zones {
+            if s >= z.start_m && s <= z.end_m {
+                cap2 = cap2.min(z.max_speed_mps * z.max_speed_mps);
+            }
+        }
+        let k = track.limit_curvature_per_m[i];
+        if k > 0.0 {
+            cap2 = cap2.min(limits.max_lateral_accel_mps2 / k);
+        }
+        out.push(cap2);
+    }
+    out
+}
+
+/// The minimum-time profile: standstill at both ends, and at every sample
+/// the speed limit, the acceleration limit (forward pass) and the braking
+/// limit (backward pass), each on v² so that a constant acceleration is exact:
+/// v²[i+1] = min(vlim²[i+1], v²[i] + 2 a ds), then
+/// v²[i] = min(v²[i], v²[i+1] + 2 d ds). Segment time 2 ds / (v[i] + v[i+1]).
+pub fn minimum_time(track: &Track, limits: &Limits) -> Result<Profile> {
+    limits.validate()?;
+    let mut u = speed_limit_squared(track, limits);
+    let n = track.segment_count();
+    let ds = track.step_m;
+    let (up, down) = (2.0 * limits.max_accel_mps2 * ds, 2.0 * limits.max_decel_mps2 * ds);
+    u[0] = 0.0;
+    u[n] = 0.0;
+    for i in 0..n {
+        u[i + 1] = u[i + 1].min(u[i] + up);
+    }
+    for i in (0..n).rev() {
+        u[i] = u[i].min(u[i + 1] + down);
+    }
+    let speed_mps: Vec<f64> = u.into_iter().map(f64::sqrt).collect();
+    let time_s = arrival_times(track, &speed_mps)?;
+    Ok(Profile { speed_mps, time_s })
+}
+
+/// Cumulative times for speeds at the samples: 2 ds / (v[i] + v[i+1]) per segment.
+fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>> {
+    let ds = track.step_m;
+    let mut time_s = Vec::with_capacity(speed_mps.len());
+    let mut t = 0.0;
+    time_s.push(t);
+    for i in 0..speed_mps.len() - 1 {
+        let sum = speed_mps[i] + speed_mps[i + 1];
+        if !(sum > 0.0) {
+            return Err(Error::Standstill {
+                route: RouteId::from(track.route_id.as_str()),
+                s0_m: track.s_m[i],
+                s1_m: track.s_m[i + 1],
+            });
+        }
+        t += 2.0 * ds / sum;
+        time_s.push(t);
+    }
+    Ok(time_s)
+}
+
+/// A driving given from outside: a simulator's or a measurement's speed trace.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged, deny_unknown_fields)]
+pub enum SpeedTrace {
+    /// Speed against distance travelled from the first stop.
+    Distance { s_m: Vec<f64>, speed_mps: Vec<f64> },
+    /// Speed against time; the distance is its trapezoidal integral.
+    Time { t_s: Vec<f64>, speed_mps: Vec<f64> },
+}
+
+/// How far a trace's distance may differ from the route length, relative.
+pub const TRACE_LENGTH_TOLERANCE: f64 = 0.01;
+
+/// Maps a speed trace onto the track's samples.
+///
+/// The trace's distance axis (from its first point) must cover the route
+/// length to within 1 % and is stretched to it exactly; the speed at each
+/// sample is interpolated linearly in distance. Times come from the speeds
+/// (2 ds / (v[i] + v[i+1])), so standing time inside the trace is not part of
+/// `time_s`: at standstill there is no traction power in this model.
+pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
+    let route = || RouteId::from(track.route_id.as_str());
+    let bad = |reason: String| Error::InvalidTrace { route: route(), reason };
+    let (axis_name, axis, speed) = match trace {
+        SpeedTrace::Distance { s_m, speed_mps } => ("s_m", s_m, speed_mps),
+        SpeedTrace::Time { t_s, speed_mps } => ("t_s", t_s, speed_mps),
+    };
+    if axis.len() != speed.len() {
+        return Err(bad(format!("{axis_name} has {} values, speed_mps has {}", axis.len(), speed.len())));
+    }
+    if axis.len() < 2 {
+        return Err(bad(format!("{} point(s) given, at least 2 are needed", axis.len())));
+    }
+    for (k, (&x, &v)) in axis.iter().zip(speed.iter()).enumerate() {
+        if !x.is_finite() {
+            return Err(bad(format!("{axis_name}[{k}] = {x} is not finite")));
+        }
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(bad(format!("speed_mps[{k}] = {v} must be finite and not negative")));
+        }
+        if k > 0 && x <= axis[k - 1] {
+            return Err(bad(format!("{axis_name}[{k}] = {x} does not increase from {}", axis[k - 1])));
+        }
+    }
+    // distance from the first point, with runs at standstill collapsed to one point
+    let mut dist = Vec::with_capacity(axis.len());
+    let mut vel = Vec::with_capacity(axis.len());
+    let mut d = 0.0;
+    for k in 0..axis.len() {
+        if k > 0 {
+            d = match trace {
+                SpeedTrace::Distance { .. } => axis[k] - axis[0],
+                SpeedTrace::Time { .. } => d + 0.5 * (speed[k - 1] + speed[k]) * (axis[k] - axis[k - 1]),
+            };
+        }
+        if dist.last() == Some(&d) {
+            continue;
+        }
+        dist.push(d);
+        vel.push(speed[k]);
+    }
+    let covered = *dist.last().unwrap();
+    if !((covered - track.length_m).abs() <= TRACE_LENGTH_TOLERANCE * track.length_m) {
+        return Err(bad(format!(
+            "it covers {covered:.3} m, the route is {:.3} m long (at most {} % apart)",
+            track.length_m,
+            TRACE_LENGTH_TOLERANCE * 100.0
+        )));
+    }
+    let stretch = track.length_m / covered;
+    let mut speed_mps = Vec::with_capacity(track.sample_count());
+    let mut k = 0;
+    for &s in &track.s_m {
+        let x = s / stretch;
+        while k + 2 < dist.len() && dist[k + 1] <= x {
+            k += 1;
+        }
+        let t = ((x - dist[k]) / (dist[k + 1] - dist[k])).clamp(0.0, 1.0);
+        speed_mps.push((1.0 - t) * vel[k] + t * vel[k + 1]);
+    }
+    let time_s = arrival_times(track, &speed_mps)?;
+    Ok(Profile { speed_mps, time_s })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Direction, Element, Route};
+    use approx::assert_relative_eq;
+
+    fn straight(length_m: f64, step_m: f64) -> Track {
+        Route::from_elements("s", vec![Element::line(length_m)]).sample(step_m).unwrap()
+    }
+
+    #[test]
+    fn trapezoid_500m_takes_60s() {
+        let track = straight(500.0, 0.1);
+        let p = minimum_time(&track, &Limits::default()).unwrap();
+        // 10 s up to 10 m/s over 50 m, 400 m at 10 m/s, 10 s down
+        assert_relative_eq!(p.total_time_s(), 60.0, max_relative = 1e-12);
+        assert_eq!(p.speed_mps.iter().cloned().fold(0.0, f64::max), 10.0);
+        assert_eq!(p.speed_mps[0], 0.0);
+        assert_eq!(*p.speed_mps.last().unwrap(), 0.0);
+    }
+
+    #[test]
+    fn triangle_closed_form() {
+        // 30 m cannot reach 10 m/s at 1 m/s²: v_peak = sqrt(a L), t = 2 sqrt(L / a)
+        for (len, step) in [(30.0, 0.1), (30.0, 0.03), (12.3, 0.1)] {
+            let track = straight(len, step);
+            let p = minimum_time(&track, &Limits::default()).unwrap();
+            let peak = p.speed_mps.iter().cloned().fold(0.0, f64::max);
+            // an even segment count has a sample at the peak; an odd one cuts the corner by half a step
+            if track.segment_count() % 2 == 0 {
+                assert_relative_eq!(peak, len.sqrt(), max_relative = 1e-12);
+                assert_relative_eq!(p.total_time_s(), 2.0 * len.sqrt(), max_relative = 1e-12);
+            } else {
+                assert!(peak < len.sqrt() && peak >= (len - 1.001 * track.step_m).sqrt(), "peak {peak}");
+                assert_relative_eq!(p.total_time_s(), 2.0 * len.sqrt(), max_relative = 1e-3);
+            }
+        }
+        // asymmetric: a = 1, d = 0.5; v² = 2 L a d / (a + d), t = v / a + v / d
+        let track = straight(30.0, 0.1);
+        let limits = Limits { max_decel_mps2: 0.5, ..Limits::default() };
+        let p = minimum_time(&track, &limits).unwrap();
+        let v = (2.0 * 30.0 * 0.5 / 1.5f64).sqrt();
+        assert_relative_eq!(p.total_time_s(), v / 1.0 + v / 0.5, max_relative = 1e-3);
+    }
+
+    #[test]
+    fn arc_is_driven_at_the_lateral_limit() {
+        let r = 20.0;
+        let track = Route::from_elements("a", vec![Element::arc(200.0, r, Direction::Left)]).sample(0.1).unwrap();
+        let p = minimum_time(&track, &Limits::default()).unwrap();
+        let v = (1.5 * r).sqrt();
+        assert_relative_eq!(p.speed_mps[1000], v, max_relative = 1e-12);
+        // trapezoid at v: t = L / v + v / a
+        assert_relative_eq!(p.total_time_s(), 200.0 / v + v, max_relative = 1e-9);
+    }
+
+    #[test]
+    fn zones_cap_the_speed() {
+        let mut track = straight(500.0, 0.1);
+        track.speed_zones.push(crate::geometry::SpeedZone { start_m: 200.0, end_m: 300.0, max_speed_mps: 5.0 });
+        let p = minimum_time(&track, &Limits::default()).unwrap();
+        assert_eq!(p.speed_mps[2500], 5.0);
+        assert_eq!(p.speed_mps[2000], 5.0);
+        assert_eq!(p.speed_mps[1000], 10.0);
+    }
+
+    #[test]
+    fn limits_are_validated() {
+        let track = straight(100.0, 0.1);
+        for (l, field) in [
+            (Limits { max_speed_mps: 0.0, ..Limits::default() }, "max_speed_mps = 0"),
+            (Limits { max_lateral_accel_mps2: f64::NAN, ..Limits::default() }, "max_lateral_accel_mps2 = NaN"),
+            (Limits { max_accel_mps2: -1.0, ..Limits::default() }, "max_accel_mps2 = -1"),
+            (Limits { max_decel_mps2: f64::INFINITY, ..Limits::default() }, "max_decel_mps2 = inf"),
+        ] {
+            let err = minimum_time(&track, &l).unwrap_err().to_string();
+            assert_eq!(err, format!("limits: {field} must be finite and positive"));
+        }
+    }
+
+    #[test]
+    fn a_distance_trace_maps_onto_the_samples() {
+        let track = straight(100.0, 0.1);
+        // a constant 5 m/s, recorded every 2 m, with a 0.5 % short distance axis
+        let s_m: Vec<f64> = (0..=50).map(|k| k as f64 * 2.0 * 0.995).collect();
+        let speed_mps = vec![5.0; 51];
+        let p = from_trace(&track, &SpeedTrace::Distance { s_m, speed_mps }).unwrap();
+        assert!(p.speed_mps.iter().all(|&v| (v - 5.0).abs() < 1e-12));
+        assert_relative_eq!(p.total_time_s(), 20.0, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn a_time_trace_integrates_to_distance() {
+        let track = straight(100.0, 0.1);
+        // the minimum-time trapezoid, as a simulator would log it at 10 ms, standing 3 s at the start
+        let mut t_s = vec![];
+        let mut speed_mps = vec![];
+        let t_total = 100.0 / 10.0 + 10.0; // 20 s
+        for k in 0..=2300 {
+            let t = k as f64 * 0.01;
+            let tt = (t - 3.0).max(0.0);
+            let v = if tt < 10.0 { tt } else { (t_total - tt).max(0.0).min(10.0) };
+            t_s.push(t);
+            speed_mps.push(v);
+        }
+        let p = from_trace(&track, &SpeedTrace::Time { t_s, speed_mps }).unwrap();
+        let q = minimum_time(&track, &Limits::default()).unwrap();
+        assert_relative_eq!(p.total_time_s(), q.total_time_s(), max_relative = 1e-3);
+        for (a, b) in p.speed_mps.iter().zip(&q.speed_mps).skip(10).take(980) {
+            assert!((a - b).abs() < 0.02, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn bad_traces_are_named() {
+        let track = straight(100.0, 0.1);
+        let err = |tr: SpeedTrace| from_trace(&track, &tr).unwrap_err().to_string();
+        assert_eq!(
+            err(SpeedTrace::Distance { s_m: vec![0.0, 50.0], speed_mps: vec![1.0] }),
+            "route \"s\": speed trace: s_m has 2 values, speed_mps has 1"
+        );
+        assert_eq!(
+            err(SpeedTrace::Distance { s_m: vec![0.0, 50.0, 40.0], speed_mps: vec![1.0; 3] }),
+            "route \"s\": speed trace: s_m[2] = 40 does not increase from 50"
+        );
+        assert_eq!(
+            err(SpeedTrace::Time { t_s: vec![0.0, 10.0], speed_mps: vec![1.0, -1.0] }),
+            "route \"s\": speed trace: speed_mps[1] = -1 must be finite and not negative"
+        );
+        assert_eq!(
+            err(SpeedTrace::Distance { s_m: vec![0.0, 50.0], speed_mps: vec![1.0; 2] }),
+            "route \"s\": speed trace: it covers 50.000 m, the route is 100.000 m long (at most 1 % apart)"
+        );
+        let e = err(SpeedTrace::Distance { s_m: vec![0.0, 50.0, 100.0], speed_mps: vec![0.0, 0.0, 0.0] });
+        assert_eq!(e, "route \"s\": the vehicle stands still between s = 0.00 m and s = 0.10 m, so it never arrives");
+    }
+}
