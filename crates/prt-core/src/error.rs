@@ -39,6 +39,12 @@ impl From<String> for RouteId {
     }
 }
 
+/// `x` with at most `decimals` decimals and no trailing zeros: 2.1, 34.25, 3.
+pub(crate) fn num(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_owned() } else { s }
+}
+
 /// Everything that can go wrong in prt-core.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -87,12 +93,14 @@ pub enum Error {
     InvalidParameter { field: &'static str, value: f64 },
 
     #[error(
-        "{route}: radius {radius_m:.3} m at s = {s_m:.1} m is below the loss map's smallest radius {min_radius_m} m"
+        "{route}: radius {} m at s = {} m is below the loss map's smallest radius {min_radius_m} m",
+        num(*radius_m, 3), num(*s_m, 1)
     )]
     CurvatureOutsideLossMap { route: RouteId, s_m: f64, radius_m: f64, min_radius_m: f64 },
 
     #[error(
-        "{route}: speed {speed_mps:.3} m/s at s = {s_m:.1} m is above the loss map's largest speed {max_speed_mps} m/s"
+        "{route}: speed {} m/s at s = {} m is above the loss map's largest speed {max_speed_mps} m/s",
+        num(*speed_mps, 3), num(*s_m, 1)
     )]
     SpeedOutsideLossMap { route: RouteId, s_m: f64, speed_mps: f64, max_speed_mps: f64 },
 

@@ -41,6 +41,7 @@ pub mod geometry;
 pub mod loss_map;
 pub mod power;
 pub mod profile;
+pub mod synth;
 pub mod vehicle;
 
 pub use batch::{DEFAULT_STEP_M, Driving, Settings, evaluate_route};
