@@ -54,3 +54,60 @@ pub fn evaluate_route(route: &Route, settings: &Settings, driving: &Driving, wit
     };
     power::evaluate(&track, &profile, &settings.vehicle, &settings.loss_map, settings.headwind_mps, with_trace)
 }
+
+/// One route's result in a batch: its place in the input, its id, and its
+/// evaluation or the error that stopped it.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub index: usize,
+    pub route_id: String,
+    pub result: Result<Evaluation>,
+}
+
+/// Evaluates every route on the current rayon pool, in input order. A route
+/// that failed to parse comes in as `Err((id, error))` and goes out as a
+/// failed outcome; one bad route never stops the others.
+pub fn evaluate_all(
+    routes: &[std::result::Result<Route, (String, crate::Error)>],
+    settings: &Settings,
+    with_trace: bool,
+) -> Vec<Outcome> {
+    use rayon::prelude::*;
+    routes
+        .par_iter()
+        .enumerate()
+        .map(|(index, route)| match route {
+            Ok(route) => Outcome {
+                index,
+                route_id: route.id.clone(),
+                result: evaluate_route(route, settings, &Driving::MinimumTime, with_trace),
+            },
+            Err((id, err)) => Outcome { index, route_id: id.clone(), result: Err(err.clone()) },
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth;
+
+    #[test]
+    fn batch_keeps_order_and_matches_one_by_one() {
+        let settings = Settings::default();
+        let mut routes: Vec<_> = synth::routes(40, 9, &Default::default()).into_iter().map(Ok).collect();
+        routes[7] = Err(("bad".to_owned(), crate::Error::NoElements { route: "bad".into() }));
+        let out = evaluate_all(&routes, &settings, false);
+        assert_eq!(out.len(), 40);
+        for (k, o) in out.iter().enumerate() {
+            assert_eq!(o.index, k);
+            match &routes[k] {
+                Ok(r) => {
+                    let one = evaluate_route(r, &settings, &Driving::MinimumTime, false).unwrap();
+                    assert_eq!(o.result.as_ref().unwrap().summary, one.summary);
+                }
+                Err(_) => assert!(o.result.is_err() && o.route_id == "bad"),
+            }
+        }
+    }
+}

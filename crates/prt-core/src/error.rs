@@ -64,6 +64,12 @@ pub enum Error {
     #[error("{route}: waypoint {index} has {found} coordinates, expected {expected} like waypoint 0")]
     WaypointDimension { route: RouteId, index: usize, found: usize, expected: usize },
 
+    #[error("{route} (#{index}): {reason}")]
+    InvalidRoute { route: RouteId, index: usize, reason: String },
+
+    #[error("{source_name}: {reason}")]
+    InvalidInput { source_name: String, reason: String },
+
     #[error("{route}: no elements given")]
     NoElements { route: RouteId },
 

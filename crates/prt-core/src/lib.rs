@@ -39,6 +39,7 @@ pub mod batch;
 pub mod error;
 pub mod geometry;
 pub mod loss_map;
+pub mod network;
 pub mod power;
 pub mod profile;
 pub mod synth;

@@ -106,7 +106,9 @@ pub fn route(index: usize, seed: u64, options: &SynthOptions) -> Route {
     let id = format!("synth-{index}");
     let mut route = Route::from_elements(id, els);
     if rng.chance(options.waypoint_share) {
-        let spacing = rng.uniform(4.0, 10.0);
+        // close enough on tight curves that the spline keeps the radius (within a few per cent)
+        let min_radius = route_min_radius_m(&route);
+        let spacing = rng.uniform(4.0, 10.0).min(0.4 * min_radius);
         let track = route.sample(spacing / 4.0).expect("synthesized elements are valid");
         let points = (0..track.sample_count())
             .step_by(4)
@@ -119,6 +121,18 @@ pub fn route(index: usize, seed: u64, options: &SynthOptions) -> Route {
     }
     route.max_speed_mps = max_speed;
     route
+}
+
+fn route_min_radius_m(route: &Route) -> f64 {
+    use crate::geometry::ElementKind;
+    let Geometry::Elements { elements, .. } = &route.geometry else { return f64::INFINITY };
+    elements
+        .iter()
+        .filter_map(|e| match e.kind {
+            ElementKind::Arc { radius_m, .. } => Some(radius_m),
+            _ => None,
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 #[cfg(test)]
@@ -136,6 +150,18 @@ mod tests {
         for r in &a {
             let t = r.sample(0.5).unwrap();
             assert!(t.length_m >= 45.0 && t.length_m <= 2100.0, "{} {}", r.id, t.length_m);
+        }
+    }
+
+    #[test]
+    fn synthesized_routes_stay_inside_the_loss_map() {
+        let settings = crate::Settings::default();
+        for r in routes(300, 1, &SynthOptions::default()) {
+            let track = r.sample(0.5).unwrap();
+            let worst = track.limit_curvature_per_m.iter().cloned().fold(0.0, f64::max);
+            assert!(worst <= 1.0 / 4.0, "{}: radius {} m", r.id, 1.0 / worst);
+            crate::evaluate_route(&r, &crate::Settings { step_m: 0.5, ..settings.clone() }, &crate::Driving::MinimumTime, false)
+                .unwrap();
         }
     }
 }
