@@ -17,7 +17,7 @@
 //! }
 //! ```
 //!
-//! Every key is optional except `routes`. Unknown keys are errors, so a typo
+//! Every key is optional except `routes`; `description` is free text for people. Unknown keys are errors, so a typo
 //! never falls back to a default. Each route is read on its own: a bad route
 //! gives an error for that route (with its id and index) and the others
 //! still run.
@@ -100,6 +100,10 @@ pub struct SettingsSpec {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InputFile {
+    /// Free text for people; not read.
+    #[serde(default)]
+    #[allow(dead_code)]
+    description: Option<String>,
     #[serde(default)]
     vehicle: Option<VehicleSpec>,
     #[serde(default)]

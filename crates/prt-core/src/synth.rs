@@ -9,7 +9,7 @@
 //! lower top speed of its own, and about half are given as waypoints (every
 //! 4–10 m along the same kind of alignment) instead of elements.
 
-use crate::geometry::{Direction, Element, Geometry, Route};
+use crate::geometry::{Direction, Element, ElementKind, Geometry, Route};
 
 /// SplitMix64: small, fast, and the same on every platform.
 #[derive(Debug, Clone)]
@@ -65,7 +65,7 @@ impl Default for SynthOptions {
 pub fn elements(rng: &mut Rng, target_m: f64) -> Vec<Element> {
     let mut out = Vec::new();
     let mut length = 0.0;
-    let mut push = |out: &mut Vec<Element>, e: Element, length: &mut f64| {
+    let push = |out: &mut Vec<Element>, e: Element, length: &mut f64| {
         *length += e.length_m;
         out.push(e);
     };
@@ -101,21 +101,42 @@ pub fn routes(count: usize, seed: u64, options: &SynthOptions) -> Vec<Route> {
 pub fn route(index: usize, seed: u64, options: &SynthOptions) -> Route {
     let mut rng = Rng::new(seed.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ index as u64);
     let target = rng.log_uniform(options.min_length_m, options.max_length_m);
-    let els = elements(&mut rng, target);
+    let els: Vec<Element> = elements(&mut rng, target)
+        .into_iter()
+        .map(|mut e| {
+            e.length_m = mm(e.length_m).max(0.001);
+            e.kind = match e.kind {
+                ElementKind::Arc { radius_m, direction } => ElementKind::Arc { radius_m: mm(radius_m), direction },
+                ElementKind::Clothoid { start_radius_m, end_radius_m, direction } => ElementKind::Clothoid {
+                    start_radius_m: start_radius_m.map(mm),
+                    end_radius_m: end_radius_m.map(mm),
+                    direction,
+                },
+                ElementKind::Line => ElementKind::Line,
+            };
+            e
+        })
+        .collect();
     let max_speed = rng.chance(0.2).then(|| rng.uniform(6.0, 10.0).round());
     let id = format!("synth-{index}");
     let mut route = Route::from_elements(id, els);
     if rng.chance(options.waypoint_share) {
-        // close enough on tight curves that the spline keeps the radius (within a few per cent)
-        let min_radius = route_min_radius_m(&route);
-        let spacing = rng.uniform(4.0, 10.0).min(0.4 * min_radius);
-        let track = route.sample(spacing / 4.0).expect("synthesized elements are valid");
-        let points = (0..track.sample_count())
-            .step_by(4)
-            .chain(std::iter::once(track.sample_count() - 1))
-            .map(|i| [track.x_m[i], track.y_m[i], track.z_m[i]])
-            .collect::<Vec<_>>();
-        let mut points = points;
+        // sparse on straights, dense enough on curves that the spline keeps the radius
+        let spacing = rng.uniform(4.0, 10.0);
+        let track = route.sample(0.25).expect("synthesized elements are valid");
+        let n = track.sample_count();
+        let mut points = vec![[0.0, 0.0, mm(track.z_m[0])]];
+        let mut last_s = 0.0;
+        for i in 1..n {
+            // the tightest curvature within one spacing ahead decides
+            let ahead = ((spacing / 0.25) as usize).min(n - 1 - i);
+            let k = track.limit_curvature_per_m[i..=i + ahead].iter().cloned().fold(0.0, f64::max);
+            let local = spacing.min(0.4 / k.max(1e-9));
+            if track.s_m[i] - last_s >= local || i == n - 1 {
+                points.push([mm(track.x_m[i]), mm(track.y_m[i]), mm(track.z_m[i])]);
+                last_s = track.s_m[i];
+            }
+        }
         points.dedup();
         route.geometry = Geometry::Waypoints(points);
     }
@@ -123,16 +144,9 @@ pub fn route(index: usize, seed: u64, options: &SynthOptions) -> Route {
     route
 }
 
-fn route_min_radius_m(route: &Route) -> f64 {
-    use crate::geometry::ElementKind;
-    let Geometry::Elements { elements, .. } = &route.geometry else { return f64::INFINITY };
-    elements
-        .iter()
-        .filter_map(|e| match e.kind {
-            ElementKind::Arc { radius_m, .. } => Some(radius_m),
-            _ => None,
-        })
-        .fold(f64::INFINITY, f64::min)
+/// Rounds to the millimetre, so a route written to JSON is short and reads back identical.
+fn mm(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
 }
 
 #[cfg(test)]

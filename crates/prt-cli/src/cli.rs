@@ -1,0 +1,67 @@
+//! The command line, as clap derives it.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// Traction power and energy of PRT vehicles on candidate routes.
+#[derive(Debug, Parser)]
+#[command(name = "prt-energy", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Evaluate every route of an input file: time, energy, peak and mean power.
+    Eval(EvalArgs),
+    /// Write N random but plausible candidate routes (deterministic for a seed).
+    Synth(SynthArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Input JSON file (settings and "routes").
+    pub input: PathBuf,
+    /// Write one CSV row per route here.
+    #[arg(long, value_name = "OUT")]
+    pub csv: Option<PathBuf>,
+    /// Write the same records as a JSON array here.
+    #[arg(long, value_name = "OUT")]
+    pub json: Option<PathBuf>,
+    /// Write one per-sample trace CSV per route into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub traces: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Sampling step along the track in m, overriding the file.
+    #[arg(long, value_name = "M")]
+    pub step: Option<f64>,
+    /// Head wind in m/s, overriding the file.
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub headwind: Option<f64>,
+    /// Print no table.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct SynthArgs {
+    /// How many routes.
+    #[arg(long, default_value_t = 100)]
+    pub routes: usize,
+    /// Seed of the generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Shortest route, m.
+    #[arg(long, default_value_t = 50.0)]
+    pub min_length: f64,
+    /// Longest route, m.
+    #[arg(long, default_value_t = 2000.0)]
+    pub max_length: f64,
+    /// Output JSON file.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+}

@@ -1,0 +1,291 @@
+//! Pure formatting: records for CSV and JSON, and the table for people.
+//! kW and kJ appear here only, and the names say so.
+
+use prt_core::batch::Outcome;
+use prt_core::{Summary, Trace};
+use serde::Serialize;
+
+/// One output row: a route's summary in kJ and kW, or its error.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Record {
+    pub route_id: String,
+    pub length_m: Option<f64>,
+    pub time_s: Option<f64>,
+    pub mean_speed_mps: Option<f64>,
+    pub max_speed_mps: Option<f64>,
+    pub max_lateral_accel_mps2: Option<f64>,
+    pub energy_net_kj: Option<f64>,
+    pub energy_motoring_kj: Option<f64>,
+    pub energy_braking_kj: Option<f64>,
+    pub energy_aero_kj: Option<f64>,
+    pub energy_loss_kj: Option<f64>,
+    pub energy_grade_kj: Option<f64>,
+    pub peak_power_kw: Option<f64>,
+    pub mean_power_kw: Option<f64>,
+    pub peak_factor: Option<f64>,
+    pub error: String,
+}
+
+/// The CSV header, in order.
+pub const CSV_COLUMNS: [&str; 16] = [
+    "route_id",
+    "length_m",
+    "time_s",
+    "mean_speed_mps",
+    "max_speed_mps",
+    "max_lateral_accel_mps2",
+    "energy_net_kj",
+    "energy_motoring_kj",
+    "energy_braking_kj",
+    "energy_aero_kj",
+    "energy_loss_kj",
+    "energy_grade_kj",
+    "peak_power_kw",
+    "mean_power_kw",
+    "peak_factor",
+    "error",
+];
+
+impl Record {
+    pub fn from_summary(s: &Summary) -> Record {
+        let kilo = |x: f64| Some(x / 1000.0);
+        Record {
+            route_id: s.route_id.clone(),
+            length_m: Some(s.length_m),
+            time_s: Some(s.time_s),
+            mean_speed_mps: Some(s.mean_speed_mps),
+            max_speed_mps: Some(s.max_speed_mps),
+            max_lateral_accel_mps2: Some(s.max_lateral_accel_mps2),
+            energy_net_kj: kilo(s.energy_net_j),
+            energy_motoring_kj: kilo(s.energy_motoring_j),
+            energy_braking_kj: kilo(s.energy_braking_j),
+            energy_aero_kj: kilo(s.energy_aero_j),
+            energy_loss_kj: kilo(s.energy_loss_j),
+            energy_grade_kj: kilo(s.energy_grade_j),
+            peak_power_kw: kilo(s.peak_power_w),
+            mean_power_kw: kilo(s.mean_power_w),
+            peak_factor: s.peak_factor.is_finite().then_some(s.peak_factor),
+            error: String::new(),
+        }
+    }
+
+    pub fn from_error(route_id: &str, error: &str) -> Record {
+        Record {
+            route_id: route_id.to_owned(),
+            length_m: None,
+            time_s: None,
+            mean_speed_mps: None,
+            max_speed_mps: None,
+            max_lateral_accel_mps2: None,
+            energy_net_kj: None,
+            energy_motoring_kj: None,
+            energy_braking_kj: None,
+            energy_aero_kj: None,
+            energy_loss_kj: None,
+            energy_grade_kj: None,
+            peak_power_kw: None,
+            mean_power_kw: None,
+            peak_factor: None,
+            error: error.to_owned(),
+        }
+    }
+
+    pub fn from_outcome(o: &Outcome) -> Record {
+        match &o.result {
+            Ok(e) => Record::from_summary(&e.summary),
+            Err(err) => Record::from_error(&o.route_id, &err.to_string()),
+        }
+    }
+
+    pub fn ok(&self) -> bool {
+        self.error.is_empty()
+    }
+}
+
+/// Up to this many routes the table has a row each; above it, totals and extremes.
+pub const TABLE_ROW_LIMIT: usize = 25;
+
+fn opt(x: Option<f64>, decimals: usize) -> String {
+    x.map_or_else(|| "-".to_owned(), |v| format!("{v:.decimals$}"))
+}
+
+/// The table printed to stdout.
+pub fn render_table(records: &[Record]) -> String {
+    let mut out = String::new();
+    let header = format!(
+        "{:<24} {:>9} {:>8} {:>7} {:>10} {:>9} {:>9} {:>6}\n",
+        "route", "length_m", "time_s", "v_mps", "energy_kJ", "peak_kW", "mean_kW", "peak/mean"
+    );
+    let row = |r: &Record| {
+        if r.ok() {
+            format!(
+                "{:<24} {:>9} {:>8} {:>7} {:>10} {:>9} {:>9} {:>6}\n",
+                truncate(&r.route_id, 24),
+                opt(r.length_m, 1),
+                opt(r.time_s, 1),
+                opt(r.mean_speed_mps, 2),
+                opt(r.energy_net_kj, 1),
+                opt(r.peak_power_kw, 2),
+                opt(r.mean_power_kw, 2),
+                opt(r.peak_factor, 1)
+            )
+        } else {
+            format!("{:<24} error: {}\n", truncate(&r.route_id, 24), r.error)
+        }
+    };
+    let ok: Vec<&Record> = records.iter().filter(|r| r.ok()).collect();
+    let failed = records.len() - ok.len();
+    if records.len() <= TABLE_ROW_LIMIT {
+        out.push_str(&header);
+        for r in records {
+            out.push_str(&row(r));
+        }
+    } else {
+        let extreme = |label: &str, key: fn(&Record) -> Option<f64>, out: &mut String| {
+            let by = |a: &&&Record, b: &&&Record| key(a).unwrap_or(0.0).total_cmp(&key(b).unwrap_or(0.0));
+            if let (Some(lo), Some(hi)) = (ok.iter().min_by(by), ok.iter().max_by(by)) {
+                out.push_str(&format!("lowest {label}:\n{}", row(lo)));
+                out.push_str(&format!("highest {label}:\n{}", row(hi)));
+            }
+        };
+        out.push_str(&header);
+        extreme("energy", |r| r.energy_net_kj, &mut out);
+        extreme("peak power", |r| r.peak_power_kw, &mut out);
+        extreme("energy per km", |r| Some(r.energy_net_kj? / r.length_m? * 1000.0), &mut out);
+        for r in records.iter().filter(|r| !r.ok()).take(5) {
+            out.push_str(&row(r));
+        }
+        if failed > 5 {
+            out.push_str(&format!("... and {} more failed routes (see the CSV's error column)\n", failed - 5));
+        }
+    }
+    let sum = |key: fn(&Record) -> Option<f64>| ok.iter().filter_map(|r| key(r)).sum::<f64>();
+    let (length, time, energy) = (sum(|r| r.length_m), sum(|r| r.time_s), sum(|r| r.energy_net_kj));
+    out.push_str(&format!(
+        "total: {} routes, {} ok, {} failed; {:.3} km, {:.1} s, {:.1} kJ ({:.1} kJ/km)\n",
+        records.len(),
+        ok.len(),
+        failed,
+        length / 1000.0,
+        time,
+        energy,
+        if length > 0.0 { energy / length * 1000.0 } else { 0.0 }
+    ));
+    out
+}
+
+fn truncate(s: &str, width: usize) -> String {
+    if s.chars().count() <= width {
+        s.to_owned()
+    } else {
+        let mut t: String = s.chars().take(width - 1).collect();
+        t.push('…');
+        t
+    }
+}
+
+/// The trace CSV header, in order.
+pub const TRACE_COLUMNS: [&str; 11] = [
+    "s_m",
+    "t_s",
+    "speed_mps",
+    "accel_mps2",
+    "curvature_per_m",
+    "grade",
+    "power_kinetic_kw",
+    "power_aero_kw",
+    "power_loss_kw",
+    "power_grade_kw",
+    "power_traction_kw",
+];
+
+/// One trace row per sample, powers in kW.
+pub fn trace_rows(trace: &Trace) -> impl Iterator<Item = [f64; 11]> + '_ {
+    (0..trace.len()).map(move |i| {
+        [
+            trace.s_m[i],
+            trace.t_s[i],
+            trace.speed_mps[i],
+            trace.accel_mps2[i],
+            trace.curvature_per_m[i],
+            trace.grade[i],
+            trace.power_kinetic_w[i] / 1000.0,
+            trace.power_aero_w[i] / 1000.0,
+            trace.power_loss_w[i] / 1000.0,
+            trace.power_grade_w[i] / 1000.0,
+            trace.power_traction_w[i] / 1000.0,
+        ]
+    })
+}
+
+/// A file name for a route's trace: the id with anything but letters,
+/// digits, '.', '-' and '_' replaced by '_'.
+pub fn trace_file_stem(route_id: &str) -> String {
+    let s: String = route_id.chars().map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' }).collect();
+    if s.is_empty() || s.starts_with('.') { format!("_{s}") } else { s }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(id: &str, energy_j: f64) -> Summary {
+        Summary {
+            route_id: id.into(),
+            length_m: 100.0,
+            time_s: 20.0,
+            mean_speed_mps: 5.0,
+            max_speed_mps: 8.0,
+            max_lateral_accel_mps2: 1.2,
+            max_accel_mps2: 1.0,
+            max_decel_mps2: 1.0,
+            energy_net_j: energy_j,
+            energy_motoring_j: energy_j,
+            energy_braking_j: 0.0,
+            energy_kinetic_j: 0.0,
+            energy_aero_j: 1000.0,
+            energy_loss_j: energy_j - 1000.0,
+            energy_grade_j: 0.0,
+            peak_power_w: 9000.0,
+            mean_power_w: energy_j / 20.0,
+            peak_factor: 9000.0 / (energy_j / 20.0),
+            sample_count: 1001,
+        }
+    }
+
+    #[test]
+    fn table_has_a_row_per_route_and_a_total() {
+        let records = vec![Record::from_summary(&summary("a", 50_000.0)), Record::from_error("b", "route \"b\": broken")];
+        let t = render_table(&records);
+        assert!(t.lines().nth(1).unwrap().starts_with("a "), "{t}");
+        assert!(t.contains("     50.0 "), "{t}");
+        assert!(t.contains("b                        error: route \"b\": broken"), "{t}");
+        assert!(t.ends_with("total: 2 routes, 1 ok, 1 failed; 0.100 km, 20.0 s, 50.0 kJ (500.0 kJ/km)\n"), "{t}");
+    }
+
+    #[test]
+    fn large_batches_show_extremes_not_rows() {
+        let records: Vec<Record> = (0..100).map(|k| Record::from_summary(&summary(&format!("r{k}"), 1000.0 * (k + 2) as f64))).collect();
+        let t = render_table(&records);
+        assert!(t.lines().count() < 20, "{t}");
+        assert!(t.contains("lowest energy:\nr0 "), "{t}");
+        assert!(t.contains("highest energy:\nr99 "), "{t}");
+    }
+
+    #[test]
+    fn records_carry_kilo_units_and_empty_fields_on_error() {
+        let r = Record::from_summary(&summary("a", 50_000.0));
+        assert_eq!(r.energy_net_kj, Some(50.0));
+        assert_eq!(r.peak_power_kw, Some(9.0));
+        let e = Record::from_error("x", "bad");
+        assert_eq!(e.energy_net_kj, None);
+        assert!(!e.ok());
+    }
+
+    #[test]
+    fn trace_names_are_safe() {
+        assert_eq!(trace_file_stem("A->B"), "A-_B");
+        assert_eq!(trace_file_stem("../etc"), "_.._etc");
+        assert_eq!(trace_file_stem(""), "_");
+    }
+}

@@ -1,0 +1,50 @@
+//! Output files written whole or not at all: to a temporary name beside the
+//! target, renamed into place when complete. `-` is standard output, and a
+//! target that is not a regular file (a pipe, /dev/stdout) is written
+//! directly, since it cannot be renamed over.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+
+/// Writes `path` through `fill`; on any error the partial file is removed.
+pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
+    if path == Path::new("-") {
+        let mut out = std::io::stdout().lock();
+        return fill(&mut out).and_then(|()| Ok(out.flush()?));
+    }
+    // an existing target: write beside what it really is (through symlinks)
+    let target = match std::fs::metadata(path) {
+        Ok(meta) if !meta.is_file() => {
+            let mut file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            return fill(&mut file).with_context(|| format!("cannot write {}", path.display()));
+        }
+        Ok(_) => std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned()),
+        Err(_) => path.to_owned(),
+    };
+    let tmp = temp_name(&target);
+    let file = File::create(&tmp).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut writer = BufWriter::new(file);
+    let written = fill(&mut writer).and_then(|()| {
+        writer.flush()?;
+        writer.get_ref().sync_all()?;
+        Ok(())
+    });
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e.context(format!("cannot write {}", path.display())));
+    }
+    drop(writer);
+    std::fs::rename(&tmp, &target).with_context(|| format!("cannot move {} into place", path.display()))?;
+    Ok(())
+}
+
+fn temp_name(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.partial-{}", std::process::id()))
+}
