@@ -17,8 +17,16 @@ fn example(name: &str) -> PathBuf {
 }
 
 fn run(cmd: &mut Command) -> (i32, String, String) {
-    let Output { status, stdout, stderr } = cmd.output().expect("the binary runs");
-    (status.code().unwrap_or(-1), String::from_utf8_lossy(&stdout).into_owned(), String::from_utf8_lossy(&stderr).into_owned())
+    let Output {
+        status,
+        stdout,
+        stderr,
+    } = cmd.output().expect("the binary runs");
+    (
+        status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&stdout).into_owned(),
+        String::from_utf8_lossy(&stderr).into_owned(),
+    )
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
@@ -37,7 +45,10 @@ fn eval_prints_a_table_for_the_shipped_examples() {
 
     let (code, out, _) = run(bin().arg("eval").arg(example("paper-test-section.json")));
     assert_eq!(code, 0);
-    assert!(out.contains("paper-test-section") && out.contains("146.8"), "{out}");
+    assert!(
+        out.contains("paper-test-section") && out.contains("146.8"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -45,7 +56,14 @@ fn csv_has_the_documented_columns_and_a_row_per_route() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("out.csv");
     let json = dir.path().join("out.json");
-    let (code, _, err) = run(bin().arg("eval").arg(example("paper-test-section.json")).arg("--csv").arg(&csv).arg("--json").arg(&json).arg("-q"));
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(example("paper-test-section.json"))
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--json")
+        .arg(&json)
+        .arg("-q"));
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
@@ -61,11 +79,15 @@ fn csv_has_the_documented_columns_and_a_row_per_route() {
     assert_eq!(row[15], "");
     assert!(lines.next().is_none());
     // the JSON holds the same record
-    let records: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let records: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(records[0]["route_id"], "paper-test-section");
     assert_eq!(records[0]["time_s"].as_f64().unwrap().to_string(), row[2]);
     // no temporary files left behind
-    let names: Vec<String> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     assert_eq!(names.len(), 2, "{names:?}");
 }
 
@@ -85,9 +107,18 @@ fn a_failed_route_does_not_stop_the_others() {
     let csv = dir.path().join("out.csv");
     let (code, out, err) = run(bin().arg("eval").arg(&input).arg("--csv").arg(&csv));
     assert_eq!(code, 1, "{out}{err}");
-    assert!(err.contains("route \"tight\" (#1): route \"tight\": radius 2 m at s = 30"), "{err}");
-    assert!(err.contains("below the loss map's smallest radius 3 m"), "{err}");
-    assert!(err.contains("route \"typo\" (#2)") && err.contains("unknown field `lenght_m`"), "{err}");
+    assert!(
+        err.contains("route \"tight\" (#1): route \"tight\": radius 2 m at s = 30"),
+        "{err}"
+    );
+    assert!(
+        err.contains("below the loss map's smallest radius 3 m"),
+        "{err}"
+    );
+    assert!(
+        err.contains("route \"typo\" (#2)") && err.contains("unknown field `lenght_m`"),
+        "{err}"
+    );
     let mut reader = csv::Reader::from_path(&csv).unwrap();
     let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
     let ids: Vec<&str> = rows.iter().map(|r| &r[0]).collect();
@@ -103,9 +134,21 @@ fn a_failed_route_does_not_stop_the_others() {
 fn unusable_input_exits_2_with_a_message() {
     let dir = tempfile::tempdir().unwrap();
     let cases = [
-        ("truncated.json", r#"{"routes": [{"id": "a", "#, "truncated.json: EOF while parsing"),
-        ("unknown.json", r#"{"routes": [], "stepm": 0.2}"#, "unknown field `stepm`"),
-        ("limits.json", r#"{"routes": [], "limits": {"max_speed_mps": -3}}"#, "limits: max_speed_mps = -3 must be finite and positive"),
+        (
+            "truncated.json",
+            r#"{"routes": [{"id": "a", "#,
+            "truncated.json: EOF while parsing",
+        ),
+        (
+            "unknown.json",
+            r#"{"routes": [], "stepm": 0.2}"#,
+            "unknown field `stepm`",
+        ),
+        (
+            "limits.json",
+            r#"{"routes": [], "limits": {"max_speed_mps": -3}}"#,
+            "limits: max_speed_mps = -3 must be finite and positive",
+        ),
         ("empty.json", "", "EOF while parsing"),
     ];
     for (name, text, want) in cases {
@@ -116,16 +159,27 @@ fn unusable_input_exits_2_with_a_message() {
     }
     let (code, _, err) = run(bin().arg("eval").arg(dir.path().join("missing.json")));
     assert_eq!(code, 2);
-    assert!(err.contains("cannot read") && err.contains("missing.json"), "{err}");
+    assert!(
+        err.contains("cannot read") && err.contains("missing.json"),
+        "{err}"
+    );
 }
 
 #[test]
 fn an_unwritable_output_is_an_error_and_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("no-such-dir").join("out.csv");
-    let (code, _, err) = run(bin().arg("eval").arg(example("fig8.json")).arg("--csv").arg(&target).arg("-q"));
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(example("fig8.json"))
+        .arg("--csv")
+        .arg(&target)
+        .arg("-q"));
     assert_eq!(code, 2);
-    assert!(err.contains("cannot write") && err.contains("out.csv"), "{err}");
+    assert!(
+        err.contains("cannot write") && err.contains("out.csv"),
+        "{err}"
+    );
     assert!(!dir.path().join("no-such-dir").exists());
 }
 
@@ -133,7 +187,14 @@ fn an_unwritable_output_is_an_error_and_leaves_nothing() {
 fn traces_hold_every_sample() {
     let dir = tempfile::tempdir().unwrap();
     let traces = dir.path().join("traces");
-    let (code, _, err) = run(bin().arg("eval").arg(example("fig8.json")).arg("--traces").arg(&traces).arg("--step").arg("0.05").arg("-q"));
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(example("fig8.json"))
+        .arg("--traces")
+        .arg(&traces)
+        .arg("--step")
+        .arg("0.05")
+        .arg("-q"));
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(traces.join("fig8-R5.csv")).unwrap();
     let mut lines = text.lines();
@@ -141,7 +202,9 @@ fn traces_hold_every_sample() {
         lines.next().unwrap(),
         "s_m,t_s,speed_mps,accel_mps2,curvature_per_m,grade,power_kinetic_kw,power_aero_kw,power_loss_kw,power_grade_kw,power_traction_kw"
     );
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
     // 2 pi 5 m at 0.05 m: 628 segments, 629 samples
     assert_eq!(rows.len(), 629);
     assert_eq!(rows[0][0], 0.0);
@@ -154,27 +217,69 @@ fn traces_hold_every_sample() {
 
 #[test]
 fn step_and_headwind_flags_override_the_file() {
-    let calm = run(bin().arg("eval").arg(example("paper-test-section.json")).arg("--json").arg("-").arg("-q"));
-    let windy = run(bin().arg("eval").arg(example("paper-test-section.json")).arg("--json").arg("-").arg("-q").arg("--headwind").arg("5"));
-    let energy = |out: &str| serde_json::from_str::<serde_json::Value>(out).unwrap()[0]["energy_aero_kj"].as_f64().unwrap();
-    assert!(energy(&windy.1) > 2.0 * energy(&calm.1), "{} vs {}", windy.1, calm.1);
-    let (code, _, err) = run(bin().arg("eval").arg(example("fig8.json")).arg("--step").arg("0").arg("-q"));
+    let calm = run(bin()
+        .arg("eval")
+        .arg(example("paper-test-section.json"))
+        .arg("--json")
+        .arg("-")
+        .arg("-q"));
+    let windy = run(bin()
+        .arg("eval")
+        .arg(example("paper-test-section.json"))
+        .arg("--json")
+        .arg("-")
+        .arg("-q")
+        .arg("--headwind")
+        .arg("5"));
+    let energy = |out: &str| {
+        serde_json::from_str::<serde_json::Value>(out).unwrap()[0]["energy_aero_kj"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        energy(&windy.1) > 2.0 * energy(&calm.1),
+        "{} vs {}",
+        windy.1,
+        calm.1
+    );
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(example("fig8.json"))
+        .arg("--step")
+        .arg("0")
+        .arg("-q"));
     assert_eq!(code, 1);
-    assert!(err.contains("step_m = 0 must be finite and positive"), "{err}");
+    assert!(
+        err.contains("step_m = 0 must be finite and positive"),
+        "{err}"
+    );
 }
 
 #[test]
 fn synth_is_deterministic_for_a_seed() {
     let dir = tempfile::tempdir().unwrap();
-    let (a, b, c) = (dir.path().join("a.json"), dir.path().join("b.json"), dir.path().join("c.json"));
+    let (a, b, c) = (
+        dir.path().join("a.json"),
+        dir.path().join("b.json"),
+        dir.path().join("c.json"),
+    );
     for (path, seed) in [(&a, "4"), (&b, "4"), (&c, "5")] {
-        let (code, _, err) = run(bin().args(["synth", "--routes", "30", "--seed", seed, "-o"]).arg(path));
+        let (code, _, err) = run(bin()
+            .args(["synth", "--routes", "30", "--seed", seed, "-o"])
+            .arg(path));
         assert_eq!(code, 0, "{err}");
     }
     let read = |p: &Path| std::fs::read_to_string(p).unwrap();
     assert_eq!(read(&a), read(&b));
     assert_ne!(read(&a), read(&c));
-    let (code, out, err) = run(bin().arg("eval").arg(&a).arg("-q").arg("--step").arg("0.5").arg("--json").arg("-"));
+    let (code, out, err) = run(bin()
+        .arg("eval")
+        .arg(&a)
+        .arg("-q")
+        .arg("--step")
+        .arg("0.5")
+        .arg("--json")
+        .arg("-"));
     assert_eq!(code, 0, "{err}");
     let records: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(records.as_array().unwrap().len(), 30);
@@ -183,7 +288,17 @@ fn synth_is_deterministic_for_a_seed() {
 #[test]
 fn a_device_target_is_written_not_replaced() {
     use std::os::unix::fs::FileTypeExt;
-    let (code, _, err) = run(bin().arg("eval").arg(example("fig8.json")).arg("--csv").arg("/dev/null").arg("-q"));
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(example("fig8.json"))
+        .arg("--csv")
+        .arg("/dev/null")
+        .arg("-q"));
     assert_eq!(code, 0, "{err}");
-    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+    assert!(
+        std::fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device()
+    );
 }

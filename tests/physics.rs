@@ -4,30 +4,47 @@
 use approx::assert_relative_eq;
 use prt_core::synth::{self, SynthOptions};
 use prt_core::vehicle::GRAVITY_MPS2;
-use prt_core::{Direction, Driving, Element, Limits, Route, Settings, evaluate_route, minimum_time, power};
+use prt_core::{
+    Direction, Driving, Element, Limits, Route, Settings, evaluate_route, minimum_time, power,
+};
 
 fn summary(route: &Route, settings: &Settings) -> prt_core::Summary {
-    evaluate_route(route, settings, &Driving::MinimumTime, false).unwrap().summary
+    evaluate_route(route, settings, &Driving::MinimumTime, false)
+        .unwrap()
+        .summary
 }
 
 #[test]
 fn paper_fig8_two_opposite_semicircles_at_2_74_mps() {
     let r = 5.0;
     let half = std::f64::consts::PI * r;
-    let route = Route::from_elements("fig8", vec![Element::arc(half, r, Direction::Left), Element::arc(half, r, Direction::Right)]);
+    let route = Route::from_elements(
+        "fig8",
+        vec![
+            Element::arc(half, r, Direction::Left),
+            Element::arc(half, r, Direction::Right),
+        ],
+    );
     let track = route.sample(0.1).unwrap();
     let profile = minimum_time(&track, &Limits::default()).unwrap();
     let v_curve = (1.5f64 * r).sqrt();
     assert_eq!((v_curve * 100.0).round() / 100.0, 2.74);
     let n = track.segment_count();
     // up to speed in v²/2a = 3.75 m, then the whole curve at sqrt(a_lat R)
-    let cruising: Vec<f64> = (0..=n).filter(|&i| track.s_m[i] > 3.8 && track.s_m[i] < 2.0 * half - 3.8).map(|i| profile.speed_mps[i]).collect();
+    let cruising: Vec<f64> = (0..=n)
+        .filter(|&i| track.s_m[i] > 3.8 && track.s_m[i] < 2.0 * half - 3.8)
+        .map(|i| profile.speed_mps[i])
+        .collect();
     assert!(cruising.iter().all(|&v| (v - v_curve).abs() < 1e-12));
     let s = summary(&route, &Settings::default());
     assert_relative_eq!(s.max_speed_mps, v_curve, max_relative = 1e-12);
     assert_relative_eq!(s.max_lateral_accel_mps2, 1.5, max_relative = 1e-12);
     // trapezoid at v_curve with a = d = 1; the knee at 3.75 m falls between samples
-    assert_relative_eq!(s.time_s, 2.0 * half / v_curve + v_curve, max_relative = 1e-5);
+    assert_relative_eq!(
+        s.time_s,
+        2.0 * half / v_curve + v_curve,
+        max_relative = 1e-5
+    );
 }
 
 #[test]
@@ -42,7 +59,11 @@ fn trapezoid_energy_on_a_flat_straight_in_closed_form() {
     assert!(s.energy_aero_j > cruise_aero && s.energy_aero_j < cruise_aero * 1.3);
     // the ramps: aero ∫ k v³ dt with v = t over 10 s, twice: 2 k 10⁴ / 4
     let k = settings.vehicle.drag_factor_kgpm();
-    assert_relative_eq!(s.energy_aero_j, cruise_aero + 2.0 * k * 1e4 / 4.0, max_relative = 1e-5);
+    assert_relative_eq!(
+        s.energy_aero_j,
+        cruise_aero + 2.0 * k * 1e4 / 4.0,
+        max_relative = 1e-5
+    );
     // peak: accelerating at 10 m/s: m k_W a v + aero + loss
     let peak = settings.vehicle.effective_mass_kg() * 1.0 * 10.0 + 1224.8 + 7811.2;
     assert_relative_eq!(s.peak_power_w, peak, max_relative = 2e-3);
@@ -51,26 +72,51 @@ fn trapezoid_energy_on_a_flat_straight_in_closed_form() {
 
 #[test]
 fn grade_energy_is_m_g_dz() {
-    let route = Route::from_elements("g", vec![Element::line(300.0).with_grade_permille(30.0), Element::line(100.0).with_grade_permille(-10.0)]);
+    let route = Route::from_elements(
+        "g",
+        vec![
+            Element::line(300.0).with_grade_permille(30.0),
+            Element::line(100.0).with_grade_permille(-10.0),
+        ],
+    );
     let settings = Settings::default();
     let s = summary(&route, &settings);
-    assert_relative_eq!(s.energy_grade_j, settings.vehicle.mass_kg * GRAVITY_MPS2 * 8.0, max_relative = 1e-12);
+    assert_relative_eq!(
+        s.energy_grade_j,
+        settings.vehicle.mass_kg * GRAVITY_MPS2 * 8.0,
+        max_relative = 1e-12
+    );
 }
 
 #[test]
 fn head_wind_costs_energy() {
     let route = Route::from_elements("w", vec![Element::line(300.0)]);
     let calm = summary(&route, &Settings::default());
-    let windy = summary(&route, &Settings { headwind_mps: 25.0 / 3.6, ..Settings::default() });
+    let windy = summary(
+        &route,
+        &Settings {
+            headwind_mps: 25.0 / 3.6,
+            ..Settings::default()
+        },
+    );
     assert!(windy.energy_aero_j > 2.0 * calm.energy_aero_j);
     assert_eq!(windy.energy_loss_j, calm.energy_loss_j);
 }
 
 fn generated(count: usize, seed: u64) -> Vec<Route> {
-    synth::routes(count, seed, &SynthOptions { min_length_m: 40.0, max_length_m: 600.0, waypoint_share: 0.5 })
+    synth::routes(
+        count,
+        seed,
+        &SynthOptions {
+            min_length_m: 40.0,
+            max_length_m: 600.0,
+            waypoint_share: 0.5,
+        },
+    )
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)] // the arrays of one sample are indexed together
 fn invariants_over_generated_routes() {
     let settings = Settings::default();
     let lim = settings.limits;
@@ -78,44 +124,89 @@ fn invariants_over_generated_routes() {
         let id = route.id.clone();
         let track = route.sample(settings.step_m).unwrap();
         let profile = minimum_time(&track, &lim).unwrap();
-        let eval = power::evaluate(&track, &profile, &settings.vehicle, &settings.loss_map, 0.0, true).unwrap();
+        let eval = power::evaluate(
+            &track,
+            &profile,
+            &settings.vehicle,
+            &settings.loss_map,
+            0.0,
+            true,
+        )
+        .unwrap();
         let (s, tr) = (&eval.summary, eval.trace.as_ref().unwrap());
-        let top = route.max_speed_mps.unwrap_or(lim.max_speed_mps).min(lim.max_speed_mps);
+        let top = route
+            .max_speed_mps
+            .unwrap_or(lim.max_speed_mps)
+            .min(lim.max_speed_mps);
         let v = &profile.speed_mps;
         assert_eq!(v[0], 0.0, "{id}");
         assert_eq!(*v.last().unwrap(), 0.0, "{id}");
         for i in 0..track.sample_count() {
             // no limit ever exceeded
-            assert!(v[i] <= top * (1.0 + 1e-12), "{id}: speed {} at {}", v[i], track.s_m[i]);
+            assert!(
+                v[i] <= top * (1.0 + 1e-12),
+                "{id}: speed {} at {}",
+                v[i],
+                track.s_m[i]
+            );
             let lat = v[i] * v[i] * track.limit_curvature_per_m[i];
-            assert!(lat <= lim.max_lateral_accel_mps2 * (1.0 + 1e-12), "{id}: lateral {lat} at {}", track.s_m[i]);
+            assert!(
+                lat <= lim.max_lateral_accel_mps2 * (1.0 + 1e-12),
+                "{id}: lateral {lat} at {}",
+                track.s_m[i]
+            );
             // the parts sum to the total
-            let sum = tr.power_kinetic_w[i] + tr.power_aero_w[i] + tr.power_loss_w[i] + tr.power_grade_w[i];
-            assert!((sum - tr.power_traction_w[i]).abs() <= 1e-9 * tr.power_traction_w[i].abs().max(1.0), "{id}");
+            let sum = tr.power_kinetic_w[i]
+                + tr.power_aero_w[i]
+                + tr.power_loss_w[i]
+                + tr.power_grade_w[i];
+            assert!(
+                (sum - tr.power_traction_w[i]).abs()
+                    <= 1e-9 * tr.power_traction_w[i].abs().max(1.0),
+                "{id}"
+            );
         }
         for i in 0..track.segment_count() {
             let a = tr.accel_mps2[i];
-            assert!(a <= lim.max_accel_mps2 * (1.0 + 1e-9) && -a <= lim.max_decel_mps2 * (1.0 + 1e-9), "{id}: accel {a}");
+            assert!(
+                a <= lim.max_accel_mps2 * (1.0 + 1e-9) && -a <= lim.max_decel_mps2 * (1.0 + 1e-9),
+                "{id}: accel {a}"
+            );
         }
         assert!(s.max_lateral_accel_mps2 <= lim.max_lateral_accel_mps2 * (1.0 + 1e-12));
         // the trace holds the energy: Σ P (t[i+1] - t[i])
-        let from_trace: f64 = (0..track.segment_count()).map(|i| tr.power_traction_w[i] * (tr.t_s[i + 1] - tr.t_s[i])).sum();
+        let from_trace: f64 = (0..track.segment_count())
+            .map(|i| tr.power_traction_w[i] * (tr.t_s[i + 1] - tr.t_s[i]))
+            .sum();
         assert_relative_eq!(from_trace, s.energy_net_j, max_relative = 1e-9);
         // net kinetic energy is zero between two stops
-        assert!(s.energy_kinetic_j.abs() <= 1e-9 * s.energy_motoring_j, "{id}: {}", s.energy_kinetic_j);
+        assert!(
+            s.energy_kinetic_j.abs() <= 1e-9 * s.energy_motoring_j,
+            "{id}: {}",
+            s.energy_kinetic_j
+        );
         // energy_net is the work of the resistance forces, computed here independently: Σ W(vm) ds
         let veh = &settings.vehicle;
         let mut work = 0.0;
         for i in 0..track.segment_count() {
             let vm = 0.5 * (v[i] + v[i + 1]);
             let drag = veh.drag_factor_kgpm() * vm * vm;
-            let turn = settings.loss_map.power_loss_w(vm, track.segment_curvature_per_m[i]).unwrap() / vm;
-            let slope = veh.mass_kg * GRAVITY_MPS2 * (track.z_m[i + 1] - track.z_m[i]) / track.step_m;
+            let turn = settings
+                .loss_map
+                .power_loss_w(vm, track.segment_curvature_per_m[i])
+                .unwrap()
+                / vm;
+            let slope =
+                veh.mass_kg * GRAVITY_MPS2 * (track.z_m[i + 1] - track.z_m[i]) / track.step_m;
             work += (drag + turn + slope) * track.step_m;
         }
         assert_relative_eq!(s.energy_net_j, work, max_relative = 1e-9);
         assert!(s.energy_braking_j <= 0.0 && s.energy_motoring_j >= s.energy_net_j);
-        assert_relative_eq!(s.energy_motoring_j + s.energy_braking_j, s.energy_net_j, max_relative = 1e-12);
+        assert_relative_eq!(
+            s.energy_motoring_j + s.energy_braking_j,
+            s.energy_net_j,
+            max_relative = 1e-12
+        );
         assert_relative_eq!(
             s.energy_net_j,
             s.energy_kinetic_j + s.energy_aero_j + s.energy_loss_j + s.energy_grade_j,
@@ -127,30 +218,74 @@ fn invariants_over_generated_routes() {
 #[test]
 fn halving_the_step_converges() {
     let settings = Settings::default();
-    let fine = Settings { step_m: 0.05, ..Settings::default() };
+    let fine = Settings {
+        step_m: 0.05,
+        ..Settings::default()
+    };
     let mut worst = [0.0f64; 3];
     for route in generated(25, 5) {
         let a = summary(&route, &settings);
         let b = summary(&route, &fine);
         let rel = |x: f64, y: f64| ((x - y) / y).abs();
-        let d = [rel(a.time_s, b.time_s), rel(a.energy_net_j, b.energy_net_j), rel(a.peak_power_w, b.peak_power_w)];
-        assert!(d[0] < 1e-3, "{}: time {} vs {}", route.id, a.time_s, b.time_s);
-        assert!(d[1] < 1e-3, "{}: energy {} vs {}", route.id, a.energy_net_j, b.energy_net_j);
-        assert!(d[2] < 1e-2, "{}: peak {} vs {}", route.id, a.peak_power_w, b.peak_power_w);
+        let d = [
+            rel(a.time_s, b.time_s),
+            rel(a.energy_net_j, b.energy_net_j),
+            rel(a.peak_power_w, b.peak_power_w),
+        ];
+        assert!(
+            d[0] < 1e-3,
+            "{}: time {} vs {}",
+            route.id,
+            a.time_s,
+            b.time_s
+        );
+        assert!(
+            d[1] < 1e-3,
+            "{}: energy {} vs {}",
+            route.id,
+            a.energy_net_j,
+            b.energy_net_j
+        );
+        assert!(
+            d[2] < 1e-2,
+            "{}: peak {} vs {}",
+            route.id,
+            a.peak_power_w,
+            b.peak_power_w
+        );
         for k in 0..3 {
             worst[k] = worst[k].max(d[k]);
         }
     }
-    println!("worst relative change 0.1 -> 0.05 m: time {:.2e}, energy {:.2e}, peak {:.2e}", worst[0], worst[1], worst[2]);
+    println!(
+        "worst relative change 0.1 -> 0.05 m: time {:.2e}, energy {:.2e}, peak {:.2e}",
+        worst[0], worst[1], worst[2]
+    );
 }
 
 #[test]
 fn yaw_power_at_a_curvature_jump_converges() {
     // a line straight into an R = 10 m arc, no transition
-    let route = Route::from_elements("jump", vec![Element::line(30.0), Element::arc(20.0, 10.0, Direction::Left), Element::line(30.0)]);
+    let route = Route::from_elements(
+        "jump",
+        vec![
+            Element::line(30.0),
+            Element::arc(20.0, 10.0, Direction::Left),
+            Element::line(30.0),
+        ],
+    );
     let peaks: Vec<f64> = [0.1, 0.05, 0.025, 0.0125]
         .iter()
-        .map(|&step| summary(&route, &Settings { step_m: step, ..Settings::default() }).peak_power_w)
+        .map(|&step| {
+            summary(
+                &route,
+                &Settings {
+                    step_m: step,
+                    ..Settings::default()
+                },
+            )
+            .peak_power_w
+        })
         .collect();
     for w in peaks.windows(2) {
         assert!(((w[0] - w[1]) / w[1]).abs() < 1e-2, "{peaks:?}");
@@ -159,18 +294,62 @@ fn yaw_power_at_a_curvature_jump_converges() {
 
 #[test]
 fn outside_the_loss_map_names_route_position_and_value() {
-    let route = Route::from_elements("r17", vec![Element::line(34.2), Element::arc(5.0, 2.1, Direction::Right), Element::line(10.0)]);
-    let err = evaluate_route(&route, &Settings::default(), &Driving::MinimumTime, false).unwrap_err();
-    assert_eq!(err.to_string(), "route \"r17\": radius 2.1 m at s = 34.2 m is below the loss map's smallest radius 3 m");
-    assert!(matches!(err, prt_core::Error::CurvatureOutsideLossMap { .. }));
+    let route = Route::from_elements(
+        "r17",
+        vec![
+            Element::line(34.2),
+            Element::arc(5.0, 2.1, Direction::Right),
+            Element::line(10.0),
+        ],
+    );
+    let err =
+        evaluate_route(&route, &Settings::default(), &Driving::MinimumTime, false).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "route \"r17\": radius 2.1 m at s = 34.2 m is below the loss map's smallest radius 3 m"
+    );
+    assert!(matches!(
+        err,
+        prt_core::Error::CurvatureOutsideLossMap { .. }
+    ));
 
-    let fast = Settings { limits: Limits { max_speed_mps: 20.0, ..Limits::default() }, ..Settings::default() };
-    let err = evaluate_route(&Route::from_elements("r18", vec![Element::line(500.0)]), &fast, &Driving::MinimumTime, false).unwrap_err();
-    assert!(err.to_string().starts_with("route \"r18\": speed 15.0"), "{err}");
-    assert!(err.to_string().ends_with("m is above the loss map's largest speed 15 m/s"), "{err}");
+    let fast = Settings {
+        limits: Limits {
+            max_speed_mps: 20.0,
+            ..Limits::default()
+        },
+        ..Settings::default()
+    };
+    let err = evaluate_route(
+        &Route::from_elements("r18", vec![Element::line(500.0)]),
+        &fast,
+        &Driving::MinimumTime,
+        false,
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().starts_with("route \"r18\": speed 15.0"),
+        "{err}"
+    );
+    assert!(
+        err.to_string()
+            .ends_with("m is above the loss map's largest speed 15 m/s"),
+        "{err}"
+    );
 
     // the opt-in extrapolates instead
-    let lenient = Settings { loss_map: prt_core::LossMap::eco_mobility().with_out_of_range(prt_core::OutOfRange::Extrapolate), ..fast };
-    let s = evaluate_route(&Route::from_elements("r18", vec![Element::line(500.0)]), &lenient, &Driving::MinimumTime, false).unwrap().summary;
+    let lenient = Settings {
+        loss_map: prt_core::LossMap::eco_mobility()
+            .with_out_of_range(prt_core::OutOfRange::Extrapolate),
+        ..fast
+    };
+    let s = evaluate_route(
+        &Route::from_elements("r18", vec![Element::line(500.0)]),
+        &lenient,
+        &Driving::MinimumTime,
+        false,
+    )
+    .unwrap()
+    .summary;
     assert_eq!(s.max_speed_mps, 20.0);
 }

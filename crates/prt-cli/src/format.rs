@@ -142,7 +142,9 @@ pub fn render_table(records: &[Record]) -> String {
         }
     } else {
         let extreme = |label: &str, key: fn(&Record) -> Option<f64>, out: &mut String| {
-            let by = |a: &&&Record, b: &&&Record| key(a).unwrap_or(0.0).total_cmp(&key(b).unwrap_or(0.0));
+            let by = |a: &&&Record, b: &&&Record| {
+                key(a).unwrap_or(0.0).total_cmp(&key(b).unwrap_or(0.0))
+            };
             if let (Some(lo), Some(hi)) = (ok.iter().min_by(by), ok.iter().max_by(by)) {
                 out.push_str(&format!("lowest {label}:\n{}", row(lo)));
                 out.push_str(&format!("highest {label}:\n{}", row(hi)));
@@ -151,16 +153,27 @@ pub fn render_table(records: &[Record]) -> String {
         out.push_str(&header);
         extreme("energy", |r| r.energy_net_kj, &mut out);
         extreme("peak power", |r| r.peak_power_kw, &mut out);
-        extreme("energy per km", |r| Some(r.energy_net_kj? / r.length_m? * 1000.0), &mut out);
+        extreme(
+            "energy per km",
+            |r| Some(r.energy_net_kj? / r.length_m? * 1000.0),
+            &mut out,
+        );
         for r in records.iter().filter(|r| !r.ok()).take(5) {
             out.push_str(&row(r));
         }
         if failed > 5 {
-            out.push_str(&format!("... and {} more failed routes (see the CSV's error column)\n", failed - 5));
+            out.push_str(&format!(
+                "... and {} more failed routes (see the CSV's error column)\n",
+                failed - 5
+            ));
         }
     }
     let sum = |key: fn(&Record) -> Option<f64>| ok.iter().filter_map(|r| key(r)).sum::<f64>();
-    let (length, time, energy) = (sum(|r| r.length_m), sum(|r| r.time_s), sum(|r| r.energy_net_kj));
+    let (length, time, energy) = (
+        sum(|r| r.length_m),
+        sum(|r| r.time_s),
+        sum(|r| r.energy_net_kj),
+    );
     out.push_str(&format!(
         "total: {} routes, {} ok, {} failed; {:.3} km, {:.1} s, {:.1} kJ ({:.1} kJ/km)\n",
         records.len(),
@@ -169,7 +182,11 @@ pub fn render_table(records: &[Record]) -> String {
         length / 1000.0,
         time,
         energy,
-        if length > 0.0 { energy / length * 1000.0 } else { 0.0 }
+        if length > 0.0 {
+            energy / length * 1000.0
+        } else {
+            0.0
+        }
     ));
     out
 }
@@ -221,8 +238,21 @@ pub fn trace_rows(trace: &Trace) -> impl Iterator<Item = [f64; 11]> + '_ {
 /// A file name for a route's trace: the id with anything but letters,
 /// digits, '.', '-' and '_' replaced by '_'.
 pub fn trace_file_stem(route_id: &str) -> String {
-    let s: String = route_id.chars().map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' }).collect();
-    if s.is_empty() || s.starts_with('.') { format!("_{s}") } else { s }
+    let s: String = route_id
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() || s.starts_with('.') {
+        format!("_{s}")
+    } else {
+        s
+    }
 }
 
 #[cfg(test)]
@@ -255,17 +285,30 @@ mod tests {
 
     #[test]
     fn table_has_a_row_per_route_and_a_total() {
-        let records = vec![Record::from_summary(&summary("a", 50_000.0)), Record::from_error("b", "route \"b\": broken")];
+        let records = vec![
+            Record::from_summary(&summary("a", 50_000.0)),
+            Record::from_error("b", "route \"b\": broken"),
+        ];
         let t = render_table(&records);
         assert!(t.lines().nth(1).unwrap().starts_with("a "), "{t}");
         assert!(t.contains("     50.0 "), "{t}");
-        assert!(t.contains("b                        error: route \"b\": broken"), "{t}");
-        assert!(t.ends_with("total: 2 routes, 1 ok, 1 failed; 0.100 km, 20.0 s, 50.0 kJ (500.0 kJ/km)\n"), "{t}");
+        assert!(
+            t.contains("b                        error: route \"b\": broken"),
+            "{t}"
+        );
+        assert!(
+            t.ends_with(
+                "total: 2 routes, 1 ok, 1 failed; 0.100 km, 20.0 s, 50.0 kJ (500.0 kJ/km)\n"
+            ),
+            "{t}"
+        );
     }
 
     #[test]
     fn large_batches_show_extremes_not_rows() {
-        let records: Vec<Record> = (0..100).map(|k| Record::from_summary(&summary(&format!("r{k}"), 1000.0 * (k + 2) as f64))).collect();
+        let records: Vec<Record> = (0..100)
+            .map(|k| Record::from_summary(&summary(&format!("r{k}"), 1000.0 * (k + 2) as f64)))
+            .collect();
         let t = render_table(&records);
         assert!(t.lines().count() < 20, "{t}");
         assert!(t.contains("lowest energy:\nr0 "), "{t}");

@@ -10,7 +10,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 /// Writes `path` through `fill`; on any error the partial file is removed.
-pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
+pub fn write_atomically(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> Result<()>,
+) -> Result<()> {
     if path == Path::new("-") {
         let mut out = std::io::stdout().lock();
         return fill(&mut out).and_then(|()| Ok(out.flush()?));
@@ -40,11 +43,15 @@ pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Result
         return Err(e.context(format!("cannot write {}", path.display())));
     }
     drop(writer);
-    std::fs::rename(&tmp, &target).with_context(|| format!("cannot move {} into place", path.display()))?;
+    std::fs::rename(&tmp, &target)
+        .with_context(|| format!("cannot move {} into place", path.display()))?;
     Ok(())
 }
 
 fn temp_name(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.partial-{}", std::process::id()))
 }

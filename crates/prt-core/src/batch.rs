@@ -45,14 +45,26 @@ pub enum Driving {
 }
 
 /// Samples the route, drives it and returns its summary (and trace if asked).
-pub fn evaluate_route(route: &Route, settings: &Settings, driving: &Driving, with_trace: bool) -> Result<Evaluation> {
+pub fn evaluate_route(
+    route: &Route,
+    settings: &Settings,
+    driving: &Driving,
+    with_trace: bool,
+) -> Result<Evaluation> {
     settings.limits.validate()?;
     let track = route.sample(settings.step_m)?;
     let profile = match driving {
         Driving::MinimumTime => profile::minimum_time(&track, &settings.limits)?,
         Driving::Trace(trace) => profile::from_trace(&track, trace)?,
     };
-    power::evaluate(&track, &profile, &settings.vehicle, &settings.loss_map, settings.headwind_mps, with_trace)
+    power::evaluate(
+        &track,
+        &profile,
+        &settings.vehicle,
+        &settings.loss_map,
+        settings.headwind_mps,
+        with_trace,
+    )
 }
 
 /// One route's result in a batch: its place in the input, its id, and its
@@ -82,7 +94,11 @@ pub fn evaluate_all(
                 route_id: route.id.clone(),
                 result: evaluate_route(route, settings, &Driving::MinimumTime, with_trace),
             },
-            Err((id, err)) => Outcome { index, route_id: id.clone(), result: Err(err.clone()) },
+            Err((id, err)) => Outcome {
+                index,
+                route_id: id.clone(),
+                result: Err(err.clone()),
+            },
         })
         .collect()
 }
@@ -95,8 +111,16 @@ mod tests {
     #[test]
     fn batch_keeps_order_and_matches_one_by_one() {
         let settings = Settings::default();
-        let mut routes: Vec<_> = synth::routes(40, 9, &Default::default()).into_iter().map(Ok).collect();
-        routes[7] = Err(("bad".to_owned(), crate::Error::NoElements { route: "bad".into() }));
+        let mut routes: Vec<_> = synth::routes(40, 9, &Default::default())
+            .into_iter()
+            .map(Ok)
+            .collect();
+        routes[7] = Err((
+            "bad".to_owned(),
+            crate::Error::NoElements {
+                route: "bad".into(),
+            },
+        ));
         let out = evaluate_all(&routes, &settings, false);
         assert_eq!(out.len(), 40);
         for (k, o) in out.iter().enumerate() {

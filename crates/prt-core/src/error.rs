@@ -42,7 +42,11 @@ impl From<String> for RouteId {
 /// `x` with at most `decimals` decimals and no trailing zeros: 2.1, 34.25, 3.
 pub(crate) fn num(x: f64, decimals: usize) -> String {
     let s = format!("{x:.decimals$}");
-    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_owned() } else { s }
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
 }
 
 /// Everything that can go wrong in prt-core.
@@ -53,19 +57,42 @@ pub enum Error {
     TooFewWaypoints { route: RouteId, count: usize },
 
     #[error("{route}: waypoint {index} has a non-finite coordinate {axis} = {value}")]
-    NonFiniteWaypoint { route: RouteId, index: usize, axis: char, value: f64 },
+    NonFiniteWaypoint {
+        route: RouteId,
+        index: usize,
+        axis: char,
+        value: f64,
+    },
 
     #[error(
         "{route}: waypoint {index} ({x}, {y}) is {distance_m:e} m from waypoint {prev} in plan; \
          consecutive waypoints must differ"
     )]
-    DuplicateWaypoint { route: RouteId, index: usize, prev: usize, x: f64, y: f64, distance_m: f64 },
+    DuplicateWaypoint {
+        route: RouteId,
+        index: usize,
+        prev: usize,
+        x: f64,
+        y: f64,
+        distance_m: f64,
+    },
 
-    #[error("{route}: waypoint {index} has {found} coordinates, expected {expected} like waypoint 0")]
-    WaypointDimension { route: RouteId, index: usize, found: usize, expected: usize },
+    #[error(
+        "{route}: waypoint {index} has {found} coordinates, expected {expected} like waypoint 0"
+    )]
+    WaypointDimension {
+        route: RouteId,
+        index: usize,
+        found: usize,
+        expected: usize,
+    },
 
     #[error("{route} (#{index}): {reason}")]
-    InvalidRoute { route: RouteId, index: usize, reason: String },
+    InvalidRoute {
+        route: RouteId,
+        index: usize,
+        reason: String,
+    },
 
     #[error("{source_name}: {reason}")]
     InvalidInput { source_name: String, reason: String },
@@ -84,7 +111,12 @@ pub enum Error {
     },
 
     #[error("{route}: step_m = {step_m} {reason} (route length {length_m:.3} m)")]
-    InvalidStep { route: RouteId, step_m: f64, length_m: f64, reason: &'static str },
+    InvalidStep {
+        route: RouteId,
+        step_m: f64,
+        length_m: f64,
+        reason: &'static str,
+    },
 
     #[error("{route}: max_speed_mps = {value} must be finite and positive")]
     InvalidRouteSpeed { route: RouteId, value: f64 },
@@ -93,7 +125,11 @@ pub enum Error {
     InvalidLimit { field: &'static str, value: f64 },
 
     #[error("vehicle: {field} = {value} {reason}")]
-    InvalidVehicle { field: &'static str, value: f64, reason: &'static str },
+    InvalidVehicle {
+        field: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
 
     #[error("{field} = {value} must be finite")]
     InvalidParameter { field: &'static str, value: f64 },
@@ -102,22 +138,46 @@ pub enum Error {
         "{route}: radius {} m at s = {} m is below the loss map's smallest radius {min_radius_m} m",
         num(*radius_m, 3), num(*s_m, 1)
     )]
-    CurvatureOutsideLossMap { route: RouteId, s_m: f64, radius_m: f64, min_radius_m: f64 },
+    CurvatureOutsideLossMap {
+        route: RouteId,
+        s_m: f64,
+        radius_m: f64,
+        min_radius_m: f64,
+    },
 
     #[error(
         "{route}: speed {} m/s at s = {} m is above the loss map's largest speed {max_speed_mps} m/s",
         num(*speed_mps, 3), num(*s_m, 1)
     )]
-    SpeedOutsideLossMap { route: RouteId, s_m: f64, speed_mps: f64, max_speed_mps: f64 },
+    SpeedOutsideLossMap {
+        route: RouteId,
+        s_m: f64,
+        speed_mps: f64,
+        max_speed_mps: f64,
+    },
 
     #[error("{field} = {value} is outside the loss map, whose {bound}")]
-    StateOutsideLossMap { field: &'static str, value: f64, bound: String },
+    StateOutsideLossMap {
+        field: &'static str,
+        value: f64,
+        bound: String,
+    },
 
     #[error("{route}: speed {speed_mps} m/s at s = {s_m:.1} m is negative or not finite")]
-    InvalidSpeed { route: RouteId, s_m: f64, speed_mps: f64 },
+    InvalidSpeed {
+        route: RouteId,
+        s_m: f64,
+        speed_mps: f64,
+    },
 
     #[error("loss map {source_name}: line {line}, column {column}: {value:?} {reason}")]
-    LossMapFormat { source_name: String, line: u64, column: usize, value: String, reason: String },
+    LossMapFormat {
+        source_name: String,
+        line: u64,
+        column: usize,
+        value: String,
+        reason: String,
+    },
 
     #[error("loss map {source_name}: {reason}")]
     LossMapShape { source_name: String, reason: String },
@@ -126,11 +186,21 @@ pub enum Error {
     Io { path: PathBuf, reason: String },
 
     #[error("unknown {kind} preset {name:?}; known: {known}")]
-    UnknownPreset { kind: &'static str, name: String, known: &'static str },
+    UnknownPreset {
+        kind: &'static str,
+        name: String,
+        known: &'static str,
+    },
 
     #[error("{route}: speed trace: {reason}")]
     InvalidTrace { route: RouteId, reason: String },
 
-    #[error("{route}: the vehicle stands still between s = {s0_m:.2} m and s = {s1_m:.2} m, so it never arrives")]
-    Standstill { route: RouteId, s0_m: f64, s1_m: f64 },
+    #[error(
+        "{route}: the vehicle stands still between s = {s0_m:.2} m and s = {s1_m:.2} m, so it never arrives"
+    )]
+    Standstill {
+        route: RouteId,
+        s0_m: f64,
+        s1_m: f64,
+    },
 }

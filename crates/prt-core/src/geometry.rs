@@ -41,7 +41,11 @@ pub enum ElementKind {
     Arc { radius_m: f64, direction: Direction },
     /// A clothoid (Euler spiral): curvature linear in arc length from
     /// 1/start_radius to 1/end_radius; `None` is a straight end (curvature 0).
-    Clothoid { start_radius_m: Option<f64>, end_radius_m: Option<f64>, direction: Direction },
+    Clothoid {
+        start_radius_m: Option<f64>,
+        end_radius_m: Option<f64>,
+        direction: Direction,
+    },
 }
 
 /// One alignment element, as railway alignments are designed.
@@ -55,11 +59,22 @@ pub struct Element {
 
 impl Element {
     pub fn line(length_m: f64) -> Element {
-        Element { kind: ElementKind::Line, length_m, grade_permille: 0.0 }
+        Element {
+            kind: ElementKind::Line,
+            length_m,
+            grade_permille: 0.0,
+        }
     }
 
     pub fn arc(length_m: f64, radius_m: f64, direction: Direction) -> Element {
-        Element { kind: ElementKind::Arc { radius_m, direction }, length_m, grade_permille: 0.0 }
+        Element {
+            kind: ElementKind::Arc {
+                radius_m,
+                direction,
+            },
+            length_m,
+            grade_permille: 0.0,
+        }
     }
 
     pub fn clothoid(
@@ -68,7 +83,15 @@ impl Element {
         end_radius_m: Option<f64>,
         direction: Direction,
     ) -> Element {
-        Element { kind: ElementKind::Clothoid { start_radius_m, end_radius_m, direction }, length_m, grade_permille: 0.0 }
+        Element {
+            kind: ElementKind::Clothoid {
+                start_radius_m,
+                end_radius_m,
+                direction,
+            },
+            length_m,
+            grade_permille: 0.0,
+        }
     }
 
     pub fn with_grade_permille(mut self, grade_permille: f64) -> Element {
@@ -96,7 +119,11 @@ impl Element {
             reason,
         };
         if !(self.length_m.is_finite() && self.length_m > 0.0) {
-            return Err(bad("length_m", self.length_m, "must be finite and positive"));
+            return Err(bad(
+                "length_m",
+                self.length_m,
+                "must be finite and positive",
+            ));
         }
         if !self.grade_permille.is_finite() {
             return Err(bad("grade_permille", self.grade_permille, "must be finite"));
@@ -109,16 +136,28 @@ impl Element {
                     return Err(bad("radius_m", radius_m, "must be finite and positive"));
                 }
             }
-            ElementKind::Clothoid { start_radius_m, end_radius_m, .. } => {
+            ElementKind::Clothoid {
+                start_radius_m,
+                end_radius_m,
+                ..
+            } => {
                 if let Some(r) = start_radius_m
                     && !radius_ok(r)
                 {
-                    return Err(bad("start_radius_m", r, "must be finite and positive (null for a straight end)"));
+                    return Err(bad(
+                        "start_radius_m",
+                        r,
+                        "must be finite and positive (null for a straight end)",
+                    ));
                 }
                 if let Some(r) = end_radius_m
                     && !radius_ok(r)
                 {
-                    return Err(bad("end_radius_m", r, "must be finite and positive (null for a straight end)"));
+                    return Err(bad(
+                        "end_radius_m",
+                        r,
+                        "must be finite and positive (null for a straight end)",
+                    ));
                 }
             }
         }
@@ -130,13 +169,21 @@ impl Element {
         let k = |r: Option<f64>| r.map_or(0.0, |r| 1.0 / r);
         match self.kind {
             ElementKind::Line => (0.0, 0.0),
-            ElementKind::Arc { radius_m, direction } => {
+            ElementKind::Arc {
+                radius_m,
+                direction,
+            } => {
                 let c = direction.sign() / radius_m;
                 (c, c)
             }
-            ElementKind::Clothoid { start_radius_m, end_radius_m, direction } => {
-                (direction.sign() * k(start_radius_m), direction.sign() * k(end_radius_m))
-            }
+            ElementKind::Clothoid {
+                start_radius_m,
+                end_radius_m,
+                direction,
+            } => (
+                direction.sign() * k(start_radius_m),
+                direction.sign() * k(end_radius_m),
+            ),
         }
     }
 }
@@ -180,17 +227,32 @@ impl Route {
     /// A route through plan waypoints `[x, y]` (elevation 0).
     pub fn from_waypoints_2d(id: impl Into<String>, points: &[[f64; 2]]) -> Route {
         let points = points.iter().map(|&[x, y]| [x, y, 0.0]).collect();
-        Route { id: id.into(), geometry: Geometry::Waypoints(points), max_speed_mps: None }
+        Route {
+            id: id.into(),
+            geometry: Geometry::Waypoints(points),
+            max_speed_mps: None,
+        }
     }
 
     /// A route through waypoints `[x, y, z]`.
     pub fn from_waypoints(id: impl Into<String>, points: Vec<[f64; 3]>) -> Route {
-        Route { id: id.into(), geometry: Geometry::Waypoints(points), max_speed_mps: None }
+        Route {
+            id: id.into(),
+            geometry: Geometry::Waypoints(points),
+            max_speed_mps: None,
+        }
     }
 
     /// A route of alignment elements starting at the origin heading along +x.
     pub fn from_elements(id: impl Into<String>, elements: Vec<Element>) -> Route {
-        Route { id: id.into(), geometry: Geometry::Elements { start: Pose::default(), elements }, max_speed_mps: None }
+        Route {
+            id: id.into(),
+            geometry: Geometry::Elements {
+                start: Pose::default(),
+                elements,
+            },
+            max_speed_mps: None,
+        }
     }
 
     pub fn with_max_speed_mps(mut self, max_speed_mps: f64) -> Route {
@@ -216,7 +278,11 @@ impl Route {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::InvalidRouteSpeed { route, value: v });
             }
-            zones.push(SpeedZone { start_m: 0.0, end_m: track.length_m, max_speed_mps: v });
+            zones.push(SpeedZone {
+                start_m: 0.0,
+                end_m: track.length_m,
+                max_speed_mps: v,
+            });
         }
         track.speed_zones = zones;
         Ok(track)
@@ -292,16 +358,25 @@ impl Track {
 
 /// The number of segments for a route of `length_m` at `step_m`.
 fn segment_count(route: &str, length_m: f64, step_m: f64) -> Result<usize> {
-    let bad = |reason| Error::InvalidStep { route: RouteId::from(route), step_m, length_m, reason };
+    let bad = |reason| Error::InvalidStep {
+        route: RouteId::from(route),
+        step_m,
+        length_m,
+        reason,
+    };
     if !(step_m.is_finite() && step_m > 0.0) {
         return Err(bad("must be finite and positive"));
     }
     let n = (length_m / step_m).round();
     if n < 2.0 {
-        return Err(bad("must be at most half the route length, so the route has two segments or more"));
+        return Err(bad(
+            "must be at most half the route length, so the route has two segments or more",
+        ));
     }
     if n > MAX_SEGMENTS as f64 {
-        return Err(bad("gives more than 100 million samples; use a larger step"));
+        return Err(bad(
+            "gives more than 100 million samples; use a larger step",
+        ));
     }
     Ok(n as usize)
 }
@@ -312,24 +387,47 @@ pub const MAX_SEGMENTS: usize = 100_000_000;
 // ---------------------------------------------------------------------------
 // Gauss–Legendre quadrature
 
-const GL5_X: [f64; 5] = [-0.906_179_845_938_664, -0.538_469_310_105_683_1, 0.0, 0.538_469_310_105_683_1, 0.906_179_845_938_664];
-const GL5_W: [f64; 5] =
-    [0.236_926_885_056_189_1, 0.478_628_670_499_366_5, 0.568_888_888_888_888_9, 0.478_628_670_499_366_5, 0.236_926_885_056_189_1];
+const GL5_X: [f64; 5] = [
+    -0.906_179_845_938_664,
+    -0.538_469_310_105_683_1,
+    0.0,
+    0.538_469_310_105_683_1,
+    0.906_179_845_938_664,
+];
+const GL5_W: [f64; 5] = [
+    0.236_926_885_056_189_1,
+    0.478_628_670_499_366_5,
+    0.568_888_888_888_888_9,
+    0.478_628_670_499_366_5,
+    0.236_926_885_056_189_1,
+];
 
 fn gl5(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-    half * GL5_X.iter().zip(GL5_W).map(|(&x, w)| w * f(mid + half * x)).sum::<f64>()
+    half * GL5_X
+        .iter()
+        .zip(GL5_W)
+        .map(|(&x, w)| w * f(mid + half * x))
+        .sum::<f64>()
 }
 
 /// Adaptive Gauss–Legendre: splits until the two halves agree with the whole to `rel_tol`.
-fn integrate_adaptive(f: &impl Fn(f64) -> f64, a: f64, b: f64, whole: f64, rel_tol: f64, depth: u32) -> f64 {
+fn integrate_adaptive(
+    f: &impl Fn(f64) -> f64,
+    a: f64,
+    b: f64,
+    whole: f64,
+    rel_tol: f64,
+    depth: u32,
+) -> f64 {
     let m = 0.5 * (a + b);
     let (left, right) = (gl5(f, a, m), gl5(f, m, b));
     let halves = left + right;
     if depth == 0 || (halves - whole).abs() <= rel_tol * halves.abs().max(f64::MIN_POSITIVE) {
         return halves;
     }
-    integrate_adaptive(f, a, m, left, rel_tol, depth - 1) + integrate_adaptive(f, m, b, right, rel_tol, depth - 1)
+    integrate_adaptive(f, a, m, left, rel_tol, depth - 1)
+        + integrate_adaptive(f, m, b, right, rel_tol, depth - 1)
 }
 
 fn integrate(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
@@ -399,7 +497,9 @@ struct Alignment {
 impl Alignment {
     fn new(route: &str, start: Pose, elements: &[Element]) -> Result<Alignment> {
         if elements.is_empty() {
-            return Err(Error::NoElements { route: RouteId::from(route) });
+            return Err(Error::NoElements {
+                route: RouteId::from(route),
+            });
         }
         let mut prepared = Vec::with_capacity(elements.len());
         let (mut s, mut heading, mut z) = (0.0, start.heading_rad, start.z_m);
@@ -420,7 +520,11 @@ impl Alignment {
             z += p.grade * el.length_m;
             prepared.push(p);
         }
-        Ok(Alignment { start, elements: prepared, length_m: s })
+        Ok(Alignment {
+            start,
+            elements: prepared,
+            length_m: s,
+        })
     }
 
     fn sample(&self, route: &str, step_m: f64) -> Result<Track> {
@@ -474,7 +578,8 @@ impl Alignment {
                 k += 1;
             }
             let el = &self.elements[k];
-            t.segment_curvature_per_m.push(el.curvature((s_mid - el.start_m).clamp(0.0, el.length_m)));
+            t.segment_curvature_per_m
+                .push(el.curvature((s_mid - el.start_m).clamp(0.0, el.length_m)));
         }
         Ok(t)
     }
@@ -498,12 +603,20 @@ impl Spline {
     fn new(route: &str, points: &[[f64; 3]]) -> Result<Spline> {
         let rid = || RouteId::from(route);
         if points.len() < 2 {
-            return Err(Error::TooFewWaypoints { route: rid(), count: points.len() });
+            return Err(Error::TooFewWaypoints {
+                route: rid(),
+                count: points.len(),
+            });
         }
         for (index, p) in points.iter().enumerate() {
             for (axis, &value) in ['x', 'y', 'z'].iter().zip(p) {
                 if !value.is_finite() {
-                    return Err(Error::NonFiniteWaypoint { route: rid(), index, axis: *axis, value });
+                    return Err(Error::NonFiniteWaypoint {
+                        route: rid(),
+                        index,
+                        axis: *axis,
+                        value,
+                    });
                 }
             }
         }
@@ -536,17 +649,19 @@ impl Spline {
                 let j = r + 1;
                 diag[r] = 2.0 * (h[j - 1] + h[j]);
                 upper[r] = h[j];
-                for c in 0..3 {
-                    rhs[r][c] = 6.0
-                        * ((points[j + 1][c] - points[j][c]) / h[j] - (points[j][c] - points[j - 1][c]) / h[j - 1]);
+                for (c, out) in rhs[r].iter_mut().enumerate() {
+                    *out = 6.0
+                        * ((points[j + 1][c] - points[j][c]) / h[j]
+                            - (points[j][c] - points[j - 1][c]) / h[j - 1]);
                 }
             }
             // forward sweep; lower[r] = h[r] (= h[j - 1])
             for r in 1..size {
                 let w = h[r] / diag[r - 1];
                 diag[r] -= w * upper[r - 1];
-                for c in 0..3 {
-                    rhs[r][c] -= w * rhs[r - 1][c];
+                let prev = rhs[r - 1];
+                for (x, p) in rhs[r].iter_mut().zip(prev) {
+                    *x -= w * p;
                 }
             }
             for r in (0..size).rev() {
@@ -569,7 +684,11 @@ impl Spline {
             }
             spans.push(coef);
         }
-        let mut spline = Spline { spans, widths: h, lengths_m: Vec::with_capacity(n) };
+        let mut spline = Spline {
+            spans,
+            widths: h,
+            lengths_m: Vec::with_capacity(n),
+        };
         for j in 0..n {
             let len = integrate(|u| spline.plan_speed(j, u), 0.0, spline.widths[j]);
             spline.lengths_m.push(len);
@@ -607,7 +726,11 @@ impl Spline {
         // march over samples and segment middles, s = k * ds / 2
         let (mut j, mut span_start, mut u, mut s_at_u) = (0usize, 0.0f64, 0.0f64, 0.0f64);
         for k in 0..=2 * n {
-            let target = if k == 2 * n { length_m } else { k as f64 * half };
+            let target = if k == 2 * n {
+                length_m
+            } else {
+                k as f64 * half
+            };
             while j < last && span_start + self.lengths_m[j] <= target {
                 span_start += self.lengths_m[j];
                 j += 1;
@@ -617,7 +740,8 @@ impl Spline {
             let width = self.widths[j];
             // Newton on the arc length from the last solved point of this span
             let (u_ref, s_ref) = (u, s_at_u);
-            let mut uu = (u_ref + (target - s_ref) / self.plan_speed(j, u_ref).max(1e-300)).clamp(0.0, width);
+            let mut uu = (u_ref + (target - s_ref) / self.plan_speed(j, u_ref).max(1e-300))
+                .clamp(0.0, width);
             for _ in 0..8 {
                 let f = s_ref + integral_signed(|x| self.plan_speed(j, x), u_ref, uu) - target;
                 let step = f / self.plan_speed(j, uu).max(1e-300);
@@ -662,7 +786,11 @@ impl Spline {
 
 /// ∫ f from a to b, b may be below a.
 fn integral_signed(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    if b >= a { integrate(f, a, b) } else { -integrate(f, b, a) }
+    if b >= a {
+        integrate(f, a, b)
+    } else {
+        -integrate(f, b, a)
+    }
 }
 
 #[cfg(test)]
@@ -673,7 +801,9 @@ mod tests {
 
     #[test]
     fn line_samples_round_so_the_end_is_a_sample() {
-        let t = Route::from_elements("r", vec![Element::line(10.04)]).sample(0.1).unwrap();
+        let t = Route::from_elements("r", vec![Element::line(10.04)])
+            .sample(0.1)
+            .unwrap();
         assert_eq!(t.segment_count(), 100); // 100.4 rounds to 100
         assert_eq!(*t.s_m.last().unwrap(), 10.04);
         assert_relative_eq!(t.step_m, 0.1004, max_relative = 1e-12);
@@ -684,20 +814,32 @@ mod tests {
     #[test]
     fn arc_closes_a_circle() {
         let r = 20.0;
-        let t = Route::from_elements("c", vec![Element::arc(2.0 * PI * r, r, Direction::Left)]).sample(0.1).unwrap();
+        let t = Route::from_elements("c", vec![Element::arc(2.0 * PI * r, r, Direction::Left)])
+            .sample(0.1)
+            .unwrap();
         assert_relative_eq!(*t.x_m.last().unwrap(), 0.0, epsilon = 1e-9);
         assert_relative_eq!(*t.y_m.last().unwrap(), 0.0, epsilon = 1e-9);
-        assert_relative_eq!(*t.heading_rad.last().unwrap(), 2.0 * PI, max_relative = 1e-12);
+        assert_relative_eq!(
+            *t.heading_rad.last().unwrap(),
+            2.0 * PI,
+            max_relative = 1e-12
+        );
         // every sample lies on the circle about (0, R)
         for i in 0..t.sample_count() {
             assert_relative_eq!(t.x_m[i].hypot(t.y_m[i] - r), r, max_relative = 1e-12);
         }
-        assert!(t.curvature_per_m.iter().all(|&k| (k - 1.0 / r).abs() < 1e-15));
+        assert!(
+            t.curvature_per_m
+                .iter()
+                .all(|&k| (k - 1.0 / r).abs() < 1e-15)
+        );
     }
 
     #[test]
     fn right_arc_turns_clockwise() {
-        let t = Route::from_elements("c", vec![Element::arc(10.0, 10.0, Direction::Right)]).sample(0.1).unwrap();
+        let t = Route::from_elements("c", vec![Element::arc(10.0, 10.0, Direction::Right)])
+            .sample(0.1)
+            .unwrap();
         assert!(t.curvature_per_m[5] < 0.0);
         assert_relative_eq!(*t.heading_rad.last().unwrap(), -1.0, max_relative = 1e-12);
         assert!(*t.y_m.last().unwrap() < 0.0);
@@ -707,10 +849,19 @@ mod tests {
     fn clothoid_curvature_is_linear_and_matches_fresnel_series() {
         // from straight to R = 50 over 40 m: A^2 = R L = 2000
         let (l, r) = (40.0, 50.0);
-        let t = Route::from_elements("k", vec![Element::clothoid(l, None, Some(r), Direction::Left)]).sample(0.01).unwrap();
+        let t = Route::from_elements(
+            "k",
+            vec![Element::clothoid(l, None, Some(r), Direction::Left)],
+        )
+        .sample(0.01)
+        .unwrap();
         let mid = t.sample_count() / 2;
         assert_relative_eq!(t.curvature_per_m[mid], 0.5 / r, max_relative = 1e-9);
-        assert_relative_eq!(*t.heading_rad.last().unwrap(), l / (2.0 * r), max_relative = 1e-12);
+        assert_relative_eq!(
+            *t.heading_rad.last().unwrap(),
+            l / (2.0 * r),
+            max_relative = 1e-12
+        );
         // x = L (1 - θ²/10 + θ⁴/216), y = L (θ/3 - θ³/42 + θ⁵/1320), θ = L / 2R
         let th: f64 = l / (2.0 * r);
         let x = l * (1.0 - th.powi(2) / 10.0 + th.powi(4) / 216.0 - th.powi(6) / 9360.0);
@@ -721,9 +872,16 @@ mod tests {
 
     #[test]
     fn curvature_jump_uses_the_larger_side_for_the_limit() {
-        let t = Route::from_elements("j", vec![Element::line(5.0), Element::arc(5.0, 10.0, Direction::Left), Element::line(5.0)])
-            .sample(0.1)
-            .unwrap();
+        let t = Route::from_elements(
+            "j",
+            vec![
+                Element::line(5.0),
+                Element::arc(5.0, 10.0, Direction::Left),
+                Element::line(5.0),
+            ],
+        )
+        .sample(0.1)
+        .unwrap();
         assert_eq!(t.curvature_per_m[50], 0.1); // the arc begins at sample 50
         assert_eq!(t.limit_curvature_per_m[50], 0.1);
         assert_eq!(t.curvature_per_m[100], 0.0); // the line begins at sample 100
@@ -737,9 +895,15 @@ mod tests {
 
     #[test]
     fn grade_gives_elevation() {
-        let t = Route::from_elements("g", vec![Element::line(100.0).with_grade_permille(20.0), Element::line(50.0).with_grade_permille(-10.0)])
-            .sample(0.5)
-            .unwrap();
+        let t = Route::from_elements(
+            "g",
+            vec![
+                Element::line(100.0).with_grade_permille(20.0),
+                Element::line(50.0).with_grade_permille(-10.0),
+            ],
+        )
+        .sample(0.5)
+        .unwrap();
         assert_relative_eq!(t.z_m[200], 2.0, max_relative = 1e-12);
         assert_relative_eq!(*t.z_m.last().unwrap(), 1.5, max_relative = 1e-12);
         assert_eq!(t.grade[199], 0.02);
@@ -748,16 +912,28 @@ mod tests {
 
     #[test]
     fn spline_through_two_points_is_a_straight() {
-        let t = Route::from_waypoints_2d("w", &[[0.0, 0.0], [30.0, 40.0]]).sample(0.1).unwrap();
+        let t = Route::from_waypoints_2d("w", &[[0.0, 0.0], [30.0, 40.0]])
+            .sample(0.1)
+            .unwrap();
         assert_relative_eq!(t.length_m, 50.0, max_relative = 1e-14);
         assert!(t.curvature_per_m.iter().all(|k| k.abs() < 1e-12));
         assert_relative_eq!(t.x_m[250], 15.0, max_relative = 1e-12);
-        assert_relative_eq!(t.heading_rad[0], (40.0f64).atan2(30.0), max_relative = 1e-12);
+        assert_relative_eq!(
+            t.heading_rad[0],
+            (40.0f64).atan2(30.0),
+            max_relative = 1e-12
+        );
     }
 
     #[test]
     fn spline_interpolates_and_samples_at_true_arc_length() {
-        let pts: Vec<[f64; 2]> = vec![[0.0, 0.0], [20.0, 5.0], [40.0, -3.0], [55.0, 10.0], [60.0, 30.0]];
+        let pts: Vec<[f64; 2]> = vec![
+            [0.0, 0.0],
+            [20.0, 5.0],
+            [40.0, -3.0],
+            [55.0, 10.0],
+            [60.0, 30.0],
+        ];
         let route = Route::from_waypoints_2d("w", &pts);
         let t = route.sample(0.05).unwrap();
         // each sample is step_m of arc length from the previous: check by a fine polyline
@@ -779,7 +955,12 @@ mod tests {
     #[test]
     fn spline_arc_length_integration_is_below_1e_minus_6() {
         // compare the adaptive Gauss-Legendre span lengths with a composite Simpson rule at 200k panels
-        let pts = [[0.0, 0.0, 0.0], [10.0, 30.0, 1.0], [50.0, 20.0, 2.0], [60.0, -40.0, 0.0]];
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [10.0, 30.0, 1.0],
+            [50.0, 20.0, 2.0],
+            [60.0, -40.0, 0.0],
+        ];
         let spline = Spline::new("w", &pts).unwrap();
         for j in 0..3 {
             let h = spline.widths[j];
@@ -797,10 +978,12 @@ mod tests {
     #[test]
     fn spline_on_a_circle_has_its_curvature() {
         let r = 25.0;
-        let pts: Vec<[f64; 2]> = (0..=72).map(|k| {
-            let a = k as f64 * 2.0 * PI / 72.0;
-            [r * a.sin(), r * (1.0 - a.cos())]
-        }).collect();
+        let pts: Vec<[f64; 2]> = (0..=72)
+            .map(|k| {
+                let a = k as f64 * 2.0 * PI / 72.0;
+                [r * a.sin(), r * (1.0 - a.cos())]
+            })
+            .collect();
         let t = Route::from_waypoints_2d("o", &pts).sample(0.1).unwrap();
         assert_relative_eq!(t.length_m, 2.0 * PI * r, max_relative = 1e-4);
         // away from the natural ends the curvature is 1/R
@@ -808,12 +991,18 @@ mod tests {
         for i in n / 4..3 * n / 4 {
             assert_relative_eq!(t.curvature_per_m[i], 1.0 / r, max_relative = 2e-3);
         }
-        assert_relative_eq!(*t.heading_rad.last().unwrap() - t.heading_rad[0], 2.0 * PI, max_relative = 1e-2);
+        assert_relative_eq!(
+            *t.heading_rad.last().unwrap() - t.heading_rad[0],
+            2.0 * PI,
+            max_relative = 1e-2
+        );
     }
 
     #[test]
     fn spline_with_elevation_has_grade() {
-        let t = Route::from_waypoints("z", vec![[0.0, 0.0, 0.0], [100.0, 0.0, 3.0]]).sample(0.1).unwrap();
+        let t = Route::from_waypoints("z", vec![[0.0, 0.0, 0.0], [100.0, 0.0, 3.0]])
+            .sample(0.1)
+            .unwrap();
         assert_relative_eq!(t.grade[300], 0.03, max_relative = 1e-12);
         assert_relative_eq!(t.length_m, 100.0, max_relative = 1e-14);
     }
@@ -821,27 +1010,66 @@ mod tests {
     #[test]
     fn bad_geometry_is_named() {
         let msg = |r: Route| r.sample(0.1).unwrap_err().to_string();
-        assert_eq!(msg(Route::from_waypoints_2d("a", &[[0.0, 0.0]])), "route \"a\": 1 waypoint(s) given, at least 2 are needed");
         assert_eq!(
-            msg(Route::from_waypoints_2d("b", &[[0.0, 0.0], [1.0, f64::NAN]])),
+            msg(Route::from_waypoints_2d("a", &[[0.0, 0.0]])),
+            "route \"a\": 1 waypoint(s) given, at least 2 are needed"
+        );
+        assert_eq!(
+            msg(Route::from_waypoints_2d(
+                "b",
+                &[[0.0, 0.0], [1.0, f64::NAN]]
+            )),
             "route \"b\": waypoint 1 has a non-finite coordinate y = NaN"
         );
-        assert!(msg(Route::from_waypoints_2d("c", &[[0.0, 0.0], [5.0, 0.0], [5.0, 0.0]]))
-            .starts_with("route \"c\": waypoint 2 (5, 0) is 0e0 m from waypoint 1"));
+        assert!(
+            msg(Route::from_waypoints_2d(
+                "c",
+                &[[0.0, 0.0], [5.0, 0.0], [5.0, 0.0]]
+            ))
+            .starts_with("route \"c\": waypoint 2 (5, 0) is 0e0 m from waypoint 1")
+        );
         assert_eq!(
-            msg(Route::from_elements("d", vec![Element::line(10.0), Element::arc(5.0, -3.0, Direction::Left)])),
+            msg(Route::from_elements(
+                "d",
+                vec![
+                    Element::line(10.0),
+                    Element::arc(5.0, -3.0, Direction::Left)
+                ]
+            )),
             "route \"d\": element 1 (arc): radius_m = -3 must be finite and positive"
         );
         assert_eq!(
             msg(Route::from_elements("e", vec![Element::line(0.0)])),
             "route \"e\": element 0 (line): length_m = 0 must be finite and positive"
         );
-        assert!(msg(Route::from_elements("f", vec![Element::clothoid(5.0, None, Some(0.0), Direction::Left)]))
-            .starts_with("route \"f\": element 0 (clothoid): end_radius_m = 0 must be finite and positive"));
-        assert_eq!(msg(Route::from_elements("g", vec![])), "route \"g\": no elements given");
-        let err = Route::from_elements("h", vec![Element::line(1.0)]).sample(0.8).unwrap_err().to_string();
-        assert!(err.starts_with("route \"h\": step_m = 0.8 must be at most half the route length"), "{err}");
-        let err = Route::from_elements("i", vec![Element::line(1.0)]).sample(-0.1).unwrap_err().to_string();
-        assert!(err.starts_with("route \"i\": step_m = -0.1 must be finite and positive"), "{err}");
+        assert!(
+            msg(Route::from_elements(
+                "f",
+                vec![Element::clothoid(5.0, None, Some(0.0), Direction::Left)]
+            ))
+            .starts_with(
+                "route \"f\": element 0 (clothoid): end_radius_m = 0 must be finite and positive"
+            )
+        );
+        assert_eq!(
+            msg(Route::from_elements("g", vec![])),
+            "route \"g\": no elements given"
+        );
+        let err = Route::from_elements("h", vec![Element::line(1.0)])
+            .sample(0.8)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("route \"h\": step_m = 0.8 must be at most half the route length"),
+            "{err}"
+        );
+        let err = Route::from_elements("i", vec![Element::line(1.0)])
+            .sample(-0.1)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("route \"i\": step_m = -0.1 must be finite and positive"),
+            "{err}"
+        );
     }
 }

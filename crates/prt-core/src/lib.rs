@@ -35,6 +35,9 @@
 //! All quantities are SI and carry their unit in their name (`speed_mps`,
 //! `curvature_per_m`, `energy_net_j`).
 
+// `!(x > 0.0)` is how this crate says "not positive, or NaN": keep it
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod batch;
 pub mod error;
 pub mod geometry;
@@ -49,6 +52,8 @@ pub use batch::{DEFAULT_STEP_M, Driving, Settings, evaluate_route};
 pub use error::{Error, Result};
 pub use geometry::{Direction, Element, ElementKind, Geometry, Pose, Route, SpeedZone, Track};
 pub use loss_map::{LossMap, OutOfRange};
-pub use power::{Evaluation, PowerBreakdown, Summary, Trace, VehicleState, evaluate, power_breakdown};
+pub use power::{
+    Evaluation, PowerBreakdown, Summary, Trace, VehicleState, evaluate, power_breakdown,
+};
 pub use profile::{Limits, Profile, SpeedTrace, minimum_time};
 pub use vehicle::{Vehicle, VehiclePatch};

@@ -85,13 +85,17 @@ fn bracket(axis: &[f64], x: f64, policy: OutOfRange) -> Option<Bracket> {
     let last = axis[n - 1];
     if x > last {
         if x <= last * (1.0 + EDGE_TOLERANCE) {
-            return Some(Bracket { index: n - 2, weight: 1.0 });
+            return Some(Bracket {
+                index: n - 2,
+                weight: 1.0,
+            });
         }
         return match policy {
             OutOfRange::Error => None,
-            OutOfRange::Extrapolate => {
-                Some(Bracket { index: n - 2, weight: (x - axis[n - 2]) / (last - axis[n - 2]) })
-            }
+            OutOfRange::Extrapolate => Some(Bracket {
+                index: n - 2,
+                weight: (x - axis[n - 2]) / (last - axis[n - 2]),
+            }),
         };
     }
     // first index whose value is > x, minus one: axis[index] <= x < axis[index + 1]
@@ -107,7 +111,11 @@ impl LossMap {
         match name {
             "eco-mobility" => Ok(LossMap::from_csv_str(ECO_MOBILITY_CSV, "eco-mobility")
                 .expect("the shipped loss map is well formed")),
-            _ => Err(Error::UnknownPreset { kind: "loss map", name: name.to_owned(), known: LOSS_MAP_PRESETS }),
+            _ => Err(Error::UnknownPreset {
+                kind: "loss map",
+                name: name.to_owned(),
+                known: LOSS_MAP_PRESETS,
+            }),
         }
     }
 
@@ -119,21 +127,27 @@ impl LossMap {
     /// Reads a map from a CSV file of the form described in the module docs.
     pub fn from_csv_path(path: impl AsRef<Path>) -> Result<LossMap> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::Io { path: path.to_owned(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })?;
         LossMap::from_csv_str(&text, &path.display().to_string())
     }
 
     /// Parses a map from CSV text; `source_name` names it in errors.
     pub fn from_csv_str(text: &str, source_name: &str) -> Result<LossMap> {
-        let format_err = |line: u64, column: usize, value: &str, reason: String| Error::LossMapFormat {
+        let format_err =
+            |line: u64, column: usize, value: &str, reason: String| Error::LossMapFormat {
+                source_name: source_name.to_owned(),
+                line,
+                column,
+                value: value.to_owned(),
+                reason,
+            };
+        let shape_err = |reason: String| Error::LossMapShape {
             source_name: source_name.to_owned(),
-            line,
-            column,
-            value: value.to_owned(),
             reason,
         };
-        let shape_err = |reason: String| Error::LossMapShape { source_name: source_name.to_owned(), reason };
 
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(false)
@@ -160,7 +174,12 @@ impl LossMap {
                 header_seen = true;
                 let first = record.get(0).unwrap_or("");
                 if !first.eq_ignore_ascii_case("speed_mps") {
-                    return Err(format_err(line, 1, first, "should be the header `speed_mps`".into()));
+                    return Err(format_err(
+                        line,
+                        1,
+                        first,
+                        "should be the header `speed_mps`".into(),
+                    ));
                 }
                 if record.len() < 3 {
                     return Err(shape_err(format!(
@@ -169,14 +188,26 @@ impl LossMap {
                     )));
                 }
                 for (j, cell) in record.iter().enumerate().skip(1) {
-                    let curvature = if cell.eq_ignore_ascii_case("inf") || cell.eq_ignore_ascii_case("straight") {
+                    let curvature = if cell.eq_ignore_ascii_case("inf")
+                        || cell.eq_ignore_ascii_case("straight")
+                    {
                         0.0
                     } else {
                         let radius: f64 = cell.parse().map_err(|_| {
-                            format_err(line, j + 1, cell, "is not a radius in m (a number, or `inf` for straight)".into())
+                            format_err(
+                                line,
+                                j + 1,
+                                cell,
+                                "is not a radius in m (a number, or `inf` for straight)".into(),
+                            )
                         })?;
                         if !(radius.is_finite() && radius > 0.0) {
-                            return Err(format_err(line, j + 1, cell, "must be a positive radius in m".into()));
+                            return Err(format_err(
+                                line,
+                                j + 1,
+                                cell,
+                                "must be a positive radius in m".into(),
+                            ));
                         }
                         1.0 / radius
                     };
@@ -187,7 +218,8 @@ impl LossMap {
                             line,
                             j + 1,
                             cell,
-                            "breaks the order: radii must strictly decrease from left to right".into(),
+                            "breaks the order: radii must strictly decrease from left to right"
+                                .into(),
                         ));
                     }
                     curvatures.push(curvature);
@@ -206,12 +238,22 @@ impl LossMap {
                 .parse()
                 .map_err(|_| format_err(line, 1, speed_cell, "is not a speed in m/s".into()))?;
             if !(speed.is_finite() && speed >= 0.0) {
-                return Err(format_err(line, 1, speed_cell, "must be a finite speed >= 0".into()));
+                return Err(format_err(
+                    line,
+                    1,
+                    speed_cell,
+                    "must be a finite speed >= 0".into(),
+                ));
             }
             if let Some(&prev) = speeds.last()
                 && speed <= prev
             {
-                return Err(format_err(line, 1, speed_cell, "breaks the order: speeds must strictly increase".into()));
+                return Err(format_err(
+                    line,
+                    1,
+                    speed_cell,
+                    "breaks the order: speeds must strictly increase".into(),
+                ));
             }
             if speeds.is_empty() && speed > 0.0 {
                 // the implied row of zeros at standstill
@@ -224,17 +266,29 @@ impl LossMap {
                     cells.push(None);
                     continue;
                 }
-                let value: f64 = cell
-                    .parse()
-                    .map_err(|_| format_err(line, j + 1, cell, "is not a power loss in W (a number, or `-`)".into()))?;
+                let value: f64 = cell.parse().map_err(|_| {
+                    format_err(
+                        line,
+                        j + 1,
+                        cell,
+                        "is not a power loss in W (a number, or `-`)".into(),
+                    )
+                })?;
                 if !(value.is_finite() && value >= 0.0) {
-                    return Err(format_err(line, j + 1, cell, "must be a finite power loss >= 0 W".into()));
+                    return Err(format_err(
+                        line,
+                        j + 1,
+                        cell,
+                        "must be a finite power loss >= 0 W".into(),
+                    ));
                 }
                 cells.push(Some(value));
             }
         }
         if !header_seen {
-            return Err(shape_err("has no header row (`speed_mps,inf,150,...`)".into()));
+            return Err(shape_err(
+                "has no header row (`speed_mps,inf,150,...`)".into(),
+            ));
         }
         if speeds.len() < 2 {
             return Err(shape_err("has no speed rows".into()));
@@ -339,14 +393,23 @@ impl LossMap {
     /// outside the map and the policy is [`OutOfRange::Error`].
     pub fn power_loss_w(&self, speed_mps: f64, curvature_per_m: f64) -> Result<f64, Axis> {
         let sb = bracket(&self.speeds_mps, speed_mps, self.out_of_range).ok_or(Axis::Speed)?;
-        let cb = bracket(&self.curvatures_per_m, curvature_per_m.abs(), self.out_of_range).ok_or(Axis::Curvature)?;
+        let cb = bracket(
+            &self.curvatures_per_m,
+            curvature_per_m.abs(),
+            self.out_of_range,
+        )
+        .ok_or(Axis::Curvature)?;
         let w = self.curvatures_per_m.len();
         let row = sb.index * w + cb.index;
         let (p00, p01) = (self.power_w[row], self.power_w[row + 1]);
         let (p10, p11) = (self.power_w[row + w], self.power_w[row + w + 1]);
         // (1 - t) a + t b is exact at t = 0 and t = 1, so grid points return the table
         let lerp = |a: f64, b: f64, t: f64| (1.0 - t) * a + t * b;
-        Ok(lerp(lerp(p00, p01, cb.weight), lerp(p10, p11, cb.weight), sb.weight))
+        Ok(lerp(
+            lerp(p00, p01, cb.weight),
+            lerp(p10, p11, cb.weight),
+            sb.weight,
+        ))
     }
 }
 
@@ -362,22 +425,102 @@ mod tests {
         vec![
             (0.1, [s(0.01); 13]),
             (0.5, [s(0.05); 13]),
-            (1.0, [0.18, 0.16, 0.16, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15].map(Some)),
-            (1.5, [0.39, 0.36, 0.35, 0.32, 0.31, 0.31, 0.31, 0.31, 0.30, 0.30, 0.30, 0.29, 0.29].map(Some)),
-            (2.0, [0.80, 0.69, 0.65, 0.61, 0.59, 0.58, 0.57, 0.56, 0.55, 0.54, 0.54, 0.51, 0.50].map(Some)),
-            (2.5, [D, D, s(1.18), s(1.05), s(0.98), s(0.95), s(0.92), s(0.89), s(0.86), s(0.85), s(0.84), s(0.78), s(0.77)]),
-            (5.0, [D, D, D, D, D, D, D, s(4.01), s(3.72), s(3.57), s(3.48), s(3.29), s(3.22)]),
-            (7.5, [D, D, D, D, D, D, D, D, D, s(6.69), s(6.36), s(5.75), s(5.52)]),
+            (
+                1.0,
+                [
+                    0.18, 0.16, 0.16, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15, 0.15,
+                ]
+                .map(Some),
+            ),
+            (
+                1.5,
+                [
+                    0.39, 0.36, 0.35, 0.32, 0.31, 0.31, 0.31, 0.31, 0.30, 0.30, 0.30, 0.29, 0.29,
+                ]
+                .map(Some),
+            ),
+            (
+                2.0,
+                [
+                    0.80, 0.69, 0.65, 0.61, 0.59, 0.58, 0.57, 0.56, 0.55, 0.54, 0.54, 0.51, 0.50,
+                ]
+                .map(Some),
+            ),
+            (
+                2.5,
+                [
+                    D,
+                    D,
+                    s(1.18),
+                    s(1.05),
+                    s(0.98),
+                    s(0.95),
+                    s(0.92),
+                    s(0.89),
+                    s(0.86),
+                    s(0.85),
+                    s(0.84),
+                    s(0.78),
+                    s(0.77),
+                ],
+            ),
+            (
+                5.0,
+                [
+                    D,
+                    D,
+                    D,
+                    D,
+                    D,
+                    D,
+                    D,
+                    s(4.01),
+                    s(3.72),
+                    s(3.57),
+                    s(3.48),
+                    s(3.29),
+                    s(3.22),
+                ],
+            ),
+            (
+                7.5,
+                [
+                    D,
+                    D,
+                    D,
+                    D,
+                    D,
+                    D,
+                    D,
+                    D,
+                    D,
+                    s(6.69),
+                    s(6.36),
+                    s(5.75),
+                    s(5.52),
+                ],
+            ),
             (10.0, [D, D, D, D, D, D, D, D, D, D, D, s(8.34), s(7.81)]),
             (12.5, [D, D, D, D, D, D, D, D, D, D, D, D, s(10.50)]),
             (15.0, [D, D, D, D, D, D, D, D, D, D, D, D, s(13.70)]),
         ]
     }
-    const RADII: [f64; 13] = [3.0, 4.0, 5.0, 7.5, 10.0, 12.5, 15.0, 20.0, 30.0, 40.0, 50.0, 100.0, 150.0];
+    const RADII: [f64; 13] = [
+        3.0, 4.0, 5.0, 7.5, 10.0, 12.5, 15.0, 20.0, 30.0, 40.0, 50.0, 100.0, 150.0,
+    ];
     /// Table 2, column P_D (kW): the straight.
     const TABLE2_PD: [(f64, f64); 11] = [
-        (0.1, 0.0148), (0.5, 0.0493), (1.0, 0.1506), (1.5, 0.3016), (2.0, 0.5043), (2.5, 0.7762),
-        (5.0, 3.2222), (7.5, 5.5192), (10.0, 7.8112), (12.5, 10.5112), (15.0, 13.6770),
+        (0.1, 0.0148),
+        (0.5, 0.0493),
+        (1.0, 0.1506),
+        (1.5, 0.3016),
+        (2.0, 0.5043),
+        (2.5, 0.7762),
+        (5.0, 3.2222),
+        (7.5, 5.5192),
+        (10.0, 7.8112),
+        (12.5, 10.5112),
+        (15.0, 13.6770),
     ];
 
     #[test]
@@ -406,9 +549,16 @@ mod tests {
         let map = LossMap::eco_mobility();
         for (v, kw) in TABLE2_PD {
             // the file's cell, which is the table's kW value times 1000 to the last bit
-            assert_relative_eq!(map.power_loss_w(v, 0.0).unwrap(), kw * 1000.0, max_relative = 1e-15);
+            assert_relative_eq!(
+                map.power_loss_w(v, 0.0).unwrap(),
+                kw * 1000.0,
+                max_relative = 1e-15
+            );
             // curvature sign does not matter
-            assert_eq!(map.power_loss_w(v, -0.0).unwrap(), map.power_loss_w(v, 0.0).unwrap());
+            assert_eq!(
+                map.power_loss_w(v, -0.0).unwrap(),
+                map.power_loss_w(v, 0.0).unwrap()
+            );
         }
     }
 
@@ -421,23 +571,39 @@ mod tests {
         assert!(map.cell_given(i, 2) && !map.cell_given(i, 3));
         let slope = (8340.0 - 7810.0) / (k[2] - k[1]);
         for j in 3..k.len() {
-            assert_relative_eq!(map.cell_w(i, j), 8340.0 + slope * (k[j] - k[2]), max_relative = 1e-12);
+            assert_relative_eq!(
+                map.cell_w(i, j),
+                8340.0 + slope * (k[j] - k[2]),
+                max_relative = 1e-12
+            );
         }
         // row V = 12.5: only inf and 150 given, the loss falls with curvature there
         let i = map.speeds_mps().iter().position(|&v| v == 12.5).unwrap();
         let slope = (10500.0 - 10511.2) / (k[1] - k[0]);
-        assert_relative_eq!(map.cell_w(i, k.len() - 1), 10500.0 + slope * (1.0 / 3.0 - 1.0 / 150.0), max_relative = 1e-12);
+        assert_relative_eq!(
+            map.cell_w(i, k.len() - 1),
+            10500.0 + slope * (1.0 / 3.0 - 1.0 / 150.0),
+            max_relative = 1e-12
+        );
     }
 
     #[test]
     fn implied_zero_row_and_bilinear_between() {
         let map = LossMap::eco_mobility();
         assert_eq!(map.power_loss_w(0.0, 0.1).unwrap(), 0.0);
-        assert_relative_eq!(map.power_loss_w(0.05, 0.0).unwrap(), 7.4, max_relative = 1e-12);
+        assert_relative_eq!(
+            map.power_loss_w(0.05, 0.0).unwrap(),
+            7.4,
+            max_relative = 1e-12
+        );
         // halfway between V = 2 and 2.5 on R = 10 and R = 7.5
         let (k0, k1) = (1.0 / 10.0, 1.0 / 7.5);
         let mid = map.power_loss_w(2.25, 0.5 * (k0 + k1)).unwrap();
-        assert_relative_eq!(mid, (590.0 + 610.0 + 980.0 + 1050.0) / 4.0, max_relative = 1e-12);
+        assert_relative_eq!(
+            mid,
+            (590.0 + 610.0 + 980.0 + 1050.0) / 4.0,
+            max_relative = 1e-12
+        );
     }
 
     #[test]
@@ -460,18 +626,44 @@ mod tests {
     #[test]
     fn malformed_files_name_line_column_and_value() {
         let cases: [(&str, &str); 9] = [
-            ("speed,inf,10\n1,2,3\n", "line 1, column 1: \"speed\" should be the header `speed_mps`"),
-            ("speed_mps,inf,10\n1,2,x\n", "line 2, column 3: \"x\" is not a power loss in W"),
-            ("speed_mps,inf,10\n1,2,-3\n", "line 2, column 3: \"-3\" must be a finite power loss >= 0 W"),
-            ("speed_mps,inf,10\n1,2\n", "line 2 has 2 cells, the header has 3"),
-            ("speed_mps,10,20\n1,2,3\n", "line 1, column 3: \"20\" breaks the order"),
-            ("speed_mps,inf,10\n2,2,3\n1,2,3\n", "line 3, column 1: \"1\" breaks the order"),
-            ("speed_mps,inf,0\n1,2,3\n", "line 1, column 3: \"0\" must be a positive radius"),
-            ("speed_mps,inf,10,5\n1,2,-,-\n", "the row for speed 1 m/s has 1 value(s)"),
+            (
+                "speed,inf,10\n1,2,3\n",
+                "line 1, column 1: \"speed\" should be the header `speed_mps`",
+            ),
+            (
+                "speed_mps,inf,10\n1,2,x\n",
+                "line 2, column 3: \"x\" is not a power loss in W",
+            ),
+            (
+                "speed_mps,inf,10\n1,2,-3\n",
+                "line 2, column 3: \"-3\" must be a finite power loss >= 0 W",
+            ),
+            (
+                "speed_mps,inf,10\n1,2\n",
+                "line 2 has 2 cells, the header has 3",
+            ),
+            (
+                "speed_mps,10,20\n1,2,3\n",
+                "line 1, column 3: \"20\" breaks the order",
+            ),
+            (
+                "speed_mps,inf,10\n2,2,3\n1,2,3\n",
+                "line 3, column 1: \"1\" breaks the order",
+            ),
+            (
+                "speed_mps,inf,0\n1,2,3\n",
+                "line 1, column 3: \"0\" must be a positive radius",
+            ),
+            (
+                "speed_mps,inf,10,5\n1,2,-,-\n",
+                "the row for speed 1 m/s has 1 value(s)",
+            ),
             ("# only a comment\n", "has no header row"),
         ];
         for (text, want) in cases {
-            let err = LossMap::from_csv_str(text, "mine.csv").unwrap_err().to_string();
+            let err = LossMap::from_csv_str(text, "mine.csv")
+                .unwrap_err()
+                .to_string();
             assert!(err.starts_with("loss map mine.csv: "), "{err}");
             assert!(err.contains(want), "{text:?}: got {err:?}, want {want:?}");
         }

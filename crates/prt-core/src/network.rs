@@ -166,13 +166,30 @@ impl ElementSpec {
     /// The JSON form of an element.
     pub fn from_element(e: &Element) -> ElementSpec {
         let grade = (e.grade_permille != 0.0).then_some(e.grade_permille);
-        let base = ElementSpec { length_m: Some(e.length_m), grade_permille: grade, ..Default::default() };
+        let base = ElementSpec {
+            length_m: Some(e.length_m),
+            grade_permille: grade,
+            ..Default::default()
+        };
         match e.kind {
-            ElementKind::Line => ElementSpec { kind: "line".into(), ..base },
-            ElementKind::Arc { radius_m, direction } => {
-                ElementSpec { kind: "arc".into(), radius_m: Some(radius_m), direction: Some(direction), ..base }
-            }
-            ElementKind::Clothoid { start_radius_m, end_radius_m, direction } => ElementSpec {
+            ElementKind::Line => ElementSpec {
+                kind: "line".into(),
+                ..base
+            },
+            ElementKind::Arc {
+                radius_m,
+                direction,
+            } => ElementSpec {
+                kind: "arc".into(),
+                radius_m: Some(radius_m),
+                direction: Some(direction),
+                ..base
+            },
+            ElementKind::Clothoid {
+                start_radius_m,
+                end_radius_m,
+                direction,
+            } => ElementSpec {
                 kind: "clothoid".into(),
                 start_radius_m,
                 end_radius_m,
@@ -189,10 +206,19 @@ impl ElementSpec {
             reason: format!("element {index}: {reason}"),
         };
         let kind = self.kind.as_str();
-        let length_m = self.length_m.ok_or_else(|| bad(format!("{kind} needs length_m")))?;
-        let direction = || self.direction.ok_or_else(|| bad(format!("{kind} needs direction (\"left\" or \"right\")")));
+        let length_m = self
+            .length_m
+            .ok_or_else(|| bad(format!("{kind} needs length_m")))?;
+        let direction = || {
+            self.direction
+                .ok_or_else(|| bad(format!("{kind} needs direction (\"left\" or \"right\")")))
+        };
         let reject = |field: &str, present: bool| {
-            if present { Err(bad(format!("{kind} has no field {field}"))) } else { Ok(()) }
+            if present {
+                Err(bad(format!("{kind} has no field {field}")))
+            } else {
+                Ok(())
+            }
         };
         let kind = match kind {
             "line" => {
@@ -205,13 +231,24 @@ impl ElementSpec {
             "arc" => {
                 reject("start_radius_m", self.start_radius_m.is_some())?;
                 reject("end_radius_m", self.end_radius_m.is_some())?;
-                let radius_m = self.radius_m.ok_or_else(|| bad("arc needs radius_m".into()))?;
-                ElementKind::Arc { radius_m, direction: direction()? }
+                let radius_m = self
+                    .radius_m
+                    .ok_or_else(|| bad("arc needs radius_m".into()))?;
+                ElementKind::Arc {
+                    radius_m,
+                    direction: direction()?,
+                }
             }
             "clothoid" => {
-                reject("radius_m (use start_radius_m and end_radius_m)", self.radius_m.is_some())?;
+                reject(
+                    "radius_m (use start_radius_m and end_radius_m)",
+                    self.radius_m.is_some(),
+                )?;
                 if self.start_radius_m.is_none() && self.end_radius_m.is_none() {
-                    return Err(bad("clothoid needs start_radius_m or end_radius_m (null means straight)".into()));
+                    return Err(bad(
+                        "clothoid needs start_radius_m or end_radius_m (null means straight)"
+                            .into(),
+                    ));
                 }
                 ElementKind::Clothoid {
                     start_radius_m: self.start_radius_m,
@@ -219,20 +256,37 @@ impl ElementSpec {
                     direction: direction()?,
                 }
             }
-            other => return Err(bad(format!("unknown type {other:?}; expected \"line\", \"arc\" or \"clothoid\""))),
+            other => {
+                return Err(bad(format!(
+                    "unknown type {other:?}; expected \"line\", \"arc\" or \"clothoid\""
+                )));
+            }
         };
-        Ok(Element { kind, length_m, grade_permille: self.grade_permille.unwrap_or(0.0) })
+        Ok(Element {
+            kind,
+            length_m,
+            grade_permille: self.grade_permille.unwrap_or(0.0),
+        })
     }
 }
 
 impl RouteSpec {
     /// The JSON form of a route.
     pub fn from_route(route: &Route) -> RouteSpec {
-        let mut spec = RouteSpec { id: route.id.clone(), max_speed_mps: route.max_speed_mps, ..Default::default() };
+        let mut spec = RouteSpec {
+            id: route.id.clone(),
+            max_speed_mps: route.max_speed_mps,
+            ..Default::default()
+        };
         match &route.geometry {
             Geometry::Waypoints(points) => {
                 let flat = points.iter().all(|p| p[2] == 0.0);
-                spec.waypoints = Some(points.iter().map(|p| if flat { p[..2].to_vec() } else { p.to_vec() }).collect());
+                spec.waypoints = Some(
+                    points
+                        .iter()
+                        .map(|p| if flat { p[..2].to_vec() } else { p.to_vec() })
+                        .collect(),
+                );
             }
             Geometry::Elements { start, elements } => {
                 spec.elements = Some(elements.iter().map(ElementSpec::from_element).collect());
@@ -251,9 +305,15 @@ impl RouteSpec {
 
     /// The route, or an error naming it and its index in the input.
     pub fn to_route(&self, index: usize) -> Result<Route> {
-        let bad = |reason: String| Error::InvalidRoute { route: RouteId::from(self.id.as_str()), index, reason };
+        let bad = |reason: String| Error::InvalidRoute {
+            route: RouteId::from(self.id.as_str()),
+            index,
+            reason,
+        };
         let geometry = match (&self.waypoints, &self.elements) {
-            (Some(_), Some(_)) => return Err(bad("has both waypoints and elements; give one".into())),
+            (Some(_), Some(_)) => {
+                return Err(bad("has both waypoints and elements; give one".into()));
+            }
             (None, None) => return Err(bad("needs waypoints or elements".into())),
             (Some(points), None) => {
                 if self.start.is_some() {
@@ -281,11 +341,23 @@ impl RouteSpec {
                     .map(|(k, e)| e.to_element(&self.id, index, k))
                     .collect::<Result<Vec<_>>>()?;
                 let s = self.start.unwrap_or_default();
-                let start = Pose { x_m: s.x_m, y_m: s.y_m, z_m: s.z_m, heading_rad: s.heading_deg.to_radians() };
-                Geometry::Elements { start, elements: els }
+                let start = Pose {
+                    x_m: s.x_m,
+                    y_m: s.y_m,
+                    z_m: s.z_m,
+                    heading_rad: s.heading_deg.to_radians(),
+                };
+                Geometry::Elements {
+                    start,
+                    elements: els,
+                }
             }
         };
-        Ok(Route { id: self.id.clone(), geometry, max_speed_mps: self.max_speed_mps })
+        Ok(Route {
+            id: self.id.clone(),
+            geometry,
+            max_speed_mps: self.max_speed_mps,
+        })
     }
 
     /// Reads one route object, naming the route (if its id is readable) and index on error.
@@ -318,7 +390,9 @@ impl SettingsSpec {
         if let Some(map) = &self.loss_map {
             settings.loss_map = match LossMap::preset(map) {
                 Ok(m) => m,
-                Err(_) if map.ends_with(".csv") || map.contains('/') => LossMap::from_csv_path(base_dir.join(map))?,
+                Err(_) if map.ends_with(".csv") || map.contains('/') => {
+                    LossMap::from_csv_path(base_dir.join(map))?
+                }
                 Err(e) => return Err(e),
             };
         }
@@ -328,7 +402,10 @@ impl SettingsSpec {
         }
         if let Some(w) = self.headwind_mps {
             if !w.is_finite() {
-                return Err(Error::InvalidParameter { field: "headwind_mps", value: w });
+                return Err(Error::InvalidParameter {
+                    field: "headwind_mps",
+                    value: w,
+                });
             }
             settings.headwind_mps = w;
         }
@@ -368,15 +445,23 @@ impl Input {
     /// Reads a JSON input file; a loss-map path in it is relative to the file.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Input> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.to_owned(), reason: e.to_string() })?;
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })?;
+        let base = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
         Input::from_json_str(&text, &path.display().to_string(), &base)
     }
 
     /// Parses JSON text; `source_name` names it in errors.
     pub fn from_json_str(text: &str, source_name: &str, base_dir: &Path) -> Result<Input> {
-        let file: InputFile = serde_json::from_str(text)
-            .map_err(|e| Error::InvalidInput { source_name: source_name.to_owned(), reason: e.to_string() })?;
+        let file: InputFile = serde_json::from_str(text).map_err(|e| Error::InvalidInput {
+            source_name: source_name.to_owned(),
+            reason: e.to_string(),
+        })?;
         let spec = SettingsSpec {
             vehicle: file.vehicle,
             loss_map: file.loss_map,
@@ -390,10 +475,23 @@ impl Input {
             .into_iter()
             .enumerate()
             .map(|(index, value)| {
-                let fallback_id = value.get("id").and_then(Value::as_str).unwrap_or("").to_owned();
+                let fallback_id = value
+                    .get("id")
+                    .and_then(Value::as_str)
+                    .unwrap_or("")
+                    .to_owned();
                 RouteSpec::from_value(value, index)
                     .and_then(|spec| spec.to_route(index))
-                    .map_err(|e| (if fallback_id.is_empty() { format!("#{index}") } else { fallback_id }, e))
+                    .map_err(|e| {
+                        (
+                            if fallback_id.is_empty() {
+                                format!("#{index}")
+                            } else {
+                                fallback_id
+                            },
+                            e,
+                        )
+                    })
             })
             .collect();
         Ok(Input { settings, routes })
@@ -425,8 +523,13 @@ mod tests {
         assert_eq!(input.settings.step_m, 0.2);
         let b = input.routes[1].as_ref().unwrap();
         assert_eq!(b.max_speed_mps, Some(6.0));
-        let Geometry::Elements { elements, .. } = &b.geometry else { panic!() };
-        assert_eq!(elements[1], Element::clothoid(5.0, None, Some(20.0), Direction::Right).with_grade_permille(5.0));
+        let Geometry::Elements { elements, .. } = &b.geometry else {
+            panic!()
+        };
+        assert_eq!(
+            elements[1],
+            Element::clothoid(5.0, None, Some(20.0), Direction::Right).with_grade_permille(5.0)
+        );
     }
 
     #[test]
@@ -442,20 +545,37 @@ mod tests {
         .unwrap();
         assert!(input.routes[0].is_ok());
         let msg = |k: usize| input.routes[k].as_ref().unwrap_err().1.to_string();
-        assert!(msg(1).starts_with("route \"typo\" (#1): unknown field `waypoint`"), "{}", msg(1));
+        assert!(
+            msg(1).starts_with("route \"typo\" (#1): unknown field `waypoint`"),
+            "{}",
+            msg(1)
+        );
         assert_eq!(msg(2), "route \"arc\" (#2): element 0: arc needs radius_m");
-        assert!(msg(3).starts_with("route \"#3\" (#3): missing field `id`"), "{}", msg(3));
-        assert_eq!(msg(4), "route \"dim\": waypoint 1 has 3 coordinates, expected 2 like waypoint 0");
+        assert!(
+            msg(3).starts_with("route \"#3\" (#3): missing field `id`"),
+            "{}",
+            msg(3)
+        );
+        assert_eq!(
+            msg(4),
+            "route \"dim\": waypoint 1 has 3 coordinates, expected 2 like waypoint 0"
+        );
         assert!(msg(5).contains("unknown type \"spiral\""), "{}", msg(5));
     }
 
     #[test]
     fn unknown_top_level_keys_are_errors() {
-        let err = parse(r#"{"routes": [], "step": 0.1}"#).unwrap_err().to_string();
+        let err = parse(r#"{"routes": [], "step": 0.1}"#)
+            .unwrap_err()
+            .to_string();
         assert!(err.starts_with("test.json: unknown field `step`"), "{err}");
-        let err = parse(r#"{"limits": {"max_sped_mps": 3}, "routes": []}"#).unwrap_err().to_string();
+        let err = parse(r#"{"limits": {"max_sped_mps": 3}, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("unknown field `max_sped_mps`"), "{err}");
-        let err = parse(r#"{"vehicle": "tesla", "routes": []}"#).unwrap_err().to_string();
+        let err = parse(r#"{"vehicle": "tesla", "routes": []}"#)
+            .unwrap_err()
+            .to_string();
         assert_eq!(err, "unknown vehicle preset \"tesla\"; known: eco-mobility");
         let err = parse(r#"{"vehicles": []}"#).unwrap_err().to_string();
         assert!(err.contains("unknown field `vehicles`"), "{err}");

@@ -67,9 +67,19 @@ pub struct VehicleState {
 /// P_K = m k_W v a + J_Y ω ε with the yaw rate ω = v κ and the yaw
 /// acceleration ε = dω/dt = a κ + v dκ/dt (eq. 6 at an instant); the rest as
 /// for a route. Outside the loss map: an error naming the field and value.
-pub fn power_breakdown(vehicle: &Vehicle, loss_map: &LossMap, state: &VehicleState) -> Result<PowerBreakdown> {
-    let VehicleState { speed_mps: v, accel_mps2: a, curvature_per_m: k, curvature_rate_per_m_s: k_dot, grade, headwind_mps } =
-        *state;
+pub fn power_breakdown(
+    vehicle: &Vehicle,
+    loss_map: &LossMap,
+    state: &VehicleState,
+) -> Result<PowerBreakdown> {
+    let VehicleState {
+        speed_mps: v,
+        accel_mps2: a,
+        curvature_per_m: k,
+        curvature_rate_per_m_s: k_dot,
+        grade,
+        headwind_mps,
+    } = *state;
     for (field, value) in [
         ("speed_mps", v),
         ("accel_mps2", a),
@@ -83,11 +93,16 @@ pub fn power_breakdown(vehicle: &Vehicle, loss_map: &LossMap, state: &VehicleSta
         }
     }
     if v < 0.0 {
-        return Err(Error::InvalidSpeed { route: RouteId::from("(vehicle state)"), s_m: 0.0, speed_mps: v });
+        return Err(Error::InvalidSpeed {
+            route: RouteId::from("(vehicle state)"),
+            s_m: 0.0,
+            speed_mps: v,
+        });
     }
     let omega = v * k;
     let epsilon = a * k + v * k_dot;
-    let power_kinetic_w = vehicle.effective_mass_kg() * v * a + vehicle.yaw_inertia_kgm2 * omega * epsilon;
+    let power_kinetic_w =
+        vehicle.effective_mass_kg() * v * a + vehicle.yaw_inertia_kgm2 * omega * epsilon;
     let power_aero_w = aero_power_w(vehicle, v, headwind_mps);
     let power_loss_w = loss_map.power_loss_w(v, k).map_err(|axis| match axis {
         Axis::Speed => Error::StateOutsideLossMap {
@@ -98,7 +113,11 @@ pub fn power_breakdown(vehicle: &Vehicle, loss_map: &LossMap, state: &VehicleSta
         Axis::Curvature => Error::StateOutsideLossMap {
             field: "curvature_per_m",
             value: k,
-            bound: format!("largest curvature is {} 1/m (radius {} m)", loss_map.max_curvature_per_m(), loss_map.min_radius_m()),
+            bound: format!(
+                "largest curvature is {} 1/m (radius {} m)",
+                loss_map.max_curvature_per_m(),
+                loss_map.min_radius_m()
+            ),
         },
     })?;
     let power_grade_w = grade_power_w(vehicle, grade, v);
@@ -221,7 +240,10 @@ pub fn evaluate(
 ) -> Result<Evaluation> {
     vehicle.validate()?;
     if !headwind_mps.is_finite() {
-        return Err(Error::InvalidParameter { field: "headwind_mps", value: headwind_mps });
+        return Err(Error::InvalidParameter {
+            field: "headwind_mps",
+            value: headwind_mps,
+        });
     }
     let route = || RouteId::from(track.route_id.as_str());
     let n = track.segment_count();
@@ -237,7 +259,8 @@ pub fn evaluate(
 
     let mut trace = with_trace.then(|| Trace::with_capacity(n + 1));
     let mut e = [0.0f64; 7]; // net, motoring, braking, kinetic, aero, loss, grade
-    let (mut peak, mut max_lat, mut max_acc, mut max_dec) = (f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
+    let (mut peak, mut max_lat, mut max_acc, mut max_dec) =
+        (f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
     let mut e_kin0 = kinetic(0);
     for i in 0..=n {
         max_lat = max_lat.max(v[i] * v[i] * track.limit_curvature_per_m[i]);
@@ -258,20 +281,22 @@ pub fn evaluate(
         let p_kin = d_kin / dt;
         let p_aero = aero_power_w(vehicle, vm, headwind_mps);
         let curvature = track.segment_curvature_per_m[i];
-        let p_loss = loss_map.power_loss_w(vm, curvature).map_err(|axis| match axis {
-            Axis::Speed => Error::SpeedOutsideLossMap {
-                route: route(),
-                s_m: s_mid,
-                speed_mps: vm,
-                max_speed_mps: loss_map.max_speed_mps(),
-            },
-            Axis::Curvature => Error::CurvatureOutsideLossMap {
-                route: route(),
-                s_m: s_mid,
-                radius_m: 1.0 / curvature.abs(),
-                min_radius_m: loss_map.min_radius_m(),
-            },
-        })?;
+        let p_loss = loss_map
+            .power_loss_w(vm, curvature)
+            .map_err(|axis| match axis {
+                Axis::Speed => Error::SpeedOutsideLossMap {
+                    route: route(),
+                    s_m: s_mid,
+                    speed_mps: vm,
+                    max_speed_mps: loss_map.max_speed_mps(),
+                },
+                Axis::Curvature => Error::CurvatureOutsideLossMap {
+                    route: route(),
+                    s_m: s_mid,
+                    radius_m: 1.0 / curvature.abs(),
+                    min_radius_m: loss_map.min_radius_m(),
+                },
+            })?;
         let grade = (track.z_m[i + 1] - track.z_m[i]) / ds;
         let p_grade = grade_power_w(vehicle, grade, vm);
         let p_total = p_kin + p_aero + p_loss + p_grade;
@@ -284,7 +309,14 @@ pub fn evaluate(
         e[5] += p_loss * dt;
         e[6] += p_grade * dt;
         if let Some(tr) = trace.as_mut() {
-            push_row(tr, track, profile, i, accel, [p_kin, p_aero, p_loss, p_grade, p_total]);
+            push_row(
+                tr,
+                track,
+                profile,
+                i,
+                accel,
+                [p_kin, p_aero, p_loss, p_grade, p_total],
+            );
         }
     }
     if let Some(tr) = trace.as_mut() {
@@ -310,7 +342,11 @@ pub fn evaluate(
         energy_grade_j: e[6],
         peak_power_w: peak,
         mean_power_w,
-        peak_factor: if mean_power_w > 0.0 { peak / mean_power_w } else { f64::NAN },
+        peak_factor: if mean_power_w > 0.0 {
+            peak / mean_power_w
+        } else {
+            f64::NAN
+        },
         sample_count: n + 1,
     };
     Ok(Evaluation { summary, trace })
@@ -368,7 +404,14 @@ mod tests {
     fn state_breakdown_parts() {
         let vehicle = Vehicle::eco_mobility();
         let map = LossMap::eco_mobility();
-        let s = VehicleState { speed_mps: 5.0, accel_mps2: 0.5, curvature_per_m: 1.0 / 20.0, curvature_rate_per_m_s: 0.01, grade: 0.01, headwind_mps: 0.0 };
+        let s = VehicleState {
+            speed_mps: 5.0,
+            accel_mps2: 0.5,
+            curvature_per_m: 1.0 / 20.0,
+            curvature_rate_per_m_s: 0.01,
+            grade: 0.01,
+            headwind_mps: 0.0,
+        };
         let p = power_breakdown(&vehicle, &map, &s).unwrap();
         let (omega, eps) = (5.0 / 20.0, 0.5 / 20.0 + 5.0 * 0.01);
         let want_k = 1332.0 * 1.062 * 5.0 * 0.5 + 1800.0 * omega * eps;
@@ -378,14 +421,35 @@ mod tests {
         let sum = p.power_kinetic_w + p.power_aero_w + p.power_loss_w + p.power_grade_w;
         assert_eq!(p.power_traction_w, sum);
 
-        let far = VehicleState { speed_mps: 16.0, ..s };
+        let far = VehicleState {
+            speed_mps: 16.0,
+            ..s
+        };
         assert_eq!(
-            power_breakdown(&vehicle, &map, &far).unwrap_err().to_string(),
+            power_breakdown(&vehicle, &map, &far)
+                .unwrap_err()
+                .to_string(),
             "speed_mps = 16 is outside the loss map, whose largest speed is 15 m/s"
         );
-        let tight = VehicleState { curvature_per_m: -0.5, ..s };
-        assert!(power_breakdown(&vehicle, &map, &tight).unwrap_err().to_string().contains("curvature_per_m = -0.5"));
-        let nan = VehicleState { grade: f64::NAN, ..s };
-        assert_eq!(power_breakdown(&vehicle, &map, &nan).unwrap_err().to_string(), "grade = NaN must be finite");
+        let tight = VehicleState {
+            curvature_per_m: -0.5,
+            ..s
+        };
+        assert!(
+            power_breakdown(&vehicle, &map, &tight)
+                .unwrap_err()
+                .to_string()
+                .contains("curvature_per_m = -0.5")
+        );
+        let nan = VehicleState {
+            grade: f64::NAN,
+            ..s
+        };
+        assert_eq!(
+            power_breakdown(&vehicle, &map, &nan)
+                .unwrap_err()
+                .to_string(),
+            "grade = NaN must be finite"
+        );
     }
 }

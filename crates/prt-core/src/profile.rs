@@ -29,7 +29,12 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_speed_mps: 10.0, max_lateral_accel_mps2: 1.5, max_accel_mps2: 1.0, max_decel_mps2: 1.0 }
+        Limits {
+            max_speed_mps: 10.0,
+            max_lateral_accel_mps2: 1.5,
+            max_accel_mps2: 1.0,
+            max_decel_mps2: 1.0,
+        }
     }
 }
 
@@ -98,7 +103,10 @@ pub fn minimum_time(track: &Track, limits: &Limits) -> Result<Profile> {
     let mut u = speed_limit_squared(track, limits);
     let n = track.segment_count();
     let ds = track.step_m;
-    let (up, down) = (2.0 * limits.max_accel_mps2 * ds, 2.0 * limits.max_decel_mps2 * ds);
+    let (up, down) = (
+        2.0 * limits.max_accel_mps2 * ds,
+        2.0 * limits.max_decel_mps2 * ds,
+    );
     u[0] = 0.0;
     u[n] = 0.0;
     for i in 0..n {
@@ -155,26 +163,41 @@ pub const TRACE_LENGTH_TOLERANCE: f64 = 0.01;
 /// `time_s`: at standstill there is no traction power in this model.
 pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
     let route = || RouteId::from(track.route_id.as_str());
-    let bad = |reason: String| Error::InvalidTrace { route: route(), reason };
+    let bad = |reason: String| Error::InvalidTrace {
+        route: route(),
+        reason,
+    };
     let (axis_name, axis, speed) = match trace {
         SpeedTrace::Distance { s_m, speed_mps } => ("s_m", s_m, speed_mps),
         SpeedTrace::Time { t_s, speed_mps } => ("t_s", t_s, speed_mps),
     };
     if axis.len() != speed.len() {
-        return Err(bad(format!("{axis_name} has {} values, speed_mps has {}", axis.len(), speed.len())));
+        return Err(bad(format!(
+            "{axis_name} has {} values, speed_mps has {}",
+            axis.len(),
+            speed.len()
+        )));
     }
     if axis.len() < 2 {
-        return Err(bad(format!("{} point(s) given, at least 2 are needed", axis.len())));
+        return Err(bad(format!(
+            "{} point(s) given, at least 2 are needed",
+            axis.len()
+        )));
     }
     for (k, (&x, &v)) in axis.iter().zip(speed.iter()).enumerate() {
         if !x.is_finite() {
             return Err(bad(format!("{axis_name}[{k}] = {x} is not finite")));
         }
         if !(v.is_finite() && v >= 0.0) {
-            return Err(bad(format!("speed_mps[{k}] = {v} must be finite and not negative")));
+            return Err(bad(format!(
+                "speed_mps[{k}] = {v} must be finite and not negative"
+            )));
         }
         if k > 0 && x <= axis[k - 1] {
-            return Err(bad(format!("{axis_name}[{k}] = {x} does not increase from {}", axis[k - 1])));
+            return Err(bad(format!(
+                "{axis_name}[{k}] = {x} does not increase from {}",
+                axis[k - 1]
+            )));
         }
     }
     // distance from the first point, with runs at standstill collapsed to one point
@@ -185,7 +208,9 @@ pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
         if k > 0 {
             d = match trace {
                 SpeedTrace::Distance { .. } => axis[k] - axis[0],
-                SpeedTrace::Time { .. } => d + 0.5 * (speed[k - 1] + speed[k]) * (axis[k] - axis[k - 1]),
+                SpeedTrace::Time { .. } => {
+                    d + 0.5 * (speed[k - 1] + speed[k]) * (axis[k] - axis[k - 1])
+                }
             };
         }
         if dist.last() == Some(&d) {
@@ -224,7 +249,9 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn straight(length_m: f64, step_m: f64) -> Track {
-        Route::from_elements("s", vec![Element::line(length_m)]).sample(step_m).unwrap()
+        Route::from_elements("s", vec![Element::line(length_m)])
+            .sample(step_m)
+            .unwrap()
     }
 
     #[test]
@@ -250,13 +277,19 @@ mod tests {
                 assert_relative_eq!(peak, len.sqrt(), max_relative = 1e-12);
                 assert_relative_eq!(p.total_time_s(), 2.0 * len.sqrt(), max_relative = 1e-12);
             } else {
-                assert!(peak < len.sqrt() && peak >= (len - 1.001 * track.step_m).sqrt(), "peak {peak}");
+                assert!(
+                    peak < len.sqrt() && peak >= (len - 1.001 * track.step_m).sqrt(),
+                    "peak {peak}"
+                );
                 assert_relative_eq!(p.total_time_s(), 2.0 * len.sqrt(), max_relative = 1e-3);
             }
         }
         // asymmetric: a = 1, d = 0.5; v² = 2 L a d / (a + d), t = v / a + v / d
         let track = straight(30.0, 0.1);
-        let limits = Limits { max_decel_mps2: 0.5, ..Limits::default() };
+        let limits = Limits {
+            max_decel_mps2: 0.5,
+            ..Limits::default()
+        };
         let p = minimum_time(&track, &limits).unwrap();
         let v = (2.0 * 30.0 * 0.5 / 1.5f64).sqrt();
         assert_relative_eq!(p.total_time_s(), v / 1.0 + v / 0.5, max_relative = 1e-3);
@@ -265,7 +298,9 @@ mod tests {
     #[test]
     fn arc_is_driven_at_the_lateral_limit() {
         let r = 20.0;
-        let track = Route::from_elements("a", vec![Element::arc(200.0, r, Direction::Left)]).sample(0.1).unwrap();
+        let track = Route::from_elements("a", vec![Element::arc(200.0, r, Direction::Left)])
+            .sample(0.1)
+            .unwrap();
         let p = minimum_time(&track, &Limits::default()).unwrap();
         let v = (1.5 * r).sqrt();
         assert_relative_eq!(p.speed_mps[1000], v, max_relative = 1e-12);
@@ -276,7 +311,11 @@ mod tests {
     #[test]
     fn zones_cap_the_speed() {
         let mut track = straight(500.0, 0.1);
-        track.speed_zones.push(crate::geometry::SpeedZone { start_m: 200.0, end_m: 300.0, max_speed_mps: 5.0 });
+        track.speed_zones.push(crate::geometry::SpeedZone {
+            start_m: 200.0,
+            end_m: 300.0,
+            max_speed_mps: 5.0,
+        });
         let p = minimum_time(&track, &Limits::default()).unwrap();
         assert_eq!(p.speed_mps[2500], 5.0);
         assert_eq!(p.speed_mps[2000], 5.0);
@@ -287,10 +326,34 @@ mod tests {
     fn limits_are_validated() {
         let track = straight(100.0, 0.1);
         for (l, field) in [
-            (Limits { max_speed_mps: 0.0, ..Limits::default() }, "max_speed_mps = 0"),
-            (Limits { max_lateral_accel_mps2: f64::NAN, ..Limits::default() }, "max_lateral_accel_mps2 = NaN"),
-            (Limits { max_accel_mps2: -1.0, ..Limits::default() }, "max_accel_mps2 = -1"),
-            (Limits { max_decel_mps2: f64::INFINITY, ..Limits::default() }, "max_decel_mps2 = inf"),
+            (
+                Limits {
+                    max_speed_mps: 0.0,
+                    ..Limits::default()
+                },
+                "max_speed_mps = 0",
+            ),
+            (
+                Limits {
+                    max_lateral_accel_mps2: f64::NAN,
+                    ..Limits::default()
+                },
+                "max_lateral_accel_mps2 = NaN",
+            ),
+            (
+                Limits {
+                    max_accel_mps2: -1.0,
+                    ..Limits::default()
+                },
+                "max_accel_mps2 = -1",
+            ),
+            (
+                Limits {
+                    max_decel_mps2: f64::INFINITY,
+                    ..Limits::default()
+                },
+                "max_decel_mps2 = inf",
+            ),
         ] {
             let err = minimum_time(&track, &l).unwrap_err().to_string();
             assert_eq!(err, format!("limits: {field} must be finite and positive"));
@@ -318,7 +381,11 @@ mod tests {
         for k in 0..=2300 {
             let t = k as f64 * 0.01;
             let tt = (t - 3.0).max(0.0);
-            let v = if tt < 10.0 { tt } else { (t_total - tt).max(0.0).min(10.0) };
+            let v = if tt < 10.0 {
+                tt
+            } else {
+                (t_total - tt).clamp(0.0, 10.0)
+            };
             t_s.push(t);
             speed_mps.push(v);
         }
@@ -335,22 +402,40 @@ mod tests {
         let track = straight(100.0, 0.1);
         let err = |tr: SpeedTrace| from_trace(&track, &tr).unwrap_err().to_string();
         assert_eq!(
-            err(SpeedTrace::Distance { s_m: vec![0.0, 50.0], speed_mps: vec![1.0] }),
+            err(SpeedTrace::Distance {
+                s_m: vec![0.0, 50.0],
+                speed_mps: vec![1.0]
+            }),
             "route \"s\": speed trace: s_m has 2 values, speed_mps has 1"
         );
         assert_eq!(
-            err(SpeedTrace::Distance { s_m: vec![0.0, 50.0, 40.0], speed_mps: vec![1.0; 3] }),
+            err(SpeedTrace::Distance {
+                s_m: vec![0.0, 50.0, 40.0],
+                speed_mps: vec![1.0; 3]
+            }),
             "route \"s\": speed trace: s_m[2] = 40 does not increase from 50"
         );
         assert_eq!(
-            err(SpeedTrace::Time { t_s: vec![0.0, 10.0], speed_mps: vec![1.0, -1.0] }),
+            err(SpeedTrace::Time {
+                t_s: vec![0.0, 10.0],
+                speed_mps: vec![1.0, -1.0]
+            }),
             "route \"s\": speed trace: speed_mps[1] = -1 must be finite and not negative"
         );
         assert_eq!(
-            err(SpeedTrace::Distance { s_m: vec![0.0, 50.0], speed_mps: vec![1.0; 2] }),
+            err(SpeedTrace::Distance {
+                s_m: vec![0.0, 50.0],
+                speed_mps: vec![1.0; 2]
+            }),
             "route \"s\": speed trace: it covers 50.000 m, the route is 100.000 m long (at most 1 % apart)"
         );
-        let e = err(SpeedTrace::Distance { s_m: vec![0.0, 50.0, 100.0], speed_mps: vec![0.0, 0.0, 0.0] });
-        assert_eq!(e, "route \"s\": the vehicle stands still between s = 0.00 m and s = 0.10 m, so it never arrives");
+        let e = err(SpeedTrace::Distance {
+            s_m: vec![0.0, 50.0, 100.0],
+            speed_mps: vec![0.0, 0.0, 0.0],
+        });
+        assert_eq!(
+            e,
+            "route \"s\": the vehicle stands still between s = 0.00 m and s = 0.10 m, so it never arrives"
+        );
     }
 }

@@ -57,7 +57,11 @@ pub struct SynthOptions {
 
 impl Default for SynthOptions {
     fn default() -> Self {
-        SynthOptions { min_length_m: 50.0, max_length_m: 2000.0, waypoint_share: 0.5 }
+        SynthOptions {
+            min_length_m: 50.0,
+            max_length_m: 2000.0,
+            waypoint_share: 0.5,
+        }
     }
 }
 
@@ -69,25 +73,59 @@ pub fn elements(rng: &mut Rng, target_m: f64) -> Vec<Element> {
         *length += e.length_m;
         out.push(e);
     };
-    let grade = |rng: &mut Rng| if rng.chance(0.4) { rng.uniform(-40.0, 40.0).round() } else { 0.0 };
+    let grade = |rng: &mut Rng| {
+        if rng.chance(0.4) {
+            rng.uniform(-40.0, 40.0).round()
+        } else {
+            0.0
+        }
+    };
     let first = rng.uniform(10.0, 40.0).min(0.4 * target_m);
-    push(&mut out, Element::line(first).with_grade_permille(grade(rng)), &mut length);
+    push(
+        &mut out,
+        Element::line(first).with_grade_permille(grade(rng)),
+        &mut length,
+    );
     while length < target_m - 15.0 {
         let radius = rng.log_uniform(5.0, 150.0);
         let turn = rng.uniform(15.0, 120.0).to_radians();
-        let dir = if rng.chance(0.5) { Direction::Left } else { Direction::Right };
+        let dir = if rng.chance(0.5) {
+            Direction::Left
+        } else {
+            Direction::Right
+        };
         // transitions: a third of the turn each, at most 30 m
         let spiral = (radius * turn / 3.0).min(30.0);
         // each spiral turns spiral / 2R, so the arc turns the rest
         let arc = radius * turn - spiral;
-        push(&mut out, Element::clothoid(spiral, None, Some(radius), dir), &mut length);
-        push(&mut out, Element::arc(arc.max(1.0), radius, dir), &mut length);
-        push(&mut out, Element::clothoid(spiral, Some(radius), None, dir), &mut length);
+        push(
+            &mut out,
+            Element::clothoid(spiral, None, Some(radius), dir),
+            &mut length,
+        );
+        push(
+            &mut out,
+            Element::arc(arc.max(1.0), radius, dir),
+            &mut length,
+        );
+        push(
+            &mut out,
+            Element::clothoid(spiral, Some(radius), None, dir),
+            &mut length,
+        );
         let straight = rng.log_uniform(8.0, 300.0);
-        push(&mut out, Element::line(straight).with_grade_permille(grade(rng)), &mut length);
+        push(
+            &mut out,
+            Element::line(straight).with_grade_permille(grade(rng)),
+            &mut length,
+        );
     }
     if length < target_m {
-        push(&mut out, Element::line(target_m - length + 5.0), &mut length);
+        push(
+            &mut out,
+            Element::line(target_m - length + 5.0),
+            &mut length,
+        );
     }
     out
 }
@@ -106,8 +144,18 @@ pub fn route(index: usize, seed: u64, options: &SynthOptions) -> Route {
         .map(|mut e| {
             e.length_m = mm(e.length_m).max(0.001);
             e.kind = match e.kind {
-                ElementKind::Arc { radius_m, direction } => ElementKind::Arc { radius_m: mm(radius_m), direction },
-                ElementKind::Clothoid { start_radius_m, end_radius_m, direction } => ElementKind::Clothoid {
+                ElementKind::Arc {
+                    radius_m,
+                    direction,
+                } => ElementKind::Arc {
+                    radius_m: mm(radius_m),
+                    direction,
+                },
+                ElementKind::Clothoid {
+                    start_radius_m,
+                    end_radius_m,
+                    direction,
+                } => ElementKind::Clothoid {
                     start_radius_m: start_radius_m.map(mm),
                     end_radius_m: end_radius_m.map(mm),
                     direction,
@@ -130,7 +178,10 @@ pub fn route(index: usize, seed: u64, options: &SynthOptions) -> Route {
         for i in 1..n {
             // the tightest curvature within one spacing ahead decides
             let ahead = ((spacing / 0.25) as usize).min(n - 1 - i);
-            let k = track.limit_curvature_per_m[i..=i + ahead].iter().cloned().fold(0.0, f64::max);
+            let k = track.limit_curvature_per_m[i..=i + ahead]
+                .iter()
+                .cloned()
+                .fold(0.0, f64::max);
             let local = spacing.min(0.4 / k.max(1e-9));
             if track.s_m[i] - last_s >= local || i == n - 1 {
                 points.push([mm(track.x_m[i]), mm(track.y_m[i]), mm(track.z_m[i])]);
@@ -159,11 +210,19 @@ mod tests {
         let b = routes(20, 7, &SynthOptions::default());
         assert_eq!(a, b);
         assert_ne!(a, routes(20, 8, &SynthOptions::default()));
-        let waypoints = a.iter().filter(|r| matches!(r.geometry, Geometry::Waypoints(_))).count();
+        let waypoints = a
+            .iter()
+            .filter(|r| matches!(r.geometry, Geometry::Waypoints(_)))
+            .count();
         assert!(waypoints > 0 && waypoints < 20, "{waypoints}");
         for r in &a {
             let t = r.sample(0.5).unwrap();
-            assert!(t.length_m >= 45.0 && t.length_m <= 2100.0, "{} {}", r.id, t.length_m);
+            assert!(
+                t.length_m >= 45.0 && t.length_m <= 2100.0,
+                "{} {}",
+                r.id,
+                t.length_m
+            );
         }
     }
 
@@ -172,10 +231,22 @@ mod tests {
         let settings = crate::Settings::default();
         for r in routes(300, 1, &SynthOptions::default()) {
             let track = r.sample(0.5).unwrap();
-            let worst = track.limit_curvature_per_m.iter().cloned().fold(0.0, f64::max);
+            let worst = track
+                .limit_curvature_per_m
+                .iter()
+                .cloned()
+                .fold(0.0, f64::max);
             assert!(worst <= 1.0 / 4.0, "{}: radius {} m", r.id, 1.0 / worst);
-            crate::evaluate_route(&r, &crate::Settings { step_m: 0.5, ..settings.clone() }, &crate::Driving::MinimumTime, false)
-                .unwrap();
+            crate::evaluate_route(
+                &r,
+                &crate::Settings {
+                    step_m: 0.5,
+                    ..settings.clone()
+                },
+                &crate::Driving::MinimumTime,
+                false,
+            )
+            .unwrap();
         }
     }
 }

@@ -64,7 +64,11 @@ impl Vehicle {
                     .expect("the shipped vehicle preset is valid JSON");
                 Ok(file.vehicle)
             }
-            _ => Err(Error::UnknownPreset { kind: "vehicle", name: name.to_owned(), known: VEHICLE_PRESETS }),
+            _ => Err(Error::UnknownPreset {
+                kind: "vehicle",
+                name: name.to_owned(),
+                known: VEHICLE_PRESETS,
+            }),
         }
     }
 
@@ -77,7 +81,9 @@ impl Vehicle {
     pub fn patched(&self, patch: &VehiclePatch) -> Result<Vehicle> {
         let v = Vehicle {
             mass_kg: patch.mass_kg.unwrap_or(self.mass_kg),
-            rotating_mass_factor: patch.rotating_mass_factor.unwrap_or(self.rotating_mass_factor),
+            rotating_mass_factor: patch
+                .rotating_mass_factor
+                .unwrap_or(self.rotating_mass_factor),
             yaw_inertia_kgm2: patch.yaw_inertia_kgm2.unwrap_or(self.yaw_inertia_kgm2),
             wheelbase_m: patch.wheelbase_m.unwrap_or(self.wheelbase_m),
             frontal_area_m2: patch.frontal_area_m2.unwrap_or(self.frontal_area_m2),
@@ -91,17 +97,56 @@ impl Vehicle {
     /// Checks every field's range; the message names the field and the value.
     pub fn validate(&self) -> Result<()> {
         let checks: [(&'static str, f64, f64, &'static str); 7] = [
-            ("mass_kg", self.mass_kg, f64::MIN_POSITIVE, "must be finite and positive"),
-            ("rotating_mass_factor", self.rotating_mass_factor, 1.0, "must be finite and at least 1"),
-            ("yaw_inertia_kgm2", self.yaw_inertia_kgm2, 0.0, "must be finite and not negative"),
-            ("wheelbase_m", self.wheelbase_m, f64::MIN_POSITIVE, "must be finite and positive"),
-            ("frontal_area_m2", self.frontal_area_m2, 0.0, "must be finite and not negative"),
-            ("drag_coefficient", self.drag_coefficient, 0.0, "must be finite and not negative"),
-            ("air_density_kgpm3", self.air_density_kgpm3, 0.0, "must be finite and not negative"),
+            (
+                "mass_kg",
+                self.mass_kg,
+                f64::MIN_POSITIVE,
+                "must be finite and positive",
+            ),
+            (
+                "rotating_mass_factor",
+                self.rotating_mass_factor,
+                1.0,
+                "must be finite and at least 1",
+            ),
+            (
+                "yaw_inertia_kgm2",
+                self.yaw_inertia_kgm2,
+                0.0,
+                "must be finite and not negative",
+            ),
+            (
+                "wheelbase_m",
+                self.wheelbase_m,
+                f64::MIN_POSITIVE,
+                "must be finite and positive",
+            ),
+            (
+                "frontal_area_m2",
+                self.frontal_area_m2,
+                0.0,
+                "must be finite and not negative",
+            ),
+            (
+                "drag_coefficient",
+                self.drag_coefficient,
+                0.0,
+                "must be finite and not negative",
+            ),
+            (
+                "air_density_kgpm3",
+                self.air_density_kgpm3,
+                0.0,
+                "must be finite and not negative",
+            ),
         ];
         for (field, value, min, reason) in checks {
             if !value.is_finite() || value < min {
-                return Err(Error::InvalidVehicle { field, value, reason });
+                return Err(Error::InvalidVehicle {
+                    field,
+                    value,
+                    reason,
+                });
             }
         }
         Ok(())
@@ -133,14 +178,23 @@ mod tests {
         assert_eq!(v.drag_coefficient, 0.37);
         assert_eq!(v.air_density_kgpm3, 1.226);
         // a 3.7 m x 1.6 m box of 1332 kg
-        assert_relative_eq!(v.yaw_inertia_kgm2, 1332.0 * (3.7f64.powi(2) + 1.6f64.powi(2)) / 12.0, epsilon = 5.0);
+        assert_relative_eq!(
+            v.yaw_inertia_kgm2,
+            1332.0 * (3.7f64.powi(2) + 1.6f64.powi(2)) / 12.0,
+            epsilon = 5.0
+        );
         v.validate().unwrap();
     }
 
     #[test]
     fn patch_overrides_only_given_fields() {
         let base = Vehicle::eco_mobility();
-        let v = base.patched(&VehiclePatch { mass_kg: Some(1000.0), ..Default::default() }).unwrap();
+        let v = base
+            .patched(&VehiclePatch {
+                mass_kg: Some(1000.0),
+                ..Default::default()
+            })
+            .unwrap();
         assert_eq!(v.mass_kg, 1000.0);
         assert_eq!(v.drag_coefficient, base.drag_coefficient);
     }
@@ -148,11 +202,27 @@ mod tests {
     #[test]
     fn bad_fields_are_named() {
         let base = Vehicle::eco_mobility();
-        let err = base.patched(&VehiclePatch { rotating_mass_factor: Some(0.9), ..Default::default() }).unwrap_err();
-        assert_eq!(err.to_string(), "vehicle: rotating_mass_factor = 0.9 must be finite and at least 1");
-        let err = base.patched(&VehiclePatch { mass_kg: Some(f64::NAN), ..Default::default() }).unwrap_err();
+        let err = base
+            .patched(&VehiclePatch {
+                rotating_mass_factor: Some(0.9),
+                ..Default::default()
+            })
+            .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "vehicle: rotating_mass_factor = 0.9 must be finite and at least 1"
+        );
+        let err = base
+            .patched(&VehiclePatch {
+                mass_kg: Some(f64::NAN),
+                ..Default::default()
+            })
+            .unwrap_err();
         assert!(err.to_string().contains("mass_kg = NaN"), "{err}");
         let err = Vehicle::preset("tesla").unwrap_err();
-        assert_eq!(err.to_string(), "unknown vehicle preset \"tesla\"; known: eco-mobility");
+        assert_eq!(
+            err.to_string(),
+            "unknown vehicle preset \"tesla\"; known: eco-mobility"
+        );
     }
 }

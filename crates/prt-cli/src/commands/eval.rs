@@ -30,7 +30,8 @@ pub fn run(args: EvalArgs) -> Result<u8> {
         input.settings.headwind_mps = wind;
     }
     if let Some(dir) = &args.traces {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create the trace directory {}", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the trace directory {}", dir.display()))?;
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
@@ -73,7 +74,11 @@ pub fn run(args: EvalArgs) -> Result<u8> {
         stdout.write_all(format::render_table(&records).as_bytes())?;
         stdout.flush()?;
     }
-    Ok(if records.iter().all(Record::ok) { 0 } else { EXIT_ROUTE_FAILED })
+    Ok(if records.iter().all(Record::ok) {
+        0
+    } else {
+        EXIT_ROUTE_FAILED
+    })
 }
 
 fn write_traces(dir: &std::path::Path, outcomes: &[Outcome]) -> Result<()> {

@@ -1,8 +1,6 @@
 //! `prt-energy synth`: random but plausible candidate routes, for demos,
 //! tests and benchmarks.
 
-use std::io::Write;
-
 use anyhow::{Result, bail};
 use prt_core::network::RouteSpec;
 use prt_core::synth::{self, SynthOptions};
@@ -11,10 +9,21 @@ use crate::cli::SynthArgs;
 use crate::output::write_atomically;
 
 pub fn run(args: SynthArgs) -> Result<u8> {
-    if !(args.min_length >= 10.0 && args.max_length >= args.min_length && args.max_length.is_finite()) {
-        bail!("--min-length {} and --max-length {} must satisfy 10 <= min <= max", args.min_length, args.max_length);
+    if !(args.min_length >= 10.0
+        && args.max_length >= args.min_length
+        && args.max_length.is_finite())
+    {
+        bail!(
+            "--min-length {} and --max-length {} must satisfy 10 <= min <= max",
+            args.min_length,
+            args.max_length
+        );
     }
-    let options = SynthOptions { min_length_m: args.min_length, max_length_m: args.max_length, ..SynthOptions::default() };
+    let options = SynthOptions {
+        min_length_m: args.min_length,
+        max_length_m: args.max_length,
+        ..SynthOptions::default()
+    };
     write_atomically(&args.output, |w| {
         writeln!(w, "{{\"routes\": [")?;
         for k in 0..args.routes {
@@ -25,6 +34,11 @@ pub fn run(args: SynthArgs) -> Result<u8> {
         writeln!(w, "]}}")?;
         Ok(())
     })?;
-    eprintln!("wrote {} routes (seed {}) to {}", args.routes, args.seed, args.output.display());
+    eprintln!(
+        "wrote {} routes (seed {}) to {}",
+        args.routes,
+        args.seed,
+        args.output.display()
+    );
     Ok(0)
 }
