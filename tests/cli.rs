@@ -149,7 +149,13 @@ fn unusable_input_exits_2_with_a_message() {
             r#"{"routes": [], "limits": {"max_speed_mps": -3}}"#,
             "limits: max_speed_mps = -3 must be finite and positive",
         ),
-        ("empty.json", "", "EOF while parsing"),
+        ("empty.json", "", "empty.json: is empty"),
+        ("array.json", "[1, 2]", "must hold one JSON object"),
+        (
+            "nothing.json",
+            "{}",
+            "needs \"routes\", or a network with \"links\"",
+        ),
     ];
     for (name, text, want) in cases {
         let input = write(dir.path(), name, text);

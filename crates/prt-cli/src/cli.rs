@@ -22,8 +22,12 @@ pub enum Command {
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Input JSON file (settings and "routes").
+    /// Input JSON file (settings, "routes" and/or a network), or JSON Lines
+    /// (`.jsonl`: one route object per line).
     pub input: PathBuf,
+    /// Settings (and a network) from this JSON file; the input's own keys override it.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
     /// Write one CSV row per route here.
     #[arg(long, value_name = "OUT")]
     pub csv: Option<PathBuf>,

@@ -17,25 +17,45 @@ pub enum Axis {
     Curvature,
 }
 
-/// A displayable route id: `route "r17"`, or `route #3` for an unnamed one.
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
-pub struct RouteId(pub String);
+/// What an error is about, displayed as `route "r17"` or `link "L3"`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RouteId {
+    /// "route" or "link".
+    pub kind: &'static str,
+    pub id: String,
+}
+
+impl RouteId {
+    pub fn route(id: impl Into<String>) -> RouteId {
+        RouteId {
+            kind: "route",
+            id: id.into(),
+        }
+    }
+
+    pub fn link(id: impl Into<String>) -> RouteId {
+        RouteId {
+            kind: "link",
+            id: id.into(),
+        }
+    }
+}
 
 impl fmt::Display for RouteId {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "route {:?}", self.0)
+        write!(f, "{} {:?}", self.kind, self.id)
     }
 }
 
 impl From<&str> for RouteId {
     fn from(s: &str) -> Self {
-        RouteId(s.to_owned())
+        RouteId::route(s)
     }
 }
 
 impl From<String> for RouteId {
     fn from(s: String) -> Self {
-        RouteId(s)
+        RouteId::route(s)
     }
 }
 
@@ -47,6 +67,10 @@ pub(crate) fn num(x: f64, decimals: usize) -> String {
     } else {
         s
     }
+}
+
+fn at_index(index: Option<usize>) -> String {
+    index.map_or_else(String::new, |i| format!(" (#{i})"))
 }
 
 /// Everything that can go wrong in prt-core.
@@ -87,15 +111,31 @@ pub enum Error {
         expected: usize,
     },
 
-    #[error("{route} (#{index}): {reason}")]
+    #[error("{route}{}: {reason}", at_index(*index))]
     InvalidRoute {
         route: RouteId,
-        index: usize,
+        index: Option<usize>,
         reason: String,
     },
 
+    #[error("network: {reason}")]
+    InvalidNetwork { reason: String },
+
     #[error("{source_name}: {reason}")]
     InvalidInput { source_name: String, reason: String },
+
+    #[error(
+        "{route}: link {from_link:?} ends {} m and {}° away from where link {to_link:?} begins \
+         (at most 0.05 m and 3°)",
+        num(*gap_m, 3), num(*kink_deg, 2)
+    )]
+    LinkJoint {
+        route: RouteId,
+        from_link: String,
+        to_link: String,
+        gap_m: f64,
+        kink_deg: f64,
+    },
 
     #[error("{route}: no elements given")]
     NoElements { route: RouteId },

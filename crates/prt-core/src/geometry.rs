@@ -108,10 +108,10 @@ impl Element {
         }
     }
 
-    fn validate(&self, route: &str, index: usize) -> Result<()> {
+    fn validate(&self, route: &RouteId, index: usize) -> Result<()> {
         let kind = self.kind_name();
         let bad = |field: &'static str, value: f64, reason: &'static str| Error::InvalidElement {
-            route: RouteId::from(route),
+            route: route.clone(),
             index,
             kind,
             field,
@@ -204,6 +204,17 @@ pub enum Geometry {
     Waypoints(Vec<[f64; 3]>),
     /// Alignment elements in order, from a starting pose.
     Elements { start: Pose, elements: Vec<Element> },
+    /// Network links driven one after the other (their geometry is waypoints or elements).
+    Chain(Vec<Link>),
+}
+
+/// One network link of a route that follows links.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    pub id: String,
+    pub geometry: Geometry,
+    /// The link's own top speed, if lower than the limits'.
+    pub max_speed_mps: Option<f64>,
 }
 
 /// A stretch of the route with its own top speed (e.g. a network link's).
@@ -263,30 +274,208 @@ impl Route {
     /// Samples the centerline every `step_m` (rounded so the end is a sample).
     pub fn sample(&self, step_m: f64) -> Result<Track> {
         let route = RouteId::from(self.id.as_str());
-        let mut zones = Vec::new();
-        let mut track = match &self.geometry {
-            Geometry::Waypoints(points) => {
-                let spline = Spline::new(&self.id, points)?;
-                spline.sample(&self.id, step_m)?
+        if let Some(v) = self.max_speed_mps
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(Error::InvalidRouteSpeed { route, value: v });
+        }
+        let parts: Vec<(Prepared, Option<f64>)> = match &self.geometry {
+            Geometry::Chain(links) => {
+                let mut parts = Vec::with_capacity(links.len());
+                for link in links {
+                    if let Some(v) = link.max_speed_mps
+                        && !(v.is_finite() && v > 0.0)
+                    {
+                        return Err(Error::InvalidRouteSpeed {
+                            route: RouteId::link(&link.id),
+                            value: v,
+                        });
+                    }
+                    parts.push((
+                        Prepared::new(&RouteId::link(&link.id), &link.geometry)?,
+                        link.max_speed_mps,
+                    ));
+                }
+                check_joints(&route, links, &parts)?;
+                parts
             }
-            Geometry::Elements { start, elements } => {
-                let alignment = Alignment::new(&self.id, *start, elements)?;
-                alignment.sample(&self.id, step_m)?
-            }
+            geometry => vec![(Prepared::new(&route, geometry)?, None)],
         };
+        let mut track = sample_parts(&self.id, &parts, step_m)?;
         if let Some(v) = self.max_speed_mps {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::InvalidRouteSpeed { route, value: v });
-            }
-            zones.push(SpeedZone {
+            track.speed_zones.push(SpeedZone {
                 start_m: 0.0,
                 end_m: track.length_m,
                 max_speed_mps: v,
             });
         }
-        track.speed_zones = zones;
         Ok(track)
     }
+}
+
+/// Where a link begins and ends, and its length.
+pub fn link_ends(link: &Link) -> Result<([f64; 3], [f64; 3], f64)> {
+    let p = Prepared::new(&RouteId::link(&link.id), &link.geometry)?;
+    let (a, b) = (p.point_at(0.0), p.point_at(p.length_m()));
+    Ok(([a.x, a.y, a.z], [b.x, b.y, b.z], p.length_m()))
+}
+
+/// Largest gap between consecutive links of a chain, m.
+pub const JOINT_GAP_TOLERANCE_M: f64 = 0.05;
+/// Largest kink between consecutive links of a chain, degrees.
+pub const JOINT_KINK_TOLERANCE_DEG: f64 = 3.0;
+
+fn check_joints(route: &RouteId, links: &[Link], parts: &[(Prepared, Option<f64>)]) -> Result<()> {
+    for k in 1..parts.len() {
+        let end = parts[k - 1].0.point_at(parts[k - 1].0.length_m());
+        let start = parts[k].0.point_at(0.0);
+        let gap_m = (end.x - start.x)
+            .hypot(end.y - start.y)
+            .hypot(end.z - start.z);
+        let kink_deg = (unwrap_angle(end.heading, start.heading) - end.heading)
+            .abs()
+            .to_degrees();
+        if gap_m > JOINT_GAP_TOLERANCE_M || kink_deg > JOINT_KINK_TOLERANCE_DEG {
+            return Err(Error::LinkJoint {
+                route: route.clone(),
+                from_link: links[k - 1].id.clone(),
+                to_link: links[k].id.clone(),
+                gap_m,
+                kink_deg,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// One evaluated point of a centerline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Point {
+    x: f64,
+    y: f64,
+    z: f64,
+    heading: f64,
+    curvature: f64,
+    limit_curvature: f64,
+    grade: f64,
+}
+
+/// A centerline ready to evaluate.
+enum Prepared {
+    Alignment(Alignment),
+    Spline(Spline),
+}
+
+impl Prepared {
+    fn new(id: &RouteId, geometry: &Geometry) -> Result<Prepared> {
+        Ok(match geometry {
+            Geometry::Waypoints(points) => Prepared::Spline(Spline::new(id, points)?),
+            Geometry::Elements { start, elements } => {
+                Prepared::Alignment(Alignment::new(id, *start, elements)?)
+            }
+            Geometry::Chain(_) => {
+                return Err(Error::InvalidRoute {
+                    route: id.clone(),
+                    index: None,
+                    reason: "a link cannot be a chain of links".into(),
+                });
+            }
+        })
+    }
+
+    fn length_m(&self) -> f64 {
+        match self {
+            Prepared::Alignment(a) => a.length_m,
+            Prepared::Spline(s) => s.length_m(),
+        }
+    }
+
+    fn eval(&self, s: &[f64], out: &mut Vec<Point>) {
+        match self {
+            Prepared::Alignment(a) => a.eval(s, out),
+            Prepared::Spline(sp) => sp.eval(s, out),
+        }
+    }
+
+    fn point_at(&self, s: f64) -> Point {
+        let mut out = Vec::with_capacity(1);
+        self.eval(&[s], &mut out);
+        out[0]
+    }
+}
+
+/// Samples parts laid end to end on one uniform grid over their total length.
+///
+/// The grid has the samples at i ds and, between them, the segment middles
+/// at (i + ½) ds. A sample on a joint belongs to the part that begins there
+/// and its speed-limit curvature is the larger of the two sides; headings
+/// are made continuous across joints; each part's own top speed becomes a
+/// speed zone.
+fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> Result<Track> {
+    let lengths: Vec<f64> = parts.iter().map(|(p, _)| p.length_m()).collect();
+    let length_m: f64 = lengths.iter().sum();
+    let n = segment_count(route, length_m, step_m)?;
+    let mut t = Track::with_capacity(route, length_m, n);
+    let half = t.step_m / 2.0;
+    let grid = |k: usize| {
+        if k == 2 * n {
+            length_m
+        } else {
+            k as f64 * half
+        }
+    };
+    let joint_tol = 1e-9 * length_m.max(1.0);
+    let mut points: Vec<Point> = Vec::with_capacity(2 * n + 1);
+    let mut local = Vec::new();
+    let (mut k, mut start) = (0usize, 0.0f64);
+    for (p, (part, max_speed)) in parts.iter().enumerate() {
+        let end = start + lengths[p];
+        let last = p + 1 == parts.len();
+        local.clear();
+        while k <= 2 * n && (last || grid(k) < end - joint_tol) {
+            local.push((grid(k) - start).clamp(0.0, lengths[p]));
+            k += 1;
+        }
+        let first_new = points.len();
+        part.eval(&local, &mut points);
+        if p > 0 && first_new < points.len() {
+            // continuous heading across the joint, and the larger curvature on it
+            let before = parts[p - 1].0.point_at(lengths[p - 1]);
+            let offset =
+                unwrap_angle(before.heading, points[first_new].heading) - points[first_new].heading;
+            for q in &mut points[first_new..] {
+                q.heading += offset;
+            }
+            if local[0] <= joint_tol {
+                let q = &mut points[first_new];
+                q.limit_curvature = q.limit_curvature.max(before.curvature.abs());
+            }
+        }
+        if let Some(v) = max_speed {
+            t.speed_zones.push(SpeedZone {
+                start_m: start,
+                end_m: end,
+                max_speed_mps: *v,
+            });
+        }
+        start = end;
+    }
+    debug_assert_eq!(points.len(), 2 * n + 1);
+    for (k, q) in points.iter().enumerate() {
+        if k % 2 == 1 {
+            t.segment_curvature_per_m.push(q.curvature);
+            continue;
+        }
+        t.s_m.push(grid(k));
+        t.x_m.push(q.x);
+        t.y_m.push(q.y);
+        t.z_m.push(q.z);
+        t.heading_rad.push(q.heading);
+        t.curvature_per_m.push(q.curvature);
+        t.limit_curvature_per_m.push(q.limit_curvature);
+        t.grade.push(q.grade);
+    }
+    Ok(t)
 }
 
 /// A centerline sampled at a uniform arc-length step.
@@ -495,10 +684,10 @@ struct Alignment {
 }
 
 impl Alignment {
-    fn new(route: &str, start: Pose, elements: &[Element]) -> Result<Alignment> {
+    fn new(route: &RouteId, start: Pose, elements: &[Element]) -> Result<Alignment> {
         if elements.is_empty() {
             return Err(Error::NoElements {
-                route: RouteId::from(route),
+                route: route.clone(),
             });
         }
         let mut prepared = Vec::with_capacity(elements.len());
@@ -527,18 +716,15 @@ impl Alignment {
         })
     }
 
-    fn sample(&self, route: &str, step_m: f64) -> Result<Track> {
-        let n = segment_count(route, self.length_m, step_m)?;
-        let mut t = Track::with_capacity(route, self.length_m, n);
-        let ds = t.step_m;
+    /// Points at ascending arc lengths `s` within the alignment.
+    fn eval(&self, s: &[f64], out: &mut Vec<Point>) {
         // joints closer than this to a sample count as lying on it
         let joint_tol = 1e-9 * self.length_m.max(1.0);
         let last = self.elements.len() - 1;
         let (mut k, mut x, mut y) = (0usize, self.start.x_m, self.start.y_m);
         let mut s_prev = 0.0;
-        for i in 0..=n {
-            let s = if i == n { self.length_m } else { i as f64 * ds };
-            // integrate the position from the previous sample across any joints
+        for &s in s {
+            // integrate the position from the previous point across any joints
             let mut from = s_prev;
             while k < last && self.elements[k].end_m() <= s + joint_tol {
                 let el = &self.elements[k];
@@ -556,32 +742,21 @@ impl Alignment {
             s_prev = s;
 
             let curvature = el.curvature(u);
-            let mut limit = curvature.abs();
+            let mut limit_curvature = curvature.abs();
             if k > 0 && u <= joint_tol {
                 let before = &self.elements[k - 1];
-                limit = limit.max(before.curvature(before.length_m).abs());
+                limit_curvature = limit_curvature.max(before.curvature(before.length_m).abs());
             }
-            t.s_m.push(s);
-            t.x_m.push(x);
-            t.y_m.push(y);
-            t.z_m.push(el.z0 + el.grade * u);
-            t.heading_rad.push(el.heading(u));
-            t.curvature_per_m.push(curvature);
-            t.limit_curvature_per_m.push(limit);
-            t.grade.push(el.grade);
+            out.push(Point {
+                x,
+                y,
+                z: el.z0 + el.grade * u,
+                heading: el.heading(u),
+                curvature,
+                limit_curvature,
+                grade: el.grade,
+            });
         }
-        // the curvature at each segment's middle
-        let mut k = 0usize;
-        for i in 0..n {
-            let s_mid = (i as f64 + 0.5) * ds;
-            while k < last && self.elements[k].end_m() <= s_mid {
-                k += 1;
-            }
-            let el = &self.elements[k];
-            t.segment_curvature_per_m
-                .push(el.curvature((s_mid - el.start_m).clamp(0.0, el.length_m)));
-        }
-        Ok(t)
     }
 }
 
@@ -600,8 +775,8 @@ struct Spline {
 }
 
 impl Spline {
-    fn new(route: &str, points: &[[f64; 3]]) -> Result<Spline> {
-        let rid = || RouteId::from(route);
+    fn new(route: &RouteId, points: &[[f64; 3]]) -> Result<Spline> {
+        let rid = || route.clone();
         if points.len() < 2 {
             return Err(Error::TooFewWaypoints {
                 route: rid(),
@@ -717,20 +892,17 @@ impl Spline {
         d[0].hypot(d[1])
     }
 
-    fn sample(&self, route: &str, step_m: f64) -> Result<Track> {
-        let length_m: f64 = self.lengths_m.iter().sum();
-        let n = segment_count(route, length_m, step_m)?;
-        let mut t = Track::with_capacity(route, length_m, n);
-        let half = t.step_m / 2.0;
+    fn length_m(&self) -> f64 {
+        self.lengths_m.iter().sum()
+    }
+
+    /// Points at ascending arc lengths `s` along the spline.
+    fn eval(&self, s: &[f64], out: &mut Vec<Point>) {
+        let length_m = self.length_m();
         let last = self.spans.len() - 1;
-        // march over samples and segment middles, s = k * ds / 2
+        let mut heading_prev: Option<f64> = None;
         let (mut j, mut span_start, mut u, mut s_at_u) = (0usize, 0.0f64, 0.0f64, 0.0f64);
-        for k in 0..=2 * n {
-            let target = if k == 2 * n {
-                length_m
-            } else {
-                k as f64 * half
-            };
+        for &target in s {
             while j < last && span_start + self.lengths_m[j] <= target {
                 span_start += self.lengths_m[j];
                 j += 1;
@@ -738,22 +910,23 @@ impl Spline {
                 s_at_u = span_start;
             }
             let width = self.widths[j];
-            // Newton on the arc length from the last solved point of this span
-            let (u_ref, s_ref) = (u, s_at_u);
-            let mut uu = (u_ref + (target - s_ref) / self.plan_speed(j, u_ref).max(1e-300))
-                .clamp(0.0, width);
-            for _ in 0..8 {
-                let f = s_ref + integral_signed(|x| self.plan_speed(j, x), u_ref, uu) - target;
-                let step = f / self.plan_speed(j, uu).max(1e-300);
-                uu = (uu - step).clamp(0.0, width);
-                if step.abs() <= 1e-13 * width.max(1.0) {
-                    break;
+            if target >= length_m {
+                u = width;
+            } else {
+                // Newton on the arc length from the last solved point of this span
+                let (u_ref, s_ref) = (u, s_at_u);
+                let mut uu = (u_ref + (target - s_ref) / self.plan_speed(j, u_ref).max(1e-300))
+                    .clamp(0.0, width);
+                for _ in 0..8 {
+                    let f = s_ref + integral_signed(|x| self.plan_speed(j, x), u_ref, uu) - target;
+                    let step = f / self.plan_speed(j, uu).max(1e-300);
+                    uu = (uu - step).clamp(0.0, width);
+                    if step.abs() <= 1e-13 * width.max(1.0) {
+                        break;
+                    }
                 }
+                u = uu;
             }
-            if k == 2 * n {
-                uu = width;
-            }
-            u = uu;
             s_at_u = target;
 
             let d1 = self.d1(j, u);
@@ -761,26 +934,20 @@ impl Spline {
             let speed2 = d1[0] * d1[0] + d1[1] * d1[1];
             let speed = speed2.sqrt();
             let curvature = (d1[0] * d2[1] - d1[1] * d2[0]) / (speed2 * speed);
-            if k % 2 == 1 {
-                t.segment_curvature_per_m.push(curvature);
-                continue;
-            }
             let p = self.point(j, u);
             let raw = d1[1].atan2(d1[0]);
-            let heading = match t.heading_rad.last() {
-                Some(&prev) => unwrap_angle(prev, raw),
-                None => raw,
-            };
-            t.s_m.push(target);
-            t.x_m.push(p[0]);
-            t.y_m.push(p[1]);
-            t.z_m.push(p[2]);
-            t.heading_rad.push(heading);
-            t.curvature_per_m.push(curvature);
-            t.limit_curvature_per_m.push(curvature.abs());
-            t.grade.push(d1[2] / speed);
+            let heading = heading_prev.map_or(raw, |prev| unwrap_angle(prev, raw));
+            heading_prev = Some(heading);
+            out.push(Point {
+                x: p[0],
+                y: p[1],
+                z: p[2],
+                heading,
+                curvature,
+                limit_curvature: curvature.abs(),
+                grade: d1[2] / speed,
+            });
         }
-        Ok(t)
     }
 }
 
@@ -961,7 +1128,7 @@ mod tests {
             [50.0, 20.0, 2.0],
             [60.0, -40.0, 0.0],
         ];
-        let spline = Spline::new("w", &pts).unwrap();
+        let spline = Spline::new(&RouteId::from("w"), &pts).unwrap();
         for j in 0..3 {
             let h = spline.widths[j];
             let m = 200_000;

@@ -22,6 +22,8 @@
 //! gives an error for that route (with its id and index) and the others
 //! still run.
 
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -29,7 +31,9 @@ use serde_json::Value;
 
 use crate::batch::{DEFAULT_STEP_M, Settings};
 use crate::error::{Error, Result, RouteId};
-use crate::geometry::{Direction, Element, ElementKind, Geometry, Pose, Route};
+use crate::geometry::{
+    Direction, Element, ElementKind, Geometry, JOINT_GAP_TOLERANCE_M, Link, Pose, Route, link_ends,
+};
 use crate::loss_map::LossMap;
 use crate::profile::Limits;
 use crate::vehicle::{Vehicle, VehiclePatch};
@@ -96,27 +100,6 @@ pub struct SettingsSpec {
     pub step_m: Option<f64>,
 }
 
-/// A whole input file: the keys of [`SettingsSpec`] and the routes.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct InputFile {
-    /// Free text for people; not read.
-    #[serde(default)]
-    #[allow(dead_code)]
-    description: Option<String>,
-    #[serde(default)]
-    vehicle: Option<VehicleSpec>,
-    #[serde(default)]
-    loss_map: Option<String>,
-    #[serde(default)]
-    limits: Option<Limits>,
-    #[serde(default)]
-    headwind_mps: Option<f64>,
-    #[serde(default)]
-    step_m: Option<f64>,
-    routes: Vec<Value>,
-}
-
 /// One alignment element as written in JSON.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -156,6 +139,8 @@ pub struct RouteSpec {
     pub waypoints: Option<Vec<Vec<f64>>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub elements: Option<Vec<ElementSpec>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub links: Option<Vec<String>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start: Option<StartSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -199,10 +184,10 @@ impl ElementSpec {
         }
     }
 
-    fn to_element(&self, route: &str, route_index: usize, index: usize) -> Result<Element> {
+    fn to_element(&self, who: &RouteId, index: usize) -> Result<Element> {
         let bad = |reason: String| Error::InvalidRoute {
-            route: RouteId::from(route),
-            index: route_index,
+            route: who.clone(),
+            index: None,
             reason: format!("element {index}: {reason}"),
         };
         let kind = self.kind.as_str();
@@ -288,6 +273,9 @@ impl RouteSpec {
                         .collect(),
                 );
             }
+            Geometry::Chain(links) => {
+                spec.links = Some(links.iter().map(|l| l.id.clone()).collect());
+            }
             Geometry::Elements { start, elements } => {
                 spec.elements = Some(elements.iter().map(ElementSpec::from_element).collect());
                 if *start != Pose::default() {
@@ -303,56 +291,42 @@ impl RouteSpec {
         spec
     }
 
-    /// The route, or an error naming it and its index in the input.
-    pub fn to_route(&self, index: usize) -> Result<Route> {
+    /// The route, or an error naming it and its index in the input; routes
+    /// that follow links look them up in `network`.
+    pub fn to_route(&self, index: usize, network: Option<&Network>) -> Result<Route> {
         let bad = |reason: String| Error::InvalidRoute {
             route: RouteId::from(self.id.as_str()),
-            index,
+            index: Some(index),
             reason,
         };
-        let geometry = match (&self.waypoints, &self.elements) {
-            (Some(_), Some(_)) => {
-                return Err(bad("has both waypoints and elements; give one".into()));
+        if let Some(ids) = &self.links {
+            if self.waypoints.is_some() || self.elements.is_some() || self.start.is_some() {
+                return Err(bad("has links and its own geometry; give one".into()));
             }
-            (None, None) => return Err(bad("needs waypoints or elements".into())),
-            (Some(points), None) => {
-                if self.start.is_some() {
-                    return Err(bad("start goes with elements, not waypoints".into()));
-                }
-                let dim = points.first().map_or(2, Vec::len);
-                let mut out = Vec::with_capacity(points.len());
-                for (k, p) in points.iter().enumerate() {
-                    if !(p.len() == 2 || p.len() == 3) || p.len() != dim {
-                        return Err(Error::WaypointDimension {
-                            route: RouteId::from(self.id.as_str()),
-                            index: k,
-                            found: p.len(),
-                            expected: if k == 0 { 2 } else { dim },
-                        });
-                    }
-                    out.push([p[0], p[1], p.get(2).copied().unwrap_or(0.0)]);
-                }
-                Geometry::Waypoints(out)
-            }
-            (None, Some(elements)) => {
-                let els = elements
-                    .iter()
-                    .enumerate()
-                    .map(|(k, e)| e.to_element(&self.id, index, k))
-                    .collect::<Result<Vec<_>>>()?;
-                let s = self.start.unwrap_or_default();
-                let start = Pose {
-                    x_m: s.x_m,
-                    y_m: s.y_m,
-                    z_m: s.z_m,
-                    heading_rad: s.heading_deg.to_radians(),
-                };
-                Geometry::Elements {
-                    start,
-                    elements: els,
-                }
-            }
-        };
+            let network = network
+                .ok_or_else(|| bad("follows links, but the input has no \"links\"".into()))?;
+            let links = network.chain(ids).map_err(bad)?;
+            return Ok(Route {
+                id: self.id.clone(),
+                geometry: Geometry::Chain(links),
+                max_speed_mps: self.max_speed_mps,
+            });
+        }
+        let geometry = geometry_of(
+            &RouteId::from(self.id.as_str()),
+            self.waypoints.as_deref(),
+            self.elements.as_deref(),
+            self.start,
+            None,
+        )
+        .map_err(|e| match e {
+            Error::InvalidRoute { route, reason, .. } => Error::InvalidRoute {
+                route,
+                index: Some(index),
+                reason,
+            },
+            other => other,
+        })?;
         Ok(Route {
             id: self.id.clone(),
             geometry,
@@ -364,10 +338,78 @@ impl RouteSpec {
     pub fn from_value(value: Value, index: usize) -> Result<RouteSpec> {
         let id = value.get("id").and_then(Value::as_str).map(str::to_owned);
         serde_json::from_value(value).map_err(|e| Error::InvalidRoute {
-            route: RouteId(id.unwrap_or_else(|| format!("#{index}"))),
-            index,
+            route: RouteId::route(id.unwrap_or_else(|| format!("#{index}"))),
+            index: Some(index),
             reason: e.to_string(),
         })
+    }
+}
+
+/// The geometry of a route or a link from its JSON parts. `origin` is the
+/// link's from-node: elements start there.
+fn geometry_of(
+    who: &RouteId,
+    waypoints: Option<&[Vec<f64>]>,
+    elements: Option<&[ElementSpec]>,
+    start: Option<StartSpec>,
+    origin: Option<[f64; 3]>,
+) -> Result<Geometry> {
+    let bad = |reason: String| Error::InvalidRoute {
+        route: who.clone(),
+        index: None,
+        reason,
+    };
+    match (waypoints, elements) {
+        (Some(_), Some(_)) => Err(bad("has both waypoints and elements; give one".into())),
+        (None, None) => Err(bad("needs waypoints or elements".into())),
+        (Some(points), None) => {
+            if start.is_some() {
+                return Err(bad("start goes with elements, not waypoints".into()));
+            }
+            let dim = points.first().map_or(2, Vec::len);
+            let mut out = Vec::with_capacity(points.len());
+            for (k, p) in points.iter().enumerate() {
+                if !(p.len() == 2 || p.len() == 3) || p.len() != dim {
+                    return Err(Error::WaypointDimension {
+                        route: who.clone(),
+                        index: k,
+                        found: p.len(),
+                        expected: if k == 0 { 2 } else { dim },
+                    });
+                }
+                out.push([p[0], p[1], p.get(2).copied().unwrap_or(0.0)]);
+            }
+            Ok(Geometry::Waypoints(out))
+        }
+        (None, Some(elements)) => {
+            let els = elements
+                .iter()
+                .enumerate()
+                .map(|(k, e)| e.to_element(who, k))
+                .collect::<Result<Vec<_>>>()?;
+            let s = start.unwrap_or_default();
+            let (x_m, y_m, z_m) = match origin {
+                Some([x, y, z]) => {
+                    if start.is_some_and(|s| s.x_m != 0.0 || s.y_m != 0.0 || s.z_m != 0.0) {
+                        return Err(bad(
+                            "a link's elements start at its from-node; give only start.heading_deg"
+                                .into(),
+                        ));
+                    }
+                    (x, y, z)
+                }
+                None => (s.x_m, s.y_m, s.z_m),
+            };
+            Ok(Geometry::Elements {
+                start: Pose {
+                    x_m,
+                    y_m,
+                    z_m,
+                    heading_rad: s.heading_deg.to_radians(),
+                },
+                elements: els,
+            })
+        }
     }
 }
 
@@ -434,6 +476,384 @@ impl SettingsSpec {
     }
 }
 
+/// A network node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeSpec {
+    pub id: String,
+    #[serde(alias = "x")]
+    pub x_m: f64,
+    #[serde(alias = "y")]
+    pub y_m: f64,
+    #[serde(alias = "z", default)]
+    pub z_m: f64,
+}
+
+/// A one-way guideway link between two nodes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    pub id: String,
+    pub from: String,
+    pub to: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<Vec<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub elements: Option<Vec<ElementSpec>>,
+    /// For elements: `{"heading_deg": ...}`; the position is the from-node's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<StartSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_speed_mps: Option<f64>,
+}
+
+/// A station at a node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StationSpec {
+    pub id: String,
+    pub node: String,
+}
+
+/// Which station pairs become routes: `"all"` (every ordered pair) or a list.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum StationPairs {
+    All(String),
+    List(Vec<[String; 2]>),
+}
+
+/// A whole input file. Every key is optional but `routes` or `links`; a
+/// `--config` file has the same keys without `routes`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputSpec {
+    /// Free text for people; not read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle: Option<VehicleSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loss_map: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<Limits>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub headwind_mps: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub routes: Option<Vec<Value>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nodes: Option<Vec<NodeSpec>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub links: Option<Vec<LinkSpec>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stations: Option<Vec<StationSpec>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub station_pairs: Option<StationPairs>,
+}
+
+impl InputSpec {
+    fn settings(&self) -> SettingsSpec {
+        SettingsSpec {
+            vehicle: self.vehicle.clone(),
+            loss_map: self.loss_map.clone(),
+            limits: self.limits,
+            headwind_mps: self.headwind_mps,
+            step_m: self.step_m,
+        }
+    }
+
+    fn has_network(&self) -> bool {
+        self.nodes.is_some()
+            || self.links.is_some()
+            || self.stations.is_some()
+            || self.station_pairs.is_some()
+    }
+}
+
+/// A link ready to drive: its geometry, ends and length.
+#[derive(Debug, Clone)]
+struct ResolvedLink {
+    link: Link,
+    from: String,
+    to: String,
+    length_m: f64,
+}
+
+/// The guideway network: nodes, one-way links (a directed graph), stations.
+#[derive(Debug, Clone, Default)]
+pub struct Network {
+    links: HashMap<String, std::result::Result<ResolvedLink, String>>,
+    /// Per node: the usable links leaving it, in input order.
+    outgoing: HashMap<String, Vec<String>>,
+    /// Every link's from-node, usable or not.
+    link_from: HashMap<String, String>,
+    stations: Vec<(String, std::result::Result<String, String>)>,
+}
+
+impl Network {
+    /// Checks every link (known nodes, geometry that starts at its from-node
+    /// and ends at its to-node); a bad link is kept with its error, so only
+    /// the routes that use it fail.
+    pub fn new(
+        nodes: &[NodeSpec],
+        links: &[LinkSpec],
+        stations: &[StationSpec],
+    ) -> Result<Network> {
+        let mut node_at: HashMap<&str, [f64; 3]> = HashMap::new();
+        for (k, n) in nodes.iter().enumerate() {
+            for (axis, v) in [("x_m", n.x_m), ("y_m", n.y_m), ("z_m", n.z_m)] {
+                if !v.is_finite() {
+                    return Err(Error::InvalidNetwork {
+                        reason: format!("node {:?} (#{k}): {axis} = {v} must be finite", n.id),
+                    });
+                }
+            }
+            if node_at
+                .insert(n.id.as_str(), [n.x_m, n.y_m, n.z_m])
+                .is_some()
+            {
+                return Err(Error::InvalidNetwork {
+                    reason: format!("node id {:?} is used twice", n.id),
+                });
+            }
+        }
+        let mut net = Network::default();
+        for l in links {
+            if net.links.contains_key(&l.id) {
+                return Err(Error::InvalidNetwork {
+                    reason: format!("link id {:?} is used twice", l.id),
+                });
+            }
+            let resolved = resolve_link(l, &node_at);
+            net.link_from.insert(l.id.clone(), l.from.clone());
+            if resolved.is_ok() {
+                net.outgoing
+                    .entry(l.from.clone())
+                    .or_default()
+                    .push(l.id.clone());
+            }
+            net.links.insert(l.id.clone(), resolved);
+        }
+        for st in stations {
+            let node = if node_at.contains_key(st.node.as_str()) {
+                Ok(st.node.clone())
+            } else {
+                Err(format!(
+                    "station {:?} is at node {:?}, which is not in \"nodes\"",
+                    st.id, st.node
+                ))
+            };
+            if net.stations.iter().any(|(id, _)| *id == st.id) {
+                return Err(Error::InvalidNetwork {
+                    reason: format!("station id {:?} is used twice", st.id),
+                });
+            }
+            net.stations.push((st.id.clone(), node));
+        }
+        Ok(net)
+    }
+
+    /// The links with these ids, in order, or why not.
+    pub fn chain(&self, ids: &[String]) -> std::result::Result<Vec<Link>, String> {
+        if ids.is_empty() {
+            return Err("links is empty".into());
+        }
+        let mut out = Vec::with_capacity(ids.len());
+        for (k, id) in ids.iter().enumerate() {
+            let link = match self.links.get(id) {
+                None => return Err(format!("link {id:?} is not in \"links\"")),
+                Some(Err(e)) => return Err(e.clone()),
+                Some(Ok(l)) => l,
+            };
+            if k > 0 {
+                let prev = &self.links[&ids[k - 1]].as_ref().expect("checked above");
+                if prev.to != link.from {
+                    return Err(format!(
+                        "link {:?} ends at node {:?}, but the next link {id:?} starts at node {:?}",
+                        ids[k - 1],
+                        prev.to,
+                        link.from
+                    ));
+                }
+            }
+            out.push(link.link.clone());
+        }
+        Ok(out)
+    }
+
+    /// The ordered station pairs to evaluate.
+    fn pairs(&self, pairs: &StationPairs) -> std::result::Result<Vec<(String, String)>, String> {
+        match pairs {
+            StationPairs::All(word) if word == "all" => Ok(self
+                .stations
+                .iter()
+                .flat_map(|(a, _)| {
+                    self.stations
+                        .iter()
+                        .filter(move |(b, _)| b != a)
+                        .map(move |(b, _)| (a.clone(), b.clone()))
+                })
+                .collect()),
+            StationPairs::All(word) => Err(format!(
+                "station_pairs = {word:?}: expected \"all\" or a list of [from, to] pairs"
+            )),
+            StationPairs::List(list) => {
+                Ok(list.iter().map(|[a, b]| (a.clone(), b.clone())).collect())
+            }
+        }
+    }
+
+    /// The shortest path (by length) from station `a` to station `b`, as link ids.
+    pub fn shortest_path(&self, a: &str, b: &str) -> std::result::Result<Vec<String>, String> {
+        let node = |id: &str| match self.stations.iter().find(|(s, _)| s == id) {
+            None => Err(format!("station {id:?} is not in \"stations\"")),
+            Some((_, Err(e))) => Err(e.clone()),
+            Some((_, Ok(n))) => Ok(n.clone()),
+        };
+        let (start, goal) = (node(a)?, node(b)?);
+        if start == goal {
+            return Err(format!(
+                "stations {a:?} and {b:?} are at the same node {start:?}"
+            ));
+        }
+        // Dijkstra over nodes; ties broken by input order, so the result is deterministic
+        let mut dist: HashMap<&str, f64> = HashMap::new();
+        let mut via: HashMap<&str, &str> = HashMap::new();
+        let mut heap = BinaryHeap::new();
+        dist.insert(start.as_str(), 0.0);
+        heap.push(Reverse((OrderedF64(0.0), start.as_str())));
+        while let Some(Reverse((OrderedF64(d), n))) = heap.pop() {
+            if n == goal {
+                break;
+            }
+            if d > dist[n] {
+                continue;
+            }
+            for lid in self.outgoing.get(n).into_iter().flatten() {
+                let Some(Ok(link)) = self.links.get(lid) else {
+                    continue;
+                };
+                let nd = d + link.length_m;
+                if dist.get(link.to.as_str()).is_none_or(|&old| nd < old) {
+                    dist.insert(link.to.as_str(), nd);
+                    via.insert(link.to.as_str(), lid.as_str());
+                    heap.push(Reverse((OrderedF64(nd), link.to.as_str())));
+                }
+            }
+        }
+        if !via.contains_key(goal.as_str()) {
+            // say which broken links would have been on the way
+            let mut broken: Vec<(&String, &String)> = self
+                .links
+                .iter()
+                .filter_map(|(id, l)| l.as_ref().err().map(|e| (id, e)))
+                .filter(|(id, _)| {
+                    self.link_from
+                        .get(*id)
+                        .is_some_and(|f| dist.contains_key(f.as_str()))
+                })
+                .collect();
+            broken.sort();
+            let why: String = broken
+                .iter()
+                .map(|(_, e)| format!("; unusable: {e}"))
+                .collect();
+            return Err(format!(
+                "no path along the one-way links from station {a:?} (node {start:?}) to station {b:?} (node {goal:?}){why}"
+            ));
+        }
+        let mut path = Vec::new();
+        let mut n = goal.as_str();
+        while n != start {
+            let lid = via[n];
+            path.push(lid.to_owned());
+            n = self.links[lid].as_ref().expect("on a path").from.as_str();
+        }
+        path.reverse();
+        Ok(path)
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+struct OrderedF64(f64);
+impl Eq for OrderedF64 {}
+impl Ord for OrderedF64 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+fn resolve_link(
+    l: &LinkSpec,
+    node_at: &HashMap<&str, [f64; 3]>,
+) -> std::result::Result<ResolvedLink, String> {
+    let who = RouteId::link(&l.id);
+    let from = *node_at
+        .get(l.from.as_str())
+        .ok_or_else(|| format!("{who}: from-node {:?} is not in \"nodes\"", l.from))?;
+    let to = *node_at
+        .get(l.to.as_str())
+        .ok_or_else(|| format!("{who}: to-node {:?} is not in \"nodes\"", l.to))?;
+    if let Some(v) = l.max_speed_mps
+        && !(v.is_finite() && v > 0.0)
+    {
+        return Err(Error::InvalidRouteSpeed {
+            route: who,
+            value: v,
+        }
+        .to_string());
+    }
+    let geometry = geometry_of(
+        &who,
+        l.waypoints.as_deref(),
+        l.elements.as_deref(),
+        l.start,
+        Some(from),
+    )
+    .map_err(|e| e.to_string())?;
+    let link = Link {
+        id: l.id.clone(),
+        geometry,
+        max_speed_mps: l.max_speed_mps,
+    };
+    let (start, end, length_m) = link_ends(&link).map_err(|e| e.to_string())?;
+    let far = |p: [f64; 3], q: [f64; 3]| (p[0] - q[0]).hypot(p[1] - q[1]).hypot(p[2] - q[2]);
+    if far(start, from) > JOINT_GAP_TOLERANCE_M {
+        return Err(format!(
+            "{who}: its geometry starts at ({}, {}, {}), {:.3} m from its from-node {:?} at ({}, {}, {})",
+            start[0],
+            start[1],
+            start[2],
+            far(start, from),
+            l.from,
+            from[0],
+            from[1],
+            from[2]
+        ));
+    }
+    if far(end, to) > JOINT_GAP_TOLERANCE_M {
+        return Err(format!(
+            "{who}: its geometry ends at ({:.3}, {:.3}, {:.3}), {:.3} m from its to-node {:?} at ({}, {}, {})",
+            end[0],
+            end[1],
+            end[2],
+            far(end, to),
+            l.to,
+            to[0],
+            to[1],
+            to[2]
+        ));
+    }
+    Ok(ResolvedLink {
+        link,
+        from: l.from.clone(),
+        to: l.to.clone(),
+        length_m,
+    })
+}
+
 /// A parsed input: settings, and each route or the error that keeps it from running.
 #[derive(Debug, Clone)]
 pub struct Input {
@@ -442,59 +862,203 @@ pub struct Input {
 }
 
 impl Input {
-    /// Reads a JSON input file; a loss-map path in it is relative to the file.
-    pub fn from_path(path: impl AsRef<Path>) -> Result<Input> {
+    /// Reads a JSON input file, or JSON Lines (one route object per line) if
+    /// its name ends in `.jsonl` or `.ndjson`; `config` holds settings (and a
+    /// network) as a JSON file without routes. Keys in the input override the
+    /// config's. Paths in either are relative to the file they are in.
+    pub fn from_path(path: impl AsRef<Path>, config: Option<&Path>) -> Result<Input> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.to_owned(),
-            reason: e.to_string(),
-        })?;
-        let base = path
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        Input::from_json_str(&text, &path.display().to_string(), &base)
+        let base = |p: &Path| {
+            p.parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from("."))
+        };
+        let mut spec = InputSpec::default();
+        let mut base_dir = base(path);
+        if let Some(cfg) = config {
+            let text = read_text(cfg)?;
+            spec = parse_spec(&text, &cfg.display().to_string())?;
+            if spec.routes.is_some() {
+                return Err(Error::InvalidInput {
+                    source_name: cfg.display().to_string(),
+                    reason: "a config file holds settings and a network, not routes".into(),
+                });
+            }
+            base_dir = base(cfg);
+        }
+        let text = read_text(path)?;
+        let name = path.display().to_string();
+        let lines = path
+            .extension()
+            .is_some_and(|e| e == "jsonl" || e == "ndjson");
+        if lines {
+            let mut routes = Vec::new();
+            let mut pre_failed = Vec::new();
+            for (k, line) in text.lines().enumerate() {
+                if line.trim().is_empty() {
+                    continue;
+                }
+                match serde_json::from_str::<Value>(line) {
+                    Ok(v) if v.is_object() => routes.push(v),
+                    Ok(_) => pre_failed
+                        .push((routes.len(), format!("line {}: not a JSON object", k + 1))),
+                    Err(e) => pre_failed.push((routes.len(), format!("line {}: {e}", k + 1))),
+                }
+                if let Some((index, _)) = pre_failed.last()
+                    && *index == routes.len()
+                {
+                    routes.push(Value::Null);
+                }
+            }
+            spec.routes = Some(routes);
+            let mut input = Input::from_spec(spec, &name, &base_dir)?;
+            for (index, reason) in pre_failed {
+                let id = format!("#{index}");
+                input.routes[index] = Err((
+                    id.clone(),
+                    Error::InvalidRoute {
+                        route: RouteId::route(id),
+                        index: Some(index),
+                        reason,
+                    },
+                ));
+            }
+            return Ok(input);
+        }
+        let own = parse_spec(&text, &name)?;
+        let own_has_map = own.loss_map.is_some();
+        let merged = merge(spec, own);
+        Input::from_spec(
+            merged,
+            &name,
+            &if own_has_map || config.is_none() {
+                base(path)
+            } else {
+                base_dir
+            },
+        )
     }
 
     /// Parses JSON text; `source_name` names it in errors.
     pub fn from_json_str(text: &str, source_name: &str, base_dir: &Path) -> Result<Input> {
-        let file: InputFile = serde_json::from_str(text).map_err(|e| Error::InvalidInput {
-            source_name: source_name.to_owned(),
-            reason: e.to_string(),
-        })?;
-        let spec = SettingsSpec {
-            vehicle: file.vehicle,
-            loss_map: file.loss_map,
-            limits: file.limits,
-            headwind_mps: file.headwind_mps,
-            step_m: file.step_m,
+        Input::from_spec(parse_spec(text, source_name)?, source_name, base_dir)
+    }
+
+    /// Builds settings, the network and the routes from a parsed input.
+    pub fn from_spec(spec: InputSpec, source_name: &str, base_dir: &Path) -> Result<Input> {
+        if spec.routes.is_none() && spec.links.is_none() {
+            return Err(Error::InvalidInput {
+                source_name: source_name.to_owned(),
+                reason: "needs \"routes\", or a network with \"links\"".into(),
+            });
+        }
+        let settings = spec.settings().resolve(base_dir)?;
+        let network = if spec.has_network() {
+            Some(Network::new(
+                spec.nodes.as_deref().unwrap_or_default(),
+                spec.links.as_deref().unwrap_or_default(),
+                spec.stations.as_deref().unwrap_or_default(),
+            )?)
+        } else {
+            None
         };
-        let settings = spec.resolve(base_dir)?;
-        let routes = file
-            .routes
-            .into_iter()
-            .enumerate()
-            .map(|(index, value)| {
-                let fallback_id = value
-                    .get("id")
-                    .and_then(Value::as_str)
-                    .unwrap_or("")
-                    .to_owned();
+        let mut routes: Vec<std::result::Result<Route, (String, Error)>> = Vec::new();
+        for (index, value) in spec.routes.into_iter().flatten().enumerate() {
+            let id = value
+                .get("id")
+                .and_then(Value::as_str)
+                .filter(|s| !s.is_empty())
+                .map_or_else(|| format!("#{index}"), str::to_owned);
+            routes.push(
                 RouteSpec::from_value(value, index)
-                    .and_then(|spec| spec.to_route(index))
-                    .map_err(|e| {
-                        (
-                            if fallback_id.is_empty() {
-                                format!("#{index}")
-                            } else {
-                                fallback_id
-                            },
-                            e,
-                        )
+                    .and_then(|r| r.to_route(index, network.as_ref()))
+                    .map_err(|e| (id, e)),
+            );
+        }
+        if let (Some(net), Some(pairs)) = (&network, &spec.station_pairs) {
+            let pairs = net
+                .pairs(pairs)
+                .map_err(|reason| Error::InvalidNetwork { reason })?;
+            for (a, b) in pairs {
+                let index = routes.len();
+                let id = format!("{a}->{b}");
+                let route = net
+                    .shortest_path(&a, &b)
+                    .and_then(|path| net.chain(&path))
+                    .map(|links| Route {
+                        id: id.clone(),
+                        geometry: Geometry::Chain(links),
+                        max_speed_mps: None,
                     })
-            })
-            .collect();
+                    .map_err(|reason| {
+                        (
+                            id.clone(),
+                            Error::InvalidRoute {
+                                route: RouteId::route(&id),
+                                index: Some(index),
+                                reason,
+                            },
+                        )
+                    });
+                routes.push(route);
+            }
+        }
         Ok(Input { settings, routes })
+    }
+}
+
+fn read_text(path: &Path) -> Result<String> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::Io {
+        path: path.to_owned(),
+        reason: e.to_string(),
+    })?;
+    if meta.is_dir() {
+        return Err(Error::Io {
+            path: path.to_owned(),
+            reason: "is a directory, not a file".into(),
+        });
+    }
+    std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.to_owned(),
+        reason: e.to_string(),
+    })
+}
+
+fn parse_spec(text: &str, source_name: &str) -> Result<InputSpec> {
+    if text.trim().is_empty() {
+        return Err(Error::InvalidInput {
+            source_name: source_name.to_owned(),
+            reason: "is empty".into(),
+        });
+    }
+    if !text.trim_start().starts_with('{') {
+        return Err(Error::InvalidInput {
+            source_name: source_name.to_owned(),
+            reason:
+                "must hold one JSON object {...} (for one route per line, name the file .jsonl)"
+                    .into(),
+        });
+    }
+    serde_json::from_str(text).map_err(|e| Error::InvalidInput {
+        source_name: source_name.to_owned(),
+        reason: e.to_string(),
+    })
+}
+
+/// `over`'s keys replace `base`'s.
+fn merge(base: InputSpec, over: InputSpec) -> InputSpec {
+    InputSpec {
+        description: over.description.or(base.description),
+        vehicle: over.vehicle.or(base.vehicle),
+        loss_map: over.loss_map.or(base.loss_map),
+        limits: over.limits.or(base.limits),
+        headwind_mps: over.headwind_mps.or(base.headwind_mps),
+        step_m: over.step_m.or(base.step_m),
+        routes: over.routes.or(base.routes),
+        nodes: over.nodes.or(base.nodes),
+        links: over.links.or(base.links),
+        stations: over.stations.or(base.stations),
+        station_pairs: over.station_pairs.or(base.station_pairs),
     }
 }
 
@@ -587,7 +1151,163 @@ mod tests {
             let spec = RouteSpec::from_route(&route);
             let json = serde_json::to_string(&spec).unwrap();
             let back: RouteSpec = serde_json::from_str(&json).unwrap();
-            assert_eq!(back.to_route(0).unwrap(), route);
+            assert_eq!(back.to_route(0, None).unwrap(), route);
         }
+    }
+}
+
+#[cfg(test)]
+mod network_tests {
+    use super::*;
+
+    /// A 100 m x 60 m one-way loop, counter-clockwise, corners of R = 10 m,
+    /// with nodes where each straight begins and ends; stations on three of them.
+    fn loop_network(extra: &str) -> String {
+        let q = std::f64::consts::FRAC_PI_2 * 10.0;
+        format!(
+            r#"{{"nodes": [{{"id": "a", "x": 0, "y": 0}}, {{"id": "b", "x": 80, "y": 0}},
+                          {{"id": "c", "x": 90, "y": 10}}, {{"id": "d", "x": 90, "y": 50}},
+                          {{"id": "e", "x": 80, "y": 60}}, {{"id": "f", "x": 0, "y": 60}},
+                          {{"id": "g", "x": -10, "y": 50}}, {{"id": "h", "x": -10, "y": 10}}],
+                "links": [
+                  {{"id": "ab", "from": "a", "to": "b", "waypoints": [[0, 0], [80, 0]], "max_speed_mps": 6}},
+                  {{"id": "bc", "from": "b", "to": "c", "start": {{"heading_deg": 0}}, "elements": [{{"type": "arc", "length_m": {q}, "radius_m": 10, "direction": "left"}}]}},
+                  {{"id": "cd", "from": "c", "to": "d", "waypoints": [[90, 10], [90, 50]]}},
+                  {{"id": "de", "from": "d", "to": "e", "start": {{"heading_deg": 90}}, "elements": [{{"type": "arc", "length_m": {q}, "radius_m": 10, "direction": "left"}}]}},
+                  {{"id": "ef", "from": "e", "to": "f", "start": {{"heading_deg": 180}}, "elements": [{{"type": "line", "length_m": 80}}]}},
+                  {{"id": "fg", "from": "f", "to": "g", "start": {{"heading_deg": 180}}, "elements": [{{"type": "arc", "length_m": {q}, "radius_m": 10, "direction": "left"}}]}},
+                  {{"id": "gh", "from": "g", "to": "h", "waypoints": [[-10, 50], [-10, 10]]}},
+                  {{"id": "ha", "from": "h", "to": "a", "start": {{"heading_deg": 270}}, "elements": [{{"type": "arc", "length_m": {q}, "radius_m": 10, "direction": "left"}}]}}
+                  {extra}],
+                "stations": [{{"id": "S1", "node": "a"}}, {{"id": "S2", "node": "c"}}, {{"id": "S3", "node": "e"}}],
+                "station_pairs": "all"}}"#
+        )
+    }
+
+    #[test]
+    fn station_pairs_follow_the_shortest_one_way_path() {
+        let input = Input::from_json_str(&loop_network(""), "net.json", Path::new(".")).unwrap();
+        assert_eq!(input.routes.len(), 6);
+        let ids: Vec<&str> = input
+            .routes
+            .iter()
+            .map(|r| r.as_ref().unwrap().id.as_str())
+            .collect();
+        assert_eq!(
+            ids,
+            ["S1->S2", "S1->S3", "S2->S1", "S2->S3", "S3->S1", "S3->S2"]
+        );
+        let s1s2 = input.routes[0].as_ref().unwrap();
+        let Geometry::Chain(links) = &s1s2.geometry else {
+            panic!()
+        };
+        assert_eq!(
+            links.iter().map(|l| l.id.as_str()).collect::<Vec<_>>(),
+            ["ab", "bc"]
+        );
+        // S2 -> S1 goes the long way round: the links are one-way
+        let Geometry::Chain(links) = &input.routes[2].as_ref().unwrap().geometry else {
+            panic!()
+        };
+        assert_eq!(links.len(), 6);
+        let track = s1s2.sample(0.1).unwrap();
+        let q = std::f64::consts::FRAC_PI_2 * 10.0;
+        assert!((track.length_m - (80.0 + q)).abs() < 1e-9);
+        // the joint at s = 80: the arc begins there, and the heading is continuous
+        assert_eq!(track.limit_curvature_per_m[800], 0.1);
+        assert!((track.heading_rad.last().unwrap() - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        assert!(
+            (track.x_m.last().unwrap() - 90.0).abs() < 1e-6
+                && (track.y_m.last().unwrap() - 10.0).abs() < 1e-6
+        );
+        // link ab keeps its own 6 m/s
+        let p = crate::minimum_time(&track, &crate::Limits::default()).unwrap();
+        assert!(p.speed_mps[..800].iter().all(|&v| v <= 6.0 + 1e-12));
+        assert_eq!(p.speed_mps[400], 6.0);
+    }
+
+    #[test]
+    fn bad_links_fail_only_the_routes_that_use_them() {
+        // a link that misses its to-node; a route through it, and a route naming a missing link
+        let extra = r#", {"id": "ax", "from": "a", "to": "c", "waypoints": [[0, 0], [50, 5]]}"#;
+        let text = loop_network(extra).replace(
+            r#""station_pairs": "all""#,
+            r#""station_pairs": [["S1", "S2"]], "routes": [{"id": "r1", "links": ["ax"]}, {"id": "r2", "links": ["ab", "zz"]}, {"id": "r3", "links": ["ab", "cd"]}]"#,
+        );
+        let input = Input::from_json_str(&text, "net.json", Path::new(".")).unwrap();
+        let err = |k: usize| input.routes[k].as_ref().unwrap_err().1.to_string();
+        assert!(
+            err(0).starts_with(
+                "route \"r1\" (#0): link \"ax\": its geometry ends at (50.000, 5.000, 0.000)"
+            ),
+            "{}",
+            err(0)
+        );
+        assert!(err(0).contains("from its to-node \"c\""), "{}", err(0));
+        assert_eq!(err(1), "route \"r2\" (#1): link \"zz\" is not in \"links\"");
+        assert_eq!(
+            err(2),
+            "route \"r3\" (#2): link \"ab\" ends at node \"b\", but the next link \"cd\" starts at node \"c\""
+        );
+        assert!(input.routes[3].is_ok(), "the station pair still runs");
+    }
+
+    #[test]
+    fn a_kink_between_links_is_named() {
+        // d -> e drawn heading west instead of north: a 90° kink after c -> d
+        let text = loop_network("").replace(
+            r#""start": {"heading_deg": 90}"#,
+            r#""start": {"heading_deg": 180}"#,
+        );
+        let input = Input::from_json_str(&text, "net.json", Path::new(".")).unwrap();
+        // the link itself no longer reaches e, so its routes fail there first
+        let failed: Vec<String> = input
+            .routes
+            .iter()
+            .filter_map(|r| r.as_ref().err())
+            .map(|e| e.1.to_string())
+            .collect();
+        assert!(
+            failed.iter().all(|e| e.contains("link \"de\"")),
+            "{failed:?}"
+        );
+        // a kink proper: two links that meet at a node at an angle
+        let kinked = r#"{"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 10, "y": 0}, {"id": "c", "x": 10, "y": 10}],
+            "links": [{"id": "ab", "from": "a", "to": "b", "waypoints": [[0, 0], [10, 0]]},
+                      {"id": "bc", "from": "b", "to": "c", "waypoints": [[10, 0], [10, 10]]}],
+            "routes": [{"id": "k", "links": ["ab", "bc"]}]}"#;
+        let input = Input::from_json_str(kinked, "k.json", Path::new(".")).unwrap();
+        let route = input.routes[0].as_ref().unwrap();
+        let err = route.sample(0.1).unwrap_err().to_string();
+        assert_eq!(
+            err,
+            "route \"k\": link \"ab\" ends 0 m and 90° away from where link \"bc\" begins (at most 0.05 m and 3°)"
+        );
+    }
+
+    #[test]
+    fn unreachable_and_unknown_stations_are_per_route_errors() {
+        let text = r#"{"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 50, "y": 0}],
+            "links": [{"id": "ab", "from": "a", "to": "b", "waypoints": [[0, 0], [50, 0]]}],
+            "stations": [{"id": "A", "node": "a"}, {"id": "B", "node": "b"}, {"id": "Z", "node": "nowhere"}],
+            "station_pairs": [["A", "B"], ["B", "A"], ["A", "Z"], ["A", "Q"]]}"#;
+        let input = Input::from_json_str(text, "n.json", Path::new(".")).unwrap();
+        assert!(input.routes[0].is_ok());
+        let err = |k: usize| input.routes[k].as_ref().unwrap_err().1.to_string();
+        assert!(
+            err(1).contains("no path along the one-way links from station \"B\""),
+            "{}",
+            err(1)
+        );
+        assert!(
+            err(2).contains("station \"Z\" is at node \"nowhere\", which is not in \"nodes\""),
+            "{}",
+            err(2)
+        );
+        assert!(
+            err(3).contains("station \"Q\" is not in \"stations\""),
+            "{}",
+            err(3)
+        );
     }
 }

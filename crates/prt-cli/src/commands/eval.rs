@@ -13,7 +13,7 @@ use crate::output::write_atomically;
 use crate::{EXIT_ROUTE_FAILED, EXIT_UNUSABLE};
 
 pub fn run(args: EvalArgs) -> Result<u8> {
-    let mut input = match Input::from_path(&args.input) {
+    let mut input = match Input::from_path(&args.input, args.config.as_deref()) {
         Ok(input) => input,
         Err(e) => {
             eprintln!("error: {e}");
