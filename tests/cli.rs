@@ -308,3 +308,97 @@ fn a_device_target_is_written_not_replaced() {
             .is_char_device()
     );
 }
+
+#[test]
+fn the_network_example_gives_every_station_pair() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("net.csv");
+    let (code, out, err) = run(bin()
+        .arg("eval")
+        .arg(example("network.json"))
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--step")
+        .arg("0.5"));
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("total: 90 routes, 90 ok, 0 failed"), "{out}");
+    let mut reader = csv::Reader::from_path(&csv).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 90);
+    assert!(rows.iter().all(|r| r[0].contains("->") && r[15].is_empty()));
+    // peaks stay physical (a heading wrap at a link joint once gave megawatts)
+    for r in &rows {
+        let peak: f64 = r[12].parse().unwrap();
+        assert!(peak > 5.0 && peak < 40.0, "{}: peak {peak} kW", &r[0]);
+    }
+}
+
+#[test]
+fn json_lines_with_a_config_give_the_same_results_as_the_json_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let (json_in, jsonl_in, config) = (
+        dir.path().join("r.json"),
+        dir.path().join("r.jsonl"),
+        dir.path().join("cfg.json"),
+    );
+    let (code, _, err) = run(bin()
+        .args(["synth", "--routes", "25", "--seed", "11", "-o"])
+        .arg(&json_in));
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json_in).unwrap()).unwrap();
+    let mut with_settings = doc.clone();
+    with_settings["step_m"] = 0.25.into();
+    with_settings["headwind_mps"] = 3.0.into();
+    std::fs::write(&json_in, serde_json::to_string(&with_settings).unwrap()).unwrap();
+    let lines: Vec<String> = doc["routes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| serde_json::to_string(r).unwrap())
+        .collect();
+    std::fs::write(&jsonl_in, lines.join("\n") + "\n").unwrap();
+    std::fs::write(&config, r#"{"step_m": 0.25, "headwind_mps": 3.0}"#).unwrap();
+
+    let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&json_in)
+        .arg("--csv")
+        .arg(&a)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&jsonl_in)
+        .arg("--config")
+        .arg(&config)
+        .arg("--csv")
+        .arg(&b)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let (ta, tb) = (
+        std::fs::read_to_string(&a).unwrap(),
+        std::fs::read_to_string(&b).unwrap(),
+    );
+    assert_eq!(ta.lines().count(), 26);
+    assert_eq!(ta, tb);
+
+    // a line that is not a route fails alone
+    std::fs::write(
+        &jsonl_in,
+        format!("{}\n[1, 2]\n{{\"id\": \n{}\n", lines[0], lines[1]),
+    )
+    .unwrap();
+    let (code, out, err) = run(bin()
+        .arg("eval")
+        .arg(&jsonl_in)
+        .arg("--config")
+        .arg(&config));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(
+        err.contains("line 2: not a JSON object") && err.contains("line 3: EOF while parsing"),
+        "{err}"
+    );
+    assert!(out.contains("total: 4 routes, 2 ok, 2 failed"), "{out}");
+}

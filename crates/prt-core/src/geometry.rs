@@ -428,6 +428,8 @@ fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> 
     let mut points: Vec<Point> = Vec::with_capacity(2 * n + 1);
     let mut local = Vec::new();
     let (mut k, mut start) = (0usize, 0.0f64);
+    // what makes each part's headings continue the previous part's (which had its own)
+    let mut offset = 0.0f64;
     for (p, (part, max_speed)) in parts.iter().enumerate() {
         let end = start + lengths[p];
         let last = p + 1 == parts.len();
@@ -441,8 +443,8 @@ fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> 
         if p > 0 && first_new < points.len() {
             // continuous heading across the joint, and the larger curvature on it
             let before = parts[p - 1].0.point_at(lengths[p - 1]);
-            let offset =
-                unwrap_angle(before.heading, points[first_new].heading) - points[first_new].heading;
+            let raw = points[first_new].heading;
+            offset = unwrap_angle(before.heading + offset, raw) - raw;
             for q in &mut points[first_new..] {
                 q.heading += offset;
             }

@@ -1211,10 +1211,27 @@ mod network_tests {
             ["ab", "bc"]
         );
         // S2 -> S1 goes the long way round: the links are one-way
-        let Geometry::Chain(links) = &input.routes[2].as_ref().unwrap().geometry else {
+        let s2s1 = input.routes[2].as_ref().unwrap();
+        let Geometry::Chain(links) = &s2s1.geometry else {
             panic!()
         };
         assert_eq!(links.len(), 6);
+        // round the counter-clockwise loop the heading only grows, by three quarter turns in all,
+        // across joints of splines (headings in (-pi, pi]) and elements (headings from the input)
+        let t = s2s1.sample(0.1).unwrap();
+        for w in t.heading_rad.windows(2) {
+            assert!(
+                w[1] - w[0] >= -1e-12 && w[1] - w[0] <= 0.1 * t.step_m + 1e-12,
+                "heading jumps {} -> {}",
+                w[0],
+                w[1]
+            );
+        }
+        let turned = t.heading_rad.last().unwrap() - t.heading_rad[0];
+        assert!(
+            (turned - 1.5 * std::f64::consts::PI).abs() < 1e-9,
+            "{turned}"
+        );
         let track = s1s2.sample(0.1).unwrap();
         let q = std::f64::consts::FRAC_PI_2 * 10.0;
         assert!((track.length_m - (80.0 + q)).abs() < 1e-9);
