@@ -402,3 +402,66 @@ fn json_lines_with_a_config_give_the_same_results_as_the_json_file() {
     );
     assert!(out.contains("total: 4 routes, 2 ok, 2 failed"), "{out}");
 }
+
+#[test]
+fn the_mcap_file_holds_every_sample_of_every_route() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mcap_path, traces) = (dir.path().join("t.mcap"), dir.path().join("traces"));
+    let input = write(
+        dir.path(),
+        "three.json",
+        r#"{"step_m": 0.2, "routes": [
+            {"id": "a", "elements": [{"type": "line", "length_m": 60}]},
+            {"id": "bad", "elements": [{"type": "line", "length_m": -1}]},
+            {"id": "c", "waypoints": [[0, 0], [30, 10], [70, 0]]}]}"#,
+    );
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&input)
+        .arg("--mcap")
+        .arg(&mcap_path)
+        .arg("--traces")
+        .arg(&traces)
+        .arg("-q"));
+    assert_eq!(code, 1, "{err}");
+    let bytes = std::fs::read(&mcap_path).unwrap();
+    let mut per_topic: std::collections::BTreeMap<String, Vec<serde_json::Value>> =
+        Default::default();
+    let mut last_time = std::collections::BTreeMap::new();
+    for msg in mcap::MessageStream::new(&bytes).unwrap() {
+        let msg = msg.unwrap();
+        assert_eq!(msg.channel.message_encoding, "json");
+        assert_eq!(msg.channel.schema.as_ref().unwrap().encoding, "jsonschema");
+        let v: serde_json::Value = serde_json::from_slice(&msg.data).unwrap();
+        let t = v["t_s"].as_f64().unwrap();
+        assert_eq!(msg.log_time, (t * 1e9).round() as u64);
+        let prev = last_time.insert(msg.channel.topic.clone(), msg.log_time);
+        assert!(
+            prev.is_none_or(|p| p <= msg.log_time),
+            "log times go forward"
+        );
+        per_topic
+            .entry(msg.channel.topic.clone())
+            .or_default()
+            .push(v);
+    }
+    assert_eq!(
+        per_topic.keys().collect::<Vec<_>>(),
+        ["/route/a", "/route/c"]
+    );
+    // the same samples as the trace CSVs, every one of them
+    for (topic, file) in [("/route/a", "a.csv"), ("/route/c", "c.csv")] {
+        let mut reader = csv::Reader::from_path(traces.join(file)).unwrap();
+        let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+        let msgs = &per_topic[topic];
+        assert_eq!(msgs.len(), rows.len(), "{topic}");
+        for (m, r) in msgs.iter().zip(&rows) {
+            assert_eq!(m["s_m"].as_f64().unwrap(), r[0].parse::<f64>().unwrap());
+            assert_eq!(
+                m["power_traction_kw"].as_f64().unwrap(),
+                r[10].parse::<f64>().unwrap()
+            );
+        }
+    }
+    assert_eq!(per_topic["/route/a"].len(), 301);
+}

@@ -37,6 +37,9 @@ pub struct EvalArgs {
     /// Write one per-sample trace CSV per route into this directory.
     #[arg(long, value_name = "DIR")]
     pub traces: Option<PathBuf>,
+    /// Write the per-sample traces of every route as one MCAP file here.
+    #[arg(long, value_name = "OUT")]
+    pub mcap: Option<PathBuf>,
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,

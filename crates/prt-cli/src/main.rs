@@ -3,6 +3,7 @@
 mod cli;
 mod commands;
 mod format;
+mod mcap_out;
 mod output;
 
 use std::process::ExitCode;

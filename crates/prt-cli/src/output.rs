@@ -7,7 +7,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 
 /// Writes `path` through `fill`; on any error the partial file is removed.
 pub fn write_atomically(
@@ -18,34 +18,55 @@ pub fn write_atomically(
         let mut out = std::io::stdout().lock();
         return fill(&mut out).and_then(|()| Ok(out.flush()?));
     }
-    // an existing target: write beside what it really is (through symlinks)
+    if let Ok(meta) = std::fs::metadata(path)
+        && !meta.is_file()
+    {
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        return fill(&mut file).with_context(|| format!("cannot write {}", path.display()));
+    }
+    write_file_atomically(path, |w| fill(w))
+}
+
+/// The same for formats that seek (MCAP): the target must be a regular file.
+pub fn write_file_atomically(
+    path: &Path,
+    fill: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
+) -> Result<()> {
     let target = match std::fs::metadata(path) {
-        Ok(meta) if !meta.is_file() => {
-            let mut file = std::fs::OpenOptions::new()
-                .write(true)
-                .open(path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            return fill(&mut file).with_context(|| format!("cannot write {}", path.display()));
-        }
+        Ok(meta) if !meta.is_file() => bail!("cannot write {}: not a regular file", path.display()),
+        // an existing file: write beside what it really is (through symlinks)
         Ok(_) => std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned()),
         Err(_) => path.to_owned(),
     };
     let tmp = temp_name(&target);
     let file = File::create(&tmp).with_context(|| format!("cannot write {}", path.display()))?;
+    let _guard = RemoveOnDrop(&tmp);
     let mut writer = BufWriter::new(file);
-    let written = fill(&mut writer).and_then(|()| {
-        writer.flush()?;
-        writer.get_ref().sync_all()?;
-        Ok(())
-    });
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e.context(format!("cannot write {}", path.display())));
-    }
+    fill(&mut writer)
+        .and_then(|()| {
+            writer.flush()?;
+            writer.get_ref().sync_all()?;
+            Ok(())
+        })
+        .with_context(|| format!("cannot write {}", path.display()))?;
     drop(writer);
     std::fs::rename(&tmp, &target)
         .with_context(|| format!("cannot move {} into place", path.display()))?;
     Ok(())
+}
+
+/// Removes the temporary file unless it was renamed away.
+struct RemoveOnDrop<'a>(&'a Path);
+
+impl Drop for RemoveOnDrop<'_> {
+    fn drop(&mut self) {
+        if self.0.exists() {
+            let _ = std::fs::remove_file(self.0);
+        }
+    }
 }
 
 fn temp_name(path: &Path) -> PathBuf {

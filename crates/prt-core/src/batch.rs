@@ -84,21 +84,35 @@ pub fn evaluate_all(
     settings: &Settings,
     with_trace: bool,
 ) -> Vec<Outcome> {
+    evaluate_all_with_progress(routes, settings, with_trace, &|| {})
+}
+
+/// [`evaluate_all`], calling `on_done` (from any worker thread) as each route finishes.
+pub fn evaluate_all_with_progress(
+    routes: &[std::result::Result<Route, (String, crate::Error)>],
+    settings: &Settings,
+    with_trace: bool,
+    on_done: &(dyn Fn() + Sync),
+) -> Vec<Outcome> {
     use rayon::prelude::*;
     routes
         .par_iter()
         .enumerate()
-        .map(|(index, route)| match route {
-            Ok(route) => Outcome {
-                index,
-                route_id: route.id.clone(),
-                result: evaluate_route(route, settings, &Driving::MinimumTime, with_trace),
-            },
-            Err((id, err)) => Outcome {
-                index,
-                route_id: id.clone(),
-                result: Err(err.clone()),
-            },
+        .map(|(index, route)| {
+            let outcome = match route {
+                Ok(route) => Outcome {
+                    index,
+                    route_id: route.id.clone(),
+                    result: evaluate_route(route, settings, &Driving::MinimumTime, with_trace),
+                },
+                Err((id, err)) => Outcome {
+                    index,
+                    route_id: id.clone(),
+                    result: Err(err.clone()),
+                },
+            };
+            on_done();
+            outcome
         })
         .collect()
 }

@@ -9,7 +9,7 @@ use prt_core::network::Input;
 
 use crate::cli::EvalArgs;
 use crate::format::{self, Record};
-use crate::output::write_atomically;
+use crate::output::{write_atomically, write_file_atomically};
 use crate::{EXIT_ROUTE_FAILED, EXIT_UNUSABLE};
 
 pub fn run(args: EvalArgs) -> Result<u8> {
@@ -37,8 +37,12 @@ pub fn run(args: EvalArgs) -> Result<u8> {
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("cannot start the worker threads")?;
-    let with_trace = args.traces.is_some();
-    let outcomes = pool.install(|| batch::evaluate_all(&input.routes, &input.settings, with_trace));
+    let with_trace = args.traces.is_some() || args.mcap.is_some();
+    let outcomes = with_progress(input.routes.len() as u64, |tick| {
+        pool.install(|| {
+            batch::evaluate_all_with_progress(&input.routes, &input.settings, with_trace, tick)
+        })
+    });
 
     let records: Vec<Record> = outcomes.iter().map(Record::from_outcome).collect();
     for (o, r) in outcomes.iter().zip(&records) {
@@ -68,6 +72,9 @@ pub fn run(args: EvalArgs) -> Result<u8> {
     }
     if let Some(dir) = &args.traces {
         write_traces(dir, &outcomes)?;
+    }
+    if let Some(path) = &args.mcap {
+        write_file_atomically(path, |w| crate::mcap_out::write(w, &outcomes))?;
     }
     if !args.quiet {
         let mut stdout = std::io::stdout().lock();
@@ -102,4 +109,40 @@ fn write_traces(dir: &std::path::Path, outcomes: &[Outcome]) -> Result<()> {
         })?;
     }
     Ok(())
+}
+
+/// Runs `work` with a progress bar on stderr that appears only if the work
+/// takes longer than a second and stderr is a terminal.
+fn with_progress<T>(total: u64, work: impl FnOnce(&(dyn Fn() + Sync)) -> T) -> T {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    use std::io::IsTerminal;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::time::{Duration, Instant};
+
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} routes, {per_sec}, {eta} left")
+    {
+        bar.set_style(style);
+    }
+    let done = AtomicBool::new(false);
+    let out = std::thread::scope(|scope| {
+        if std::io::stderr().is_terminal() {
+            scope.spawn(|| {
+                let start = Instant::now();
+                while !done.load(Ordering::Relaxed) {
+                    if start.elapsed() >= Duration::from_secs(1) {
+                        bar.set_draw_target(ProgressDrawTarget::stderr());
+                        return;
+                    }
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+            });
+        }
+        let out = work(&|| bar.inc(1));
+        done.store(true, Ordering::Relaxed);
+        out
+    });
+    bar.finish_and_clear();
+    out
 }

@@ -1,0 +1,95 @@
+//! The per-sample traces as one MCAP file: JSON messages with a JSON
+//! schema, one topic per route (`/route/<id>`), log time = time along the
+//! trip; each route's summary as an MCAP metadata record.
+
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+
+use anyhow::Result;
+use mcap::records::{MessageHeader, Metadata};
+use prt_core::batch::Outcome;
+
+use crate::format::{self, Record, TRACE_COLUMNS};
+
+/// JSON Schema of one trace message.
+pub fn trace_schema() -> String {
+    let props: Vec<String> = TRACE_COLUMNS
+        .iter()
+        .map(|c| format!("\"{c}\":{{\"type\":\"number\"}}"))
+        .collect();
+    format!(
+        "{{\"title\":\"prt_energy.TraceSample\",\"description\":\"One sample of a route: powers in kW hold over the step to the next sample\",\"type\":\"object\",\"properties\":{{{}}},\"required\":[{}]}}",
+        props.join(","),
+        TRACE_COLUMNS
+            .iter()
+            .map(|c| format!("\"{c}\""))
+            .collect::<Vec<_>>()
+            .join(",")
+    )
+}
+
+/// Writes every successful route's trace.
+pub fn write<W: Write + Seek>(out: W, outcomes: &[Outcome]) -> Result<()> {
+    let mut writer = mcap::Writer::new(out)?;
+    let schema = writer.add_schema(
+        "prt_energy.TraceSample",
+        "jsonschema",
+        trace_schema().as_bytes(),
+    )?;
+    let mut message = String::with_capacity(512);
+    for o in outcomes {
+        let Ok(eval) = &o.result else { continue };
+        let Some(trace) = &eval.trace else { continue };
+        let mut meta = BTreeMap::new();
+        meta.insert("route_index".to_owned(), o.index.to_string());
+        let channel =
+            writer.add_channel(schema, &format!("/route/{}", o.route_id), "json", &meta)?;
+        for (i, row) in format::trace_rows(trace).enumerate() {
+            message.clear();
+            message.push('{');
+            for (k, (name, value)) in TRACE_COLUMNS.iter().zip(row).enumerate() {
+                if k > 0 {
+                    message.push(',');
+                }
+                message.push('"');
+                message.push_str(name);
+                message.push_str("\":");
+                message.push_str(&json_number(value));
+            }
+            message.push('}');
+            let log_time = (trace.t_s[i] * 1e9).round() as u64;
+            writer.write_to_known_channel(
+                &MessageHeader {
+                    channel_id: channel,
+                    sequence: i as u32,
+                    log_time,
+                    publish_time: log_time,
+                },
+                message.as_bytes(),
+            )?;
+        }
+        let record = Record::from_summary(&eval.summary);
+        let fields = serde_json::to_value(&record)?;
+        let metadata = fields
+            .as_object()
+            .expect("a record is an object")
+            .iter()
+            .filter(|(k, _)| k.as_str() != "error")
+            .map(|(k, v)| (k.clone(), v.to_string()))
+            .collect();
+        writer.write_metadata(&Metadata {
+            name: format!("summary/{}", o.route_id),
+            metadata,
+        })?;
+    }
+    writer.finish()?;
+    Ok(())
+}
+
+fn json_number(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x}")
+    } else {
+        "null".to_owned()
+    }
+}
