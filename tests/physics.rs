@@ -353,3 +353,126 @@ fn outside_the_loss_map_names_route_position_and_value() {
     .summary;
     assert_eq!(s.max_speed_mps, 20.0);
 }
+
+#[test]
+fn short_sharp_elements_between_samples_are_seen() {
+    // a 3 cm kink of R = 4 m lying between two samples
+    let route = Route::from_elements(
+        "kink",
+        vec![
+            Element::line(50.06),
+            Element::arc(0.03, 4.0, Direction::Left),
+            Element::line(50.0),
+        ],
+    );
+    let s = summary(&route, &Settings::default());
+    let v_kink = (1.5f64 * 4.0).sqrt();
+    let track = route.sample(0.1).unwrap();
+    let p = minimum_time(&track, &Limits::default()).unwrap();
+    assert!(
+        p.speed_mps[500] <= v_kink + 1e-12 && p.speed_mps[501] <= v_kink + 1e-12,
+        "{} {}",
+        p.speed_mps[500],
+        p.speed_mps[501]
+    );
+    // up to v² = 2 a s and down to the kink: the peak is sqrt(a (L_kink + v_kink² / 2a))
+    assert!(
+        (s.max_speed_mps - (50.06f64 + 3.0).sqrt()).abs() < 0.05,
+        "{}",
+        s.max_speed_mps
+    );
+    assert!(s.max_lateral_accel_mps2 > 1.4);
+    // and one of R = 2 m is outside the loss map, though no sample or middle lies on it
+    let tight = Route::from_elements(
+        "r2",
+        vec![
+            Element::line(50.06),
+            Element::arc(0.03, 2.0, Direction::Left),
+            Element::line(50.0),
+        ],
+    );
+    let err =
+        evaluate_route(&tight, &Settings::default(), &Driving::MinimumTime, false).unwrap_err();
+    assert!(
+        matches!(err, prt_core::Error::CurvatureOutsideLossMap { radius_m, .. } if radius_m == 2.0),
+        "{err}"
+    );
+}
+
+/// |κ| of an element route at s, computed here from the elements themselves.
+fn element_curvature(elements: &[Element], s: f64) -> (f64, f64) {
+    use prt_core::ElementKind;
+    let mut start = 0.0;
+    let (mut left, mut right) = (None, None);
+    for e in elements {
+        let (k0, k1) = match e.kind {
+            ElementKind::Line => (0.0, 0.0),
+            ElementKind::Arc { radius_m, .. } => (1.0 / radius_m, 1.0 / radius_m),
+            ElementKind::Clothoid {
+                start_radius_m,
+                end_radius_m,
+                ..
+            } => (
+                start_radius_m.map_or(0.0, |r| 1.0 / r),
+                end_radius_m.map_or(0.0, |r| 1.0 / r),
+            ),
+        };
+        let end = start + e.length_m;
+        if s >= start && s <= end {
+            let k = k0 + (k1 - k0) * (s - start) / e.length_m;
+            if s < end {
+                right = right.or(Some(k));
+            }
+            if s > start {
+                left = Some(k);
+            }
+            if s == start && left.is_none() {
+                left = Some(k);
+            }
+        }
+        start = end;
+    }
+    (left.unwrap_or(0.0), right.or(left).unwrap_or(0.0))
+}
+
+#[test]
+fn lateral_limit_holds_between_samples_on_element_routes() {
+    let settings = Settings::default();
+    let a_lat = settings.limits.max_lateral_accel_mps2;
+    let mut checked = 0;
+    for route in synth::routes(
+        80,
+        21,
+        &SynthOptions {
+            min_length_m: 40.0,
+            max_length_m: 500.0,
+            waypoint_share: 0.0,
+        },
+    ) {
+        let prt_core::Geometry::Elements { elements, .. } = &route.geometry else {
+            unreachable!()
+        };
+        let track = route.sample(0.1).unwrap();
+        let p = minimum_time(&track, &settings.limits).unwrap();
+        let (v, ds) = (&p.speed_mps, track.step_m);
+        let mut worst = 0.0f64;
+        for i in 0..track.segment_count() {
+            // v² is linear in s over a segment of constant acceleration
+            for q in 0..=8 {
+                let f = q as f64 / 8.0;
+                let s = track.s_m[i] + f * ds;
+                let v2 = (1.0 - f) * v[i] * v[i] + f * v[i + 1] * v[i + 1];
+                let (kl, kr) = element_curvature(elements, s);
+                worst = worst.max(v2 * kl.abs().max(kr.abs()));
+            }
+        }
+        // where the curvature is continuous (clothoids) the samples bound it to second order
+        assert!(
+            worst <= a_lat * (1.0 + 2e-3),
+            "{}: v^2 |k| reaches {worst}",
+            route.id
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 80);
+}

@@ -137,6 +137,20 @@ pub enum Error {
         kink_deg: f64,
     },
 
+    #[error("{route}: the curvature is not finite at s = {} m (the centerline turns back on itself)", num(*s_m, 2))]
+    NonFiniteCurvature { route: RouteId, s_m: f64 },
+
+    #[error(
+        "{route}: the spline through waypoints {index} and {} turns back on itself \
+         (a cusp: its plan speed falls to {} of the chord); spread or drop waypoints",
+        index + 1, num(*ratio, 4)
+    )]
+    WaypointCusp {
+        route: RouteId,
+        index: usize,
+        ratio: f64,
+    },
+
     #[error("{route}: no elements given")]
     NoElements { route: RouteId },
 
@@ -170,6 +184,9 @@ pub enum Error {
         value: f64,
         reason: &'static str,
     },
+
+    #[error("speed_mps = {value} must not be negative")]
+    InvalidStateSpeed { value: f64 },
 
     #[error("{field} = {value} must be finite")]
     InvalidParameter { field: &'static str, value: f64 },

@@ -355,8 +355,10 @@ struct Point {
     y: f64,
     z: f64,
     heading: f64,
+    /// Signed curvature just after the point (the element that begins there).
     curvature: f64,
-    limit_curvature: f64,
+    /// Signed curvature just before it (differs from `curvature` on a joint with a jump).
+    left_curvature: f64,
     grade: f64,
 }
 
@@ -394,6 +396,23 @@ impl Prepared {
         match self {
             Prepared::Alignment(a) => a.eval(s, out),
             Prepared::Spline(sp) => sp.eval(s, out),
+        }
+    }
+
+    /// Element joints inside the part: local s and the larger |κ| of their two sides.
+    fn joints(&self) -> Vec<(f64, f64)> {
+        match self {
+            Prepared::Alignment(a) => a
+                .elements
+                .windows(2)
+                .map(|w| {
+                    (
+                        w[1].start_m,
+                        w[0].curvature(w[0].length_m).abs().max(w[1].k0.abs()),
+                    )
+                })
+                .collect(),
+            Prepared::Spline(_) => Vec::new(),
         }
     }
 
@@ -449,8 +468,7 @@ fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> 
                 q.heading += offset;
             }
             if local[0] <= joint_tol {
-                let q = &mut points[first_new];
-                q.limit_curvature = q.limit_curvature.max(before.curvature.abs());
+                points[first_new].left_curvature = before.curvature;
             }
         }
         if let Some(v) = max_speed {
@@ -463,6 +481,12 @@ fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> 
         start = end;
     }
     debug_assert_eq!(points.len(), 2 * n + 1);
+    if let Some(k) = points.iter().position(|q| !q.curvature.is_finite()) {
+        return Err(Error::NonFiniteCurvature {
+            route: RouteId::from(route),
+            s_m: grid(k),
+        });
+    }
     for (k, q) in points.iter().enumerate() {
         if k % 2 == 1 {
             t.segment_curvature_per_m.push(q.curvature);
@@ -474,9 +498,52 @@ fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> 
         t.z_m.push(q.z);
         t.heading_rad.push(q.heading);
         t.curvature_per_m.push(q.curvature);
-        t.limit_curvature_per_m.push(q.limit_curvature);
         t.grade.push(q.grade);
     }
+    // The speed limit at a sample takes the larger |κ| of its two sides; a joint
+    // between two samples (and so any element shorter than a step) lends both
+    // of its sides to both samples around it. Where the curvature is continuous
+    // the samples' own values stand, which keeps the profile second-order in
+    // the step. Each segment's largest |κ| (ends, middle, joints inside) is kept
+    // for the loss map's range check.
+    let mut limit: Vec<f64> = (0..=n)
+        .map(|i| {
+            points[2 * i]
+                .curvature
+                .abs()
+                .max(points[2 * i].left_curvature.abs())
+        })
+        .collect();
+    let mut seg_max: Vec<f64> = (0..n)
+        .map(|i| {
+            points[2 * i]
+                .curvature
+                .abs()
+                .max(points[2 * i + 1].curvature.abs())
+                .max(points[2 * i + 2].left_curvature.abs())
+        })
+        .collect();
+    let mut start = 0.0;
+    for (p, (part, _)) in parts.iter().enumerate() {
+        let mut joints = part.joints();
+        if p > 0 {
+            let before = parts[p - 1].0.point_at(lengths[p - 1]).curvature.abs();
+            joints.push((0.0, before.max(part.point_at(0.0).curvature.abs())));
+        }
+        for (s_local, k) in joints {
+            let f = (start + s_local) / t.step_m;
+            if (f - f.round()).abs() * t.step_m <= joint_tol {
+                continue; // on a sample: its two sides are already there
+            }
+            let i = (f.floor() as usize).min(n - 1);
+            seg_max[i] = seg_max[i].max(k);
+            limit[i] = limit[i].max(k);
+            limit[i + 1] = limit[i + 1].max(k);
+        }
+        start += lengths[p];
+    }
+    t.limit_curvature_per_m = limit;
+    t.segment_max_curvature_per_m = seg_max;
     Ok(t)
 }
 
@@ -498,12 +565,16 @@ pub struct Track {
     pub heading_rad: Vec<f64>,
     /// Signed curvature; at a joint between elements, the element that begins there.
     pub curvature_per_m: Vec<f64>,
-    /// |curvature| for the speed limit: at a joint with a jump, the larger of the two sides.
+    /// |curvature| for the speed limit: at a joint with a jump, the larger of
+    /// the two sides; a joint between two samples counts at both of them, so
+    /// a short sharp element between samples is not missed.
     pub limit_curvature_per_m: Vec<f64>,
     /// Grade dz/ds; at a joint, the element that begins there.
     pub grade: Vec<f64>,
     /// Signed curvature at the middle of each segment.
     pub segment_curvature_per_m: Vec<f64>,
+    /// The largest |curvature| on each segment (ends, middle, joints inside).
+    pub segment_max_curvature_per_m: Vec<f64>,
     /// Stretches with a lower top speed than the limits'.
     pub speed_zones: Vec<SpeedZone>,
 }
@@ -532,6 +603,7 @@ impl Track {
             limit_curvature_per_m: v(),
             grade: v(),
             segment_curvature_per_m: Vec::with_capacity(n),
+            segment_max_curvature_per_m: Vec::new(),
             speed_zones: Vec::new(),
         }
     }
@@ -572,8 +644,13 @@ fn segment_count(route: &str, length_m: f64, step_m: f64) -> Result<usize> {
     Ok(n as usize)
 }
 
-/// A bound on samples per route: 100 million samples of the track are ~8 GB.
-pub const MAX_SEGMENTS: usize = 100_000_000;
+/// A spline span whose plan speed |dp/du| (about 1 for chord-length
+/// parameters) falls below this somewhere doubles back on itself.
+const MIN_PLAN_SPEED_RATIO: f64 = 0.05;
+
+/// A bound on segments per route (1000 km at 0.1 m): the track and its profile
+/// take about 130 bytes a sample, so this caps one route near 1.3 GB.
+pub const MAX_SEGMENTS: usize = 10_000_000;
 
 // ---------------------------------------------------------------------------
 // Gauss–Legendre quadrature
@@ -614,7 +691,8 @@ fn integrate_adaptive(
     let m = 0.5 * (a + b);
     let (left, right) = (gl5(f, a, m), gl5(f, m, b));
     let halves = left + right;
-    if depth == 0 || (halves - whole).abs() <= rel_tol * halves.abs().max(f64::MIN_POSITIVE) {
+    // relative to the integral or to the interval (|f| is about 1 for a chord-length spline)
+    if depth == 0 || (halves - whole).abs() <= rel_tol * halves.abs().max(b - a) {
         return halves;
     }
     integrate_adaptive(f, a, m, left, rel_tol, depth - 1)
@@ -622,7 +700,7 @@ fn integrate_adaptive(
 }
 
 fn integrate(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    integrate_adaptive(&f, a, b, gl5(&f, a, b), 1e-13, 40)
+    integrate_adaptive(&f, a, b, gl5(&f, a, b), 1e-13, 24)
 }
 
 fn unwrap_angle(prev: f64, raw: f64) -> f64 {
@@ -744,18 +822,19 @@ impl Alignment {
             s_prev = s;
 
             let curvature = el.curvature(u);
-            let mut limit_curvature = curvature.abs();
-            if k > 0 && u <= joint_tol {
+            let left_curvature = if k > 0 && u <= joint_tol {
                 let before = &self.elements[k - 1];
-                limit_curvature = limit_curvature.max(before.curvature(before.length_m).abs());
-            }
+                before.curvature(before.length_m)
+            } else {
+                curvature
+            };
             out.push(Point {
                 x,
                 y,
                 z: el.z0 + el.grade * u,
                 heading: el.heading(u),
                 curvature,
-                limit_curvature,
+                left_curvature,
                 grade: el.grade,
             });
         }
@@ -861,6 +940,27 @@ impl Spline {
             }
             spans.push(coef);
         }
+        // a chord-length spline runs at about unit plan speed; where it nearly stops, the
+        // waypoints double back (a cusp) and arc length, heading and curvature break down
+        for (j, coef) in spans.iter().enumerate() {
+            let ratio = (0..=32)
+                .map(|q| {
+                    let u = h[j] * q as f64 / 32.0;
+                    let d = [
+                        coef[1][0] + u * (2.0 * coef[2][0] + 3.0 * u * coef[3][0]),
+                        coef[1][1] + u * (2.0 * coef[2][1] + 3.0 * u * coef[3][1]),
+                    ];
+                    d[0].hypot(d[1])
+                })
+                .fold(f64::INFINITY, f64::min);
+            if !(ratio >= MIN_PLAN_SPEED_RATIO) {
+                return Err(Error::WaypointCusp {
+                    route: rid(),
+                    index: j,
+                    ratio,
+                });
+            }
+        }
         let mut spline = Spline {
             spans,
             widths: h,
@@ -946,7 +1046,7 @@ impl Spline {
                 z: p[2],
                 heading,
                 curvature,
-                limit_curvature: curvature.abs(),
+                left_curvature: curvature,
                 grade: d1[2] / speed,
             });
         }
@@ -1118,6 +1218,47 @@ mod tests {
                 .map(|i| (fine.x_m[i] - p[0]).hypot(fine.y_m[i] - p[1]))
                 .fold(f64::MAX, f64::min);
             assert!(d < 1e-3, "waypoint {p:?} is {d} m from the curve");
+        }
+    }
+
+    #[test]
+    fn spline_samples_are_evenly_spaced_in_arc_length() {
+        // consecutive samples on a curve of curvature κ are a chord ds (1 - κ² ds² / 24) apart
+        let pts: Vec<[f64; 2]> = vec![
+            [0.0, 0.0],
+            [20.0, 5.0],
+            [40.0, -3.0],
+            [55.0, 10.0],
+            [60.0, 30.0],
+            [45.0, 45.0],
+        ];
+        let t = Route::from_waypoints_2d("w", &pts).sample(0.1).unwrap();
+        let ds = t.step_m;
+        let mut worst = 0.0f64;
+        for i in 1..t.sample_count() {
+            let chord = (t.x_m[i] - t.x_m[i - 1]).hypot(t.y_m[i] - t.y_m[i - 1]);
+            let k = 0.5 * (t.curvature_per_m[i] + t.curvature_per_m[i - 1]);
+            let want = ds * (1.0 - k * k * ds * ds / 24.0);
+            worst = worst.max(((chord - want) / ds).abs());
+        }
+        // 1e-7 of a step is 10 nm: the next terms of the chord series, not misplacement
+        assert!(worst < 1e-7, "worst spacing error {worst}");
+    }
+
+    #[test]
+    fn waypoints_that_double_back_are_refused_not_hung() {
+        for pts in [
+            vec![[0.0, 0.0], [10.0, 0.0], [5.0, 0.0]],
+            vec![[0.0, 0.0], [10.0, 0.0], [9.999, 0.0], [20.0, 0.0]],
+        ] {
+            let err = Route::from_waypoints_2d("cusp", &pts)
+                .sample(0.1)
+                .unwrap_err();
+            assert!(
+                matches!(err, Error::WaypointCusp { index, .. } if index + 1 < pts.len()),
+                "{err}"
+            );
+            assert!(err.to_string().contains("turns back on itself"), "{err}");
         }
     }
 

@@ -3,8 +3,8 @@
 //! # File format
 //!
 //! A CSV file; lines starting with `#` are comments. The first row is the
-//! header: `speed_mps`, then one column per curve radius in metres, `inf`
-//! (or `straight`) for the straight track. Radii must strictly decrease
+//! header: `speed_mps`, then one column per curve radius in metres, the
+//! first of them `inf` (or `straight`) for the straight track. Radii must strictly decrease
 //! from left to right, so curvature 1/R strictly increases. Each further row
 //! is one speed in m/s (strictly increasing) followed by the mean additional
 //! power loss in **W** at that speed and radius. A cell of `-` (or empty) is
@@ -24,11 +24,12 @@
 //! exceeds 1.5 m/s². A minimum-time profile stays below that limit at every
 //! sample, but the segment between two samples may straddle an entry into a
 //! curve, so the lookup may touch such cells. Each missing cell is filled
-//! from its own speed row, linearly in curvature: between the nearest
-//! feasible cells on either side where there are both, otherwise by
-//! extrapolation through the two nearest feasible cells on the side that has
-//! them; a result below zero is set to zero. A row with a missing cell and
-//! fewer than two values is an error.
+//! from its own speed row, linearly in curvature through the two given cells
+//! of that row nearest to it in curvature (for the paper's map, always the
+//! row's two largest feasible curvatures, so this is an extrapolation). A
+//! result below zero would be a loss that drives the vehicle, so it is set to
+//! zero (the shipped map never needs it). A row with a missing cell and fewer
+//! than two values is an error.
 //!
 //! # Outside the map
 //!
@@ -46,8 +47,8 @@ const ECO_MOBILITY_CSV: &str = include_str!("../../../data/loss_maps/eco-mobilit
 /// Names accepted by [`LossMap::preset`].
 pub const LOSS_MAP_PRESETS: &str = "eco-mobility";
 
-/// Relative slack at the map's edges, so a 3 m arc sampled from a spline
-/// (curvature 0.33333334) still counts as inside a map whose smallest radius is 3 m.
+/// Relative slack at the map's top edges, so that rounding (1/3 computed one way or
+/// another) does not push a 3 m arc outside a map whose smallest radius is 3 m.
 const EDGE_TOLERANCE: f64 = 1e-9;
 
 /// What a lookup outside the map does.
@@ -82,9 +83,12 @@ struct Bracket {
 
 fn bracket(axis: &[f64], x: f64, policy: OutOfRange) -> Option<Bracket> {
     let n = axis.len();
-    let last = axis[n - 1];
-    if x > last {
-        if x <= last * (1.0 + EDGE_TOLERANCE) {
+    let (first, last) = (axis[0], axis[n - 1]);
+    if x.is_nan() {
+        return None;
+    }
+    if x > last || x < first {
+        if x > last && x <= last * (1.0 + EDGE_TOLERANCE) {
             return Some(Bracket {
                 index: n - 2,
                 weight: 1.0,
@@ -92,10 +96,14 @@ fn bracket(axis: &[f64], x: f64, policy: OutOfRange) -> Option<Bracket> {
         }
         return match policy {
             OutOfRange::Error => None,
-            OutOfRange::Extrapolate => Some(Bracket {
-                index: n - 2,
-                weight: (x - axis[n - 2]) / (last - axis[n - 2]),
-            }),
+            OutOfRange::Extrapolate if x.is_finite() => {
+                let index = if x > last { n - 2 } else { 0 };
+                Some(Bracket {
+                    index,
+                    weight: (x - axis[index]) / (axis[index + 1] - axis[index]),
+                })
+            }
+            OutOfRange::Extrapolate => None,
         };
     }
     // first index whose value is > x, minus one: axis[index] <= x < axis[index + 1]
@@ -224,6 +232,14 @@ impl LossMap {
                     }
                     curvatures.push(curvature);
                 }
+                if curvatures[0] != 0.0 {
+                    return Err(format_err(
+                        line,
+                        2,
+                        record.get(1).unwrap_or(""),
+                        "should be `inf`: the first radius column is the straight".into(),
+                    ));
+                }
                 continue;
             }
             let width = curvatures.len() + 1;
@@ -311,14 +327,16 @@ impl LossMap {
                 let value = match row[j] {
                     Some(v) => v,
                     None => {
-                        let left = known.iter().rev().find(|&&k| k < j).copied();
-                        let right = known.iter().find(|&&k| k > j).copied();
-                        let (a, b) = match (left, right) {
-                            (Some(l), Some(r)) => (l, r),
-                            (Some(l), None) => (known[known.len() - 2], l),
-                            (None, Some(r)) => (r, known[1]),
-                            (None, None) => unreachable!("a row with two values has a neighbour"),
-                        };
+                        // the two given cells of the row nearest in curvature, and the line through them
+                        let mut near = known.clone();
+                        near.sort_by(|&a, &b| {
+                            let (da, db) = (
+                                (curvatures[a] - curvatures[j]).abs(),
+                                (curvatures[b] - curvatures[j]).abs(),
+                            );
+                            da.total_cmp(&db).then(a.cmp(&b))
+                        });
+                        let (a, b) = (near[0], near[1]);
                         let (ka, kb) = (curvatures[a], curvatures[b]);
                         let (pa, pb) = (row[a].unwrap(), row[b].unwrap());
                         (pa + (pb - pa) * (curvatures[j] - ka) / (kb - ka)).max(0.0)
@@ -526,7 +544,7 @@ mod tests {
     #[test]
     fn every_table1_cell_at_its_grid_point() {
         let map = LossMap::eco_mobility();
-        let mut checked = 0;
+        let (mut checked, mut filled) = (0, 0);
         for (v, row) in table1() {
             for (r, cell) in RADII.iter().zip(row) {
                 let got = map.power_loss_w(v, 1.0 / r).unwrap();
@@ -536,12 +554,30 @@ mod tests {
                         assert_relative_eq!(got, kw * 1000.0, max_relative = 1e-15);
                         checked += 1;
                     }
-                    // a '-' cell is a filled one, and really beyond the paper's 1.5 m/s^2
-                    None => assert!(v * v / r > 1.5, "V = {v}, R = {r}: '-' inside the limit"),
+                    // a '-' cell: beyond the paper's 1.5 m/s^2, filled, by the line through
+                    // the row's two largest given curvatures
+                    None => {
+                        assert!(v * v / r > 1.5, "V = {v}, R = {r}: '-' inside the limit");
+                        let i = map.speeds_mps().iter().position(|&x| x == v).unwrap();
+                        let j = map
+                            .curvatures_per_m()
+                            .iter()
+                            .position(|&k| k == 1.0 / r)
+                            .unwrap();
+                        assert!(!map.cell_given(i, j));
+                        let k = map.curvatures_per_m();
+                        let last = (0..k.len()).rev().find(|&q| map.cell_given(i, q)).unwrap();
+                        let (pa, pb) = (map.cell_w(i, last - 1), map.cell_w(i, last));
+                        let want = pb + (pb - pa) / (k[last] - k[last - 1]) * (1.0 / r - k[last]);
+                        assert_relative_eq!(got, want, max_relative = 1e-12);
+                        assert!(got > 0.0);
+                        filled += 1;
+                    }
                 }
             }
         }
         assert_eq!(checked, 13 * 5 + 11 + 6 + 4 + 2 + 1 + 1);
+        assert_eq!(checked + filled, 11 * 13);
     }
 
     #[test]
@@ -612,6 +648,9 @@ mod tests {
         assert_eq!(map.power_loss_w(15.01, 0.0), Err(Axis::Speed));
         assert_eq!(map.power_loss_w(5.0, 1.0 / 2.9), Err(Axis::Curvature));
         assert_eq!(map.power_loss_w(5.0, -1.0 / 2.9), Err(Axis::Curvature));
+        assert_eq!(map.power_loss_w(-0.5, 0.0), Err(Axis::Speed));
+        assert_eq!(map.power_loss_w(f64::NAN, 0.0), Err(Axis::Speed));
+        assert_eq!(map.power_loss_w(1.0, f64::NAN), Err(Axis::Curvature));
         // a hair above 1/3 from rounding is inside
         assert!(map.power_loss_w(1.0, 1.0 / 3.0 * (1.0 + 1e-12)).is_ok());
         assert_eq!(map.min_radius_m(), 3.0);
@@ -625,7 +664,7 @@ mod tests {
 
     #[test]
     fn malformed_files_name_line_column_and_value() {
-        let cases: [(&str, &str); 9] = [
+        let cases: [(&str, &str); 10] = [
             (
                 "speed,inf,10\n1,2,3\n",
                 "line 1, column 1: \"speed\" should be the header `speed_mps`",
@@ -659,6 +698,10 @@ mod tests {
                 "the row for speed 1 m/s has 1 value(s)",
             ),
             ("# only a comment\n", "has no header row"),
+            (
+                "speed_mps,20,10\n1,2,3\n",
+                "line 1, column 2: \"20\" should be `inf`",
+            ),
         ];
         for (text, want) in cases {
             let err = LossMap::from_csv_str(text, "mine.csv")

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use crate::error::{Axis, Error, Result, RouteId};
 use crate::geometry::Track;
-use crate::loss_map::LossMap;
+use crate::loss_map::{LossMap, OutOfRange};
 use crate::profile::Profile;
 use crate::vehicle::{GRAVITY_MPS2, Vehicle};
 
@@ -93,12 +93,9 @@ pub fn power_breakdown(
         }
     }
     if v < 0.0 {
-        return Err(Error::InvalidSpeed {
-            route: RouteId::from("(vehicle state)"),
-            s_m: 0.0,
-            speed_mps: v,
-        });
+        return Err(Error::InvalidStateSpeed { value: v });
     }
+    vehicle.validate()?;
     let omega = v * k;
     let epsilon = a * k + v * k_dot;
     let power_kinetic_w =
@@ -249,7 +246,32 @@ pub fn evaluate(
     let n = track.segment_count();
     let v = &profile.speed_mps;
     let t = &profile.time_s;
-    assert_eq!(v.len(), n + 1, "the profile belongs to the track");
+    if v.len() != n + 1 || t.len() != n + 1 {
+        return Err(Error::InvalidTrace {
+            route: route(),
+            reason: format!(
+                "the profile has {} speeds and {} times for a track of {} samples",
+                v.len(),
+                t.len(),
+                n + 1
+            ),
+        });
+    }
+    for i in 0..=n {
+        if !(v[i].is_finite() && v[i] >= 0.0) {
+            return Err(Error::InvalidSpeed {
+                route: route(),
+                s_m: track.s_m[i],
+                speed_mps: v[i],
+            });
+        }
+        if i > 0 && !(t[i] > t[i - 1]) {
+            return Err(Error::InvalidTrace {
+                route: route(),
+                reason: format!("time_s[{i}] = {} does not increase from {}", t[i], t[i - 1]),
+            });
+        }
+    }
     let ds = track.step_m;
     let m_eff = vehicle.effective_mass_kg();
     let kinetic = |i: usize| {
@@ -281,6 +303,19 @@ pub fn evaluate(
         let p_kin = d_kin / dt;
         let p_aero = aero_power_w(vehicle, vm, headwind_mps);
         let curvature = track.segment_curvature_per_m[i];
+        // the map must cover the sharpest point of the segment, not only its middle
+        let sharpest = track.segment_max_curvature_per_m[i];
+        let outside_curvature = || Error::CurvatureOutsideLossMap {
+            route: route(),
+            s_m: s_mid,
+            radius_m: 1.0 / sharpest,
+            min_radius_m: loss_map.min_radius_m(),
+        };
+        if loss_map.out_of_range() == OutOfRange::Error
+            && loss_map.power_loss_w(vm, sharpest) == Err(Axis::Curvature)
+        {
+            return Err(outside_curvature());
+        }
         let p_loss = loss_map
             .power_loss_w(vm, curvature)
             .map_err(|axis| match axis {
@@ -290,12 +325,7 @@ pub fn evaluate(
                     speed_mps: vm,
                     max_speed_mps: loss_map.max_speed_mps(),
                 },
-                Axis::Curvature => Error::CurvatureOutsideLossMap {
-                    route: route(),
-                    s_m: s_mid,
-                    radius_m: 1.0 / curvature.abs(),
-                    min_radius_m: loss_map.min_radius_m(),
-                },
+                Axis::Curvature => outside_curvature(),
             })?;
         let grade = (track.z_m[i + 1] - track.z_m[i]) / ds;
         let p_grade = grade_power_w(vehicle, grade, vm);
@@ -441,6 +471,26 @@ mod tests {
                 .to_string()
                 .contains("curvature_per_m = -0.5")
         );
+        let bad_vehicle = Vehicle {
+            mass_kg: -5.0,
+            ..vehicle
+        };
+        assert_eq!(
+            power_breakdown(&bad_vehicle, &map, &s)
+                .unwrap_err()
+                .to_string(),
+            "vehicle: mass_kg = -5 must be finite and positive"
+        );
+        let backwards = VehicleState {
+            speed_mps: -1.0,
+            ..s
+        };
+        assert_eq!(
+            power_breakdown(&vehicle, &map, &backwards)
+                .unwrap_err()
+                .to_string(),
+            "speed_mps = -1 must not be negative"
+        );
         let nan = VehicleState {
             grade: f64::NAN,
             ..s
@@ -450,6 +500,40 @@ mod tests {
                 .unwrap_err()
                 .to_string(),
             "grade = NaN must be finite"
+        );
+    }
+}
+
+#[cfg(test)]
+mod profile_checks {
+    use super::*;
+    use crate::geometry::{Element, Route};
+
+    #[test]
+    fn a_profile_that_does_not_fit_the_track_is_an_error() {
+        let track = Route::from_elements("p", vec![Element::line(10.0)])
+            .sample(0.1)
+            .unwrap();
+        let (v, m) = (Vehicle::eco_mobility(), LossMap::eco_mobility());
+        let short = Profile {
+            speed_mps: vec![1.0; 50],
+            time_s: (0..50).map(f64::from).collect(),
+        };
+        let err = evaluate(&track, &short, &v, &m, 0.0, false)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            err,
+            "route \"p\": speed trace: the profile has 50 speeds and 50 times for a track of 101 samples"
+        );
+        let mut nan = crate::minimum_time(&track, &crate::Limits::default()).unwrap();
+        nan.speed_mps[7] = f64::NAN;
+        let err = evaluate(&track, &nan, &v, &m, 0.0, false)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("route \"p\": speed NaN m/s at s = 0.7 m"),
+            "{err}"
         );
     }
 }
