@@ -1,0 +1,136 @@
+//! `Route`.
+
+use numpy::PyArray1;
+use prt_core::network::{ElementSpec, RouteSpec, StartSpec};
+use prt_core::{Geometry, Route as CoreRoute};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::to_json;
+use crate::error::{input, to_py};
+
+/// A route between two stops: waypoints through a C2 spline, or alignment
+/// elements (line, arc, clothoid) with grades.
+#[pyclass(frozen, module = "prt_energy", name = "Route")]
+#[derive(Clone)]
+pub struct Route(pub CoreRoute);
+
+#[pymethods]
+impl Route {
+    /// A route through waypoints: a list or an (n, 2) / (n, 3) array of
+    /// [x, y] or [x, y, z] in m.
+    #[staticmethod]
+    #[pyo3(signature = (points, *, id="route", max_speed_mps=None))]
+    fn from_waypoints(
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        id: &str,
+        max_speed_mps: Option<f64>,
+    ) -> PyResult<Self> {
+        let pts = crate::convert::points(py, points)?;
+        Ok(Route(CoreRoute {
+            id: id.to_owned(),
+            geometry: Geometry::Waypoints(pts),
+            max_speed_mps,
+        }))
+    }
+
+    /// A route of alignment elements, dicts as in the JSON input:
+    /// ``{"type": "arc", "length_m": 15, "radius_m": 10, "direction": "left", "grade_permille": 0}``.
+    /// ``start`` is ``{"x_m", "y_m", "z_m", "heading_deg"}`` (default: the origin heading along +x).
+    #[staticmethod]
+    #[pyo3(signature = (elements, *, id="route", max_speed_mps=None, start=None))]
+    fn from_elements(
+        py: Python<'_>,
+        elements: &Bound<'_, PyAny>,
+        id: &str,
+        max_speed_mps: Option<f64>,
+        start: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let serde_json::Value::Array(items) = to_json(py, elements, "elements")? else {
+            return Err(input(format!(
+                "route {id:?}: elements: expected a list of element dicts"
+            )));
+        };
+        let specs = items
+            .into_iter()
+            .enumerate()
+            .map(|(k, v)| {
+                serde_json::from_value::<ElementSpec>(v)
+                    .map_err(|e| input(format!("route {id:?}: element {k}: {e}")))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let start: Option<StartSpec> = match start {
+            Some(s) => Some(
+                serde_json::from_value(to_json(py, s, "start")?)
+                    .map_err(|e| input(format!("route {id:?}: start: {e}")))?,
+            ),
+            None => None,
+        };
+        let spec = RouteSpec {
+            id: id.to_owned(),
+            elements: Some(specs),
+            start,
+            max_speed_mps,
+            ..Default::default()
+        };
+        Ok(Route(spec.to_route(0, None).map_err(to_py)?))
+    }
+
+    /// A route object of the JSON input format (a dict, or its JSON text).
+    #[staticmethod]
+    fn from_json(py: Python<'_>, route: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let value = match route.extract::<String>() {
+            Ok(text) => serde_json::from_str(&text).map_err(|e| input(format!("route: {e}")))?,
+            Err(_) => to_json(py, route, "route")?,
+        };
+        let spec = RouteSpec::from_value(value, 0).map_err(to_py)?;
+        Ok(Route(spec.to_route(0, None).map_err(to_py)?))
+    }
+
+    /// The route in the JSON input format.
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&RouteSpec::from_route(&self.0)).map_err(|e| input(e.to_string()))
+    }
+
+    #[getter]
+    fn id(&self) -> &str {
+        &self.0.id
+    }
+
+    #[getter]
+    fn max_speed_mps(&self) -> Option<f64> {
+        self.0.max_speed_mps
+    }
+
+    /// The centerline sampled every ``step_m``: a dict of arrays s_m, x_m,
+    /// y_m, z_m, heading_rad, curvature_per_m, limit_curvature_per_m, grade.
+    #[pyo3(signature = (step_m=0.1))]
+    fn sample<'py>(&self, py: Python<'py>, step_m: f64) -> PyResult<Bound<'py, PyDict>> {
+        let route = self.0.clone();
+        let t = py.detach(move || route.sample(step_m)).map_err(to_py)?;
+        let d = PyDict::new(py);
+        for (name, col) in [
+            ("s_m", &t.s_m),
+            ("x_m", &t.x_m),
+            ("y_m", &t.y_m),
+            ("z_m", &t.z_m),
+            ("heading_rad", &t.heading_rad),
+            ("curvature_per_m", &t.curvature_per_m),
+            ("limit_curvature_per_m", &t.limit_curvature_per_m),
+            ("grade", &t.grade),
+        ] {
+            d.set_item(name, PyArray1::from_slice(py, col))?;
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let kind = match &self.0.geometry {
+            Geometry::Waypoints(p) => format!("{} waypoints", p.len()),
+            Geometry::Elements { elements, .. } => format!("{} elements", elements.len()),
+            Geometry::Chain(links) => format!("{} links", links.len()),
+        };
+        format!("Route({:?}, {kind})", self.0.id)
+    }
+}

@@ -1,0 +1,38 @@
+//! Python bindings of prt-core: thin wrappers and conversions only. The
+//! modules mirror the core's: `vehicle`, `loss_map`, `geometry` (Route),
+//! `power` (evaluate, power_breakdown), `batch` (evaluate_many,
+//! evaluate_file, synth_routes); `convert` and `error` hold the one place
+//! each for conversions and exceptions.
+
+use pyo3::prelude::*;
+
+mod batch;
+mod convert;
+mod error;
+mod geometry;
+mod loss_map;
+mod power;
+mod vehicle;
+
+#[pymodule]
+fn _prt(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<vehicle::Vehicle>()?;
+    m.add_class::<vehicle::Limits>()?;
+    m.add_class::<loss_map::LossMap>()?;
+    m.add_class::<geometry::Route>()?;
+    m.add_class::<power::RouteResult>()?;
+    m.add_function(wrap_pyfunction!(power::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(power::power_breakdown, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::evaluate_many, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::evaluate_file, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::synth_routes, m)?)?;
+    m.add("PrtEnergyError", py.get_type::<error::PrtEnergyError>())?;
+    m.add("InputError", py.get_type::<error::InputError>())?;
+    m.add(
+        "OutsideLossMapError",
+        py.get_type::<error::OutsideLossMapError>(),
+    )?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,96 @@
+//! `LossMap`.
+
+use numpy::PyArray1;
+use prt_core::{LossMap as CoreLossMap, OutOfRange};
+use pyo3::prelude::*;
+
+use crate::error::{OutsideLossMapError, to_py};
+
+/// The map of additional power loss P_D(v, R) (the paper's Tables 1 and 2),
+/// looked up bilinearly in speed and curvature. Outside it a lookup is an
+/// OutsideLossMapError unless ``extrapolate=True``.
+#[pyclass(frozen, module = "prt_energy", name = "LossMap")]
+#[derive(Clone)]
+pub struct LossMap(pub CoreLossMap);
+
+fn policy(extrapolate: bool) -> OutOfRange {
+    if extrapolate {
+        OutOfRange::Extrapolate
+    } else {
+        OutOfRange::Error
+    }
+}
+
+#[pymethods]
+impl LossMap {
+    /// A shipped map by name ("eco-mobility").
+    #[staticmethod]
+    #[pyo3(signature = (name, *, extrapolate=false))]
+    fn preset(name: &str, extrapolate: bool) -> PyResult<Self> {
+        Ok(LossMap(
+            CoreLossMap::preset(name)
+                .map_err(to_py)?
+                .with_out_of_range(policy(extrapolate)),
+        ))
+    }
+
+    /// A map from a CSV file: header ``speed_mps,inf,150,...`` (radii in m,
+    /// ``inf`` the straight), rows of speed in m/s and losses in W, ``-`` for
+    /// cells not simulated.
+    #[staticmethod]
+    #[pyo3(signature = (path, *, extrapolate=false))]
+    fn from_csv(path: std::path::PathBuf, extrapolate: bool) -> PyResult<Self> {
+        Ok(LossMap(
+            CoreLossMap::from_csv_path(path)
+                .map_err(to_py)?
+                .with_out_of_range(policy(extrapolate)),
+        ))
+    }
+
+    /// The speed axis, m/s (0 first: the implied row of zeros).
+    #[getter]
+    fn speeds_mps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.0.speeds_mps())
+    }
+
+    /// The curvature axis, 1/m (0 first: the straight).
+    #[getter]
+    fn curvatures_per_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.0.curvatures_per_m())
+    }
+
+    #[getter]
+    fn max_speed_mps(&self) -> f64 {
+        self.0.max_speed_mps()
+    }
+
+    #[getter]
+    fn min_radius_m(&self) -> f64 {
+        self.0.min_radius_m()
+    }
+
+    /// The additional power loss in W at a speed (m/s) and a curvature (1/m, either sign).
+    fn power_loss_w(&self, speed_mps: f64, curvature_per_m: f64) -> PyResult<f64> {
+        self.0.power_loss_w(speed_mps, curvature_per_m).map_err(|axis| {
+            OutsideLossMapError::new_err(format!(
+                "speed {speed_mps} m/s, curvature {curvature_per_m} 1/m: the {} is outside the loss map \
+                 (speeds up to {} m/s, radii down to {} m)",
+                match axis {
+                    prt_core::error::Axis::Speed => "speed",
+                    prt_core::error::Axis::Curvature => "curvature",
+                },
+                self.0.max_speed_mps(),
+                self.0.min_radius_m()
+            ))
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "LossMap({:?}, speeds up to {} m/s, radii down to {} m)",
+            self.0.name(),
+            self.0.max_speed_mps(),
+            self.0.min_radius_m()
+        )
+    }
+}

@@ -1,0 +1,231 @@
+//! `evaluate`, its `Result`, and `power_breakdown` for simulators.
+
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use prt_core::batch::Settings;
+use prt_core::{Driving, Evaluation, VehicleState};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{f64_array, summary_dict, trace_dict};
+use crate::error::{input, to_py};
+use crate::geometry::Route;
+use crate::loss_map::LossMap;
+use crate::vehicle::{Limits, Vehicle};
+
+/// The settings from the optional Python arguments (defaults: the paper's
+/// vehicle and map, default limits).
+pub fn settings(
+    vehicle: Option<&Vehicle>,
+    loss_map: Option<&LossMap>,
+    limits: Option<&Limits>,
+    headwind_mps: f64,
+    step_m: f64,
+) -> Settings {
+    let mut s = Settings::default();
+    if let Some(v) = vehicle {
+        s.vehicle = v.0;
+    }
+    if let Some(m) = loss_map {
+        s.loss_map = m.0.clone();
+    }
+    if let Some(l) = limits {
+        s.limits = l.0;
+    }
+    s.headwind_mps = headwind_mps;
+    s.step_m = step_m;
+    s
+}
+
+/// One route's result: ``summary`` (a dict of SI figures) and ``trace``
+/// (a dict of per-sample numpy arrays, or None when not asked for).
+#[pyclass(frozen, module = "prt_energy", name = "Result")]
+pub struct RouteResult(pub Evaluation);
+
+#[pymethods]
+impl RouteResult {
+    /// route_id, length_m, time_s, mean_speed_mps, max_speed_mps,
+    /// max_lateral_accel_mps2, energy_net_j, energy_motoring_j,
+    /// energy_braking_j, energy_aero_j, energy_loss_j, energy_grade_j,
+    /// peak_power_w, mean_power_w, peak_factor, … and error (None).
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        summary_dict(py, &self.0.summary)
+    }
+
+    /// s_m, t_s, speed_mps, accel_mps2, curvature_per_m, grade and the
+    /// powers power_kinetic_w, power_aero_w, power_loss_w, power_grade_w,
+    /// power_traction_w (each held from its sample to the next); None if
+    /// evaluated with ``trace=False``.
+    #[getter]
+    fn trace<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.0.trace.as_ref().map(|t| trace_dict(py, t)).transpose()
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.0.summary;
+        format!(
+            "Result({:?}: {:.1} m in {:.1} s, {:.1} kJ, peak {:.2} kW)",
+            s.route_id,
+            s.length_m,
+            s.time_s,
+            s.energy_net_j / 1e3,
+            s.peak_power_w / 1e3
+        )
+    }
+}
+
+/// Drives a route by the minimum-time profile and splits its traction power
+/// into kinetic, aerodynamic, loss-map and grade parts (eq. 5–8).
+#[pyfunction]
+#[pyo3(signature = (route, vehicle=None, loss_map=None, limits=None, headwind_mps=0.0, step_m=0.1, trace=true))]
+#[allow(clippy::too_many_arguments)] // the Python keywords
+pub fn evaluate(
+    py: Python<'_>,
+    route: &Route,
+    vehicle: Option<&Vehicle>,
+    loss_map: Option<&LossMap>,
+    limits: Option<&Limits>,
+    headwind_mps: f64,
+    step_m: f64,
+    trace: bool,
+) -> PyResult<RouteResult> {
+    let s = settings(vehicle, loss_map, limits, headwind_mps, step_m);
+    let r = &route.0;
+    let eval = py
+        .detach(|| prt_core::evaluate_route(r, &s, &Driving::MinimumTime, trace))
+        .map_err(to_py)?;
+    Ok(RouteResult(eval))
+}
+
+/// The power breakdown of vehicle states, for simulators that move vehicles
+/// themselves. Each argument is a number or a 1-D array; arrays must have
+/// equal lengths, numbers apply to every element. Returns a dict of
+/// power_kinetic_w, power_aero_w, power_loss_w, power_grade_w,
+/// power_traction_w: floats if every argument was a number, else arrays.
+#[pyfunction]
+#[pyo3(signature = (speed_mps, accel_mps2, curvature_per_m, curvature_rate_per_m_s=None, grade=None, headwind_mps=None, *, vehicle=None, loss_map=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn power_breakdown<'py>(
+    py: Python<'py>,
+    speed_mps: &Bound<'py, PyAny>,
+    accel_mps2: &Bound<'py, PyAny>,
+    curvature_per_m: &Bound<'py, PyAny>,
+    curvature_rate_per_m_s: Option<&Bound<'py, PyAny>>,
+    grade: Option<&Bound<'py, PyAny>>,
+    headwind_mps: Option<&Bound<'py, PyAny>>,
+    vehicle: Option<&Vehicle>,
+    loss_map: Option<&LossMap>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let zero = 0.0f64.into_pyobject(py)?.into_any();
+    let args: [(&str, &Bound<'py, PyAny>); 6] = [
+        ("speed_mps", speed_mps),
+        ("accel_mps2", accel_mps2),
+        ("curvature_per_m", curvature_per_m),
+        (
+            "curvature_rate_per_m_s",
+            curvature_rate_per_m_s.unwrap_or(&zero),
+        ),
+        ("grade", grade.unwrap_or(&zero)),
+        ("headwind_mps", headwind_mps.unwrap_or(&zero)),
+    ];
+    let mut columns: Vec<Vec<f64>> = Vec::with_capacity(6);
+    let mut len: Option<usize> = None;
+    let mut any_array = false;
+    for (name, obj) in args {
+        let arr = f64_array(py, obj, name)?;
+        match arr.ndim() {
+            0 => columns.push(vec![
+                arr.readonly()
+                    .as_array()
+                    .iter()
+                    .copied()
+                    .next()
+                    .unwrap_or(f64::NAN),
+            ]),
+            1 => {
+                any_array = true;
+                let n = arr.len();
+                if let Some(m) = len
+                    && m != n
+                {
+                    return Err(input(format!(
+                        "{name}: {n} values, but an earlier argument has {m}"
+                    )));
+                }
+                len = Some(n);
+                columns.push(
+                    arr.readonly()
+                        .as_slice()
+                        .map_err(|e| input(format!("{name}: {e}")))?
+                        .to_vec(),
+                );
+            }
+            d => {
+                return Err(input(format!(
+                    "{name}: a {d}-D array; give a number or a 1-D array"
+                )));
+            }
+        }
+    }
+    let n = len.unwrap_or(1);
+    let veh = vehicle.map_or_else(prt_core::Vehicle::eco_mobility, |v| v.0);
+    let map = loss_map.map_or_else(prt_core::LossMap::eco_mobility, |m| m.0.clone());
+    let at = |c: &Vec<f64>, i: usize| if c.len() == 1 { c[0] } else { c[i] };
+    let out = py
+        .detach(|| {
+            let mut out = [(); 5].map(|_| Vec::with_capacity(n));
+            for i in 0..n {
+                let state = VehicleState {
+                    speed_mps: at(&columns[0], i),
+                    accel_mps2: at(&columns[1], i),
+                    curvature_per_m: at(&columns[2], i),
+                    curvature_rate_per_m_s: at(&columns[3], i),
+                    grade: at(&columns[4], i),
+                    headwind_mps: at(&columns[5], i),
+                };
+                let p = prt_core::power_breakdown(&veh, &map, &state).map_err(|e| (i, e))?;
+                for (k, x) in [
+                    p.power_kinetic_w,
+                    p.power_aero_w,
+                    p.power_loss_w,
+                    p.power_grade_w,
+                    p.power_traction_w,
+                ]
+                .into_iter()
+                .enumerate()
+                {
+                    out[k].push(x);
+                }
+            }
+            Ok(out)
+        })
+        .map_err(|(i, e): (usize, prt_core::Error)| {
+            let err = to_py(e);
+            if any_array {
+                let msg = format!("element {i}: {}", err.value(py));
+                if err.is_instance_of::<crate::error::OutsideLossMapError>(py) {
+                    crate::error::OutsideLossMapError::new_err(msg)
+                } else {
+                    input(msg)
+                }
+            } else {
+                err
+            }
+        })?;
+    let dict = PyDict::new(py);
+    let names = [
+        "power_kinetic_w",
+        "power_aero_w",
+        "power_loss_w",
+        "power_grade_w",
+        "power_traction_w",
+    ];
+    for (name, col) in names.into_iter().zip(out) {
+        if any_array {
+            dict.set_item(name, PyArray1::from_vec(py, col))?;
+        } else {
+            dict.set_item(name, col[0])?;
+        }
+    }
+    Ok(dict)
+}

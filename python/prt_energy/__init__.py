@@ -1,0 +1,52 @@
+"""prt_energy: traction power and energy of PRT vehicles on candidate routes.
+
+The physics is the Rust core (prt-core); this package is its Python face.
+
+>>> import prt_energy as pe
+>>> route = pe.Route.from_elements([
+...     {"type": "line", "length_m": 20},
+...     {"type": "arc", "length_m": 23.56, "radius_m": 15, "direction": "left"},
+...     {"type": "line", "length_m": 20},
+... ], id="r1")
+>>> result = pe.evaluate(route)
+>>> round(result.summary["time_s"], 1) > 0
+True
+
+Everything is SI and named with its unit: ``speed_mps``, ``energy_net_j``,
+``power_traction_w``. Errors are :class:`InputError` and
+:class:`OutsideLossMapError`, both :class:`PrtEnergyError`, a ``ValueError``.
+"""
+
+from ._prt import (
+    InputError,
+    Limits,
+    LossMap,
+    OutsideLossMapError,
+    PrtEnergyError,
+    Result,
+    Route,
+    Vehicle,
+    __version__,
+    evaluate,
+    evaluate_file,
+    evaluate_many,
+    power_breakdown,
+    synth_routes,
+)
+
+__all__ = [
+    "InputError",
+    "Limits",
+    "LossMap",
+    "OutsideLossMapError",
+    "PrtEnergyError",
+    "Result",
+    "Route",
+    "Vehicle",
+    "__version__",
+    "evaluate",
+    "evaluate_file",
+    "evaluate_many",
+    "power_breakdown",
+    "synth_routes",
+]

@@ -1,0 +1,181 @@
+"""Type stubs of the compiled core of prt_energy (checked with mypy's stubtest)."""
+
+from os import PathLike
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+from typing_extensions import final
+
+__all__ = [
+    "Vehicle",
+    "Limits",
+    "LossMap",
+    "Route",
+    "Result",
+    "evaluate",
+    "power_breakdown",
+    "evaluate_many",
+    "evaluate_file",
+    "synth_routes",
+    "PrtEnergyError",
+    "InputError",
+    "OutsideLossMapError",
+    "__version__",
+]
+
+__version__: str
+
+_ArrayLike = Union[float, Sequence[float], npt.NDArray[Any]]
+# summary: route_id, length_m, time_s, mean_speed_mps, ..., energy_net_j, peak_power_w, ..., error
+_Summary = dict[str, Any]
+# trace: s_m, t_s, speed_mps, accel_mps2, curvature_per_m, grade, power_*_w
+_Trace = dict[str, npt.NDArray[np.float64]]
+
+class PrtEnergyError(ValueError): ...
+class InputError(PrtEnergyError): ...
+class OutsideLossMapError(PrtEnergyError): ...
+
+@final
+class Vehicle:
+    def __new__(
+        cls,
+        *,
+        mass_kg: Optional[float] = None,
+        rotating_mass_factor: Optional[float] = None,
+        yaw_inertia_kgm2: Optional[float] = None,
+        wheelbase_m: Optional[float] = None,
+        frontal_area_m2: Optional[float] = None,
+        drag_coefficient: Optional[float] = None,
+        air_density_kgpm3: Optional[float] = None,
+        preset: str = "eco-mobility",
+    ) -> Vehicle: ...
+    @staticmethod
+    def preset(name: str) -> Vehicle: ...
+    @property
+    def mass_kg(self) -> float: ...
+    @property
+    def rotating_mass_factor(self) -> float: ...
+    @property
+    def yaw_inertia_kgm2(self) -> float: ...
+    @property
+    def wheelbase_m(self) -> float: ...
+    @property
+    def frontal_area_m2(self) -> float: ...
+    @property
+    def drag_coefficient(self) -> float: ...
+    @property
+    def air_density_kgpm3(self) -> float: ...
+
+@final
+class Limits:
+    def __new__(
+        cls,
+        *,
+        max_speed_mps: float = 10.0,
+        max_lateral_accel_mps2: float = 1.5,
+        max_accel_mps2: float = 1.0,
+        max_decel_mps2: float = 1.0,
+    ) -> Limits: ...
+    @property
+    def max_speed_mps(self) -> float: ...
+    @property
+    def max_lateral_accel_mps2(self) -> float: ...
+    @property
+    def max_accel_mps2(self) -> float: ...
+    @property
+    def max_decel_mps2(self) -> float: ...
+
+@final
+class LossMap:
+    @staticmethod
+    def preset(name: str, *, extrapolate: bool = False) -> LossMap: ...
+    @staticmethod
+    def from_csv(path: Union[str, PathLike[str]], *, extrapolate: bool = False) -> LossMap: ...
+    @property
+    def speeds_mps(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def curvatures_per_m(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def max_speed_mps(self) -> float: ...
+    @property
+    def min_radius_m(self) -> float: ...
+    def power_loss_w(self, speed_mps: float, curvature_per_m: float) -> float: ...
+
+@final
+class Route:
+    @staticmethod
+    def from_waypoints(
+        points: Union[Sequence[Sequence[float]], npt.NDArray[Any]],
+        *,
+        id: str = "route",
+        max_speed_mps: Optional[float] = None,
+    ) -> Route: ...
+    @staticmethod
+    def from_elements(
+        elements: Sequence[dict[str, Any]],
+        *,
+        id: str = "route",
+        max_speed_mps: Optional[float] = None,
+        start: Optional[dict[str, float]] = None,
+    ) -> Route: ...
+    @staticmethod
+    def from_json(route: Union[str, dict[str, Any]]) -> Route: ...
+    def to_json(self) -> str: ...
+    @property
+    def id(self) -> str: ...
+    @property
+    def max_speed_mps(self) -> Optional[float]: ...
+    def sample(self, step_m: float = 0.1) -> _Trace: ...
+
+@final
+class Result:
+    @property
+    def summary(self) -> _Summary: ...
+    @property
+    def trace(self) -> Optional[_Trace]: ...
+
+def evaluate(
+    route: Route,
+    vehicle: Optional[Vehicle] = None,
+    loss_map: Optional[LossMap] = None,
+    limits: Optional[Limits] = None,
+    headwind_mps: float = 0.0,
+    step_m: float = 0.1,
+    trace: bool = True,
+) -> Result: ...
+def power_breakdown(
+    speed_mps: _ArrayLike,
+    accel_mps2: _ArrayLike,
+    curvature_per_m: _ArrayLike,
+    curvature_rate_per_m_s: Optional[_ArrayLike] = None,
+    grade: Optional[_ArrayLike] = None,
+    headwind_mps: Optional[_ArrayLike] = None,
+    *,
+    vehicle: Optional[Vehicle] = None,
+    loss_map: Optional[LossMap] = None,
+) -> dict[str, Any]: ...
+def evaluate_many(
+    routes: Sequence[Route],
+    vehicle: Optional[Vehicle] = None,
+    loss_map: Optional[LossMap] = None,
+    limits: Optional[Limits] = None,
+    headwind_mps: float = 0.0,
+    step_m: float = 0.1,
+    threads: Optional[int] = None,
+) -> list[_Summary]: ...
+def evaluate_file(
+    path: Union[str, PathLike[str]],
+    *,
+    config: Optional[Union[str, PathLike[str]]] = None,
+    step_m: Optional[float] = None,
+    headwind_mps: Optional[float] = None,
+    threads: Optional[int] = None,
+) -> list[_Summary]: ...
+def synth_routes(
+    count: int,
+    seed: int = 1,
+    *,
+    min_length_m: float = 50.0,
+    max_length_m: float = 2000.0,
+) -> list[Route]: ...
