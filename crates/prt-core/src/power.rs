@@ -128,7 +128,7 @@ pub fn power_breakdown(
 }
 
 /// What one route costs: the figures of the paper's section 6, SI units.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Summary {
     pub route_id: String,
     pub length_m: f64,

@@ -100,37 +100,16 @@ pub fn summary_dict<'py>(
     Ok(dict)
 }
 
-/// The keys of a summary dict, for failed routes.
-pub const SUMMARY_KEYS: [&str; 19] = [
-    "route_id",
-    "length_m",
-    "time_s",
-    "mean_speed_mps",
-    "max_speed_mps",
-    "max_lateral_accel_mps2",
-    "max_accel_mps2",
-    "max_decel_mps2",
-    "energy_net_j",
-    "energy_motoring_j",
-    "energy_braking_j",
-    "energy_kinetic_j",
-    "energy_aero_j",
-    "energy_loss_j",
-    "energy_grade_j",
-    "peak_power_w",
-    "mean_power_w",
-    "peak_factor",
-    "sample_count",
-];
-
 /// A failed route: every summary key None but the id, and the error text.
 pub fn failure_dict<'py>(
     py: Python<'py>,
     route_id: &str,
     error: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    // the keys of a summary, all None
     let dict = PyDict::new(py);
-    for key in SUMMARY_KEYS {
+    let keys = serde_json::to_value(prt_core::Summary::default()).map_err(|e| input(e.to_string()))?;
+    for key in keys.as_object().expect("a summary is an object").keys() {
         dict.set_item(key, py.None())?;
     }
     dict.set_item("route_id", route_id)?;
