@@ -16,7 +16,9 @@ use prt_core::network::Input;
 const TOLERANCE: f64 = 1e-9;
 
 fn check(case: &str) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden").join(case);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/golden")
+        .join(case);
     let input = Input::from_path(dir.join("input.json"), None).unwrap();
     let outcomes = evaluate_all(&input.routes, &input.settings, false);
     let got: Vec<serde_json::Value> = outcomes
@@ -28,10 +30,15 @@ fn check(case: &str) {
         .collect();
     let expected_path = dir.join("expected.json");
     if std::env::var_os("PRT_BLESS").is_some() {
-        std::fs::write(&expected_path, serde_json::to_string_pretty(&got).unwrap() + "\n").unwrap();
+        std::fs::write(
+            &expected_path,
+            serde_json::to_string_pretty(&got).unwrap() + "\n",
+        )
+        .unwrap();
         return;
     }
-    let expected: Vec<serde_json::Value> = serde_json::from_str(&std::fs::read_to_string(&expected_path).unwrap()).unwrap();
+    let expected: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&expected_path).unwrap()).unwrap();
     assert_eq!(got.len(), expected.len());
     let mut worst = (0.0f64, String::new());
     for (g, e) in got.iter().zip(&expected) {
@@ -41,20 +48,30 @@ fn check(case: &str) {
         for (key, want) in e.as_object().unwrap() {
             let Some(want) = want.as_f64() else { continue };
             let have = g[key].as_f64().unwrap_or(f64::NAN);
-            let rel = if want == 0.0 { have.abs() } else { ((have - want) / want).abs() };
+            let rel = if want == 0.0 {
+                have.abs()
+            } else {
+                ((have - want) / want).abs()
+            };
             // energy_kinetic_j nets to ~0; compare it against the motoring energy instead
             let rel = if key == "energy_kinetic_j" {
                 (have - want).abs() / e["energy_motoring_j"].as_f64().unwrap()
             } else {
                 rel
             };
-            assert!(rel <= TOLERANCE, "{case}/{id}: {key} = {have}, expected {want} (relative {rel:e})");
+            assert!(
+                rel <= TOLERANCE,
+                "{case}/{id}: {key} = {have}, expected {want} (relative {rel:e})"
+            );
             if rel > worst.0 {
                 worst = (rel, format!("{id}.{key}"));
             }
         }
     }
-    println!("{case}: worst relative difference {:e} at {}", worst.0, worst.1);
+    println!(
+        "{case}: worst relative difference {:e} at {}",
+        worst.0, worst.1
+    );
 }
 
 #[test]

@@ -3,7 +3,14 @@ use prt_core::*;
 fn main() {
     let kind = std::env::args().nth(1).unwrap_or("elements".into());
     let share = if kind == "elements" { 0.0 } else { 1.0 };
-    let routes = synth::routes(300, 3, &SynthOptions { waypoint_share: share, ..Default::default() });
+    let routes = synth::routes(
+        300,
+        3,
+        &SynthOptions {
+            waypoint_share: share,
+            ..Default::default()
+        },
+    );
     let s = Settings::default();
     let t0 = std::time::Instant::now();
     let mut samples = 0usize;
@@ -14,5 +21,8 @@ fn main() {
         }
     }
     let dt = t0.elapsed().as_secs_f64();
-    println!("{kind}: {samples} samples in {dt:.3} s: {:.2} M samples/s", samples as f64 / dt / 1e6);
+    println!(
+        "{kind}: {samples} samples in {dt:.3} s: {:.2} M samples/s",
+        samples as f64 / dt / 1e6
+    );
 }

@@ -52,7 +52,7 @@ pub fn evaluate_route(
     with_trace: bool,
 ) -> Result<Evaluation> {
     settings.limits.validate()?;
-    let track = route.sample(settings.step_m)?;
+    let track = route.sample_without_positions(settings.step_m)?;
     let profile = match driving {
         Driving::MinimumTime => profile::minimum_time(&track, &settings.limits)?,
         Driving::Trace(trace) => profile::from_trace(&track, trace)?,

@@ -273,6 +273,17 @@ impl Route {
 
     /// Samples the centerline every `step_m` (rounded so the end is a sample).
     pub fn sample(&self, step_m: f64) -> Result<Track> {
+        self.sample_with(step_m, true)
+    }
+
+    /// The same without plan positions: `x_m` and `y_m` stay empty. The
+    /// evaluation needs only heading, curvature and elevation, and skipping
+    /// the position integral saves most of the sampling time.
+    pub fn sample_without_positions(&self, step_m: f64) -> Result<Track> {
+        self.sample_with(step_m, false)
+    }
+
+    fn sample_with(&self, step_m: f64, positions: bool) -> Result<Track> {
         let route = RouteId::from(self.id.as_str());
         if let Some(v) = self.max_speed_mps
             && !(v.is_finite() && v > 0.0)
@@ -301,7 +312,7 @@ impl Route {
             }
             geometry => vec![(Prepared::new(&route, geometry)?, None)],
         };
-        let mut track = sample_parts(&self.id, &parts, step_m)?;
+        let mut track = sample_parts(&self.id, &parts, step_m, positions)?;
         if let Some(v) = self.max_speed_mps {
             track.speed_zones.push(SpeedZone {
                 start_m: 0.0,
@@ -349,7 +360,7 @@ fn check_joints(route: &RouteId, links: &[Link], parts: &[(Prepared, Option<f64>
 }
 
 /// One evaluated point of a centerline.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Point {
     x: f64,
     y: f64,
@@ -360,6 +371,28 @@ struct Point {
     /// Signed curvature just before it (differs from `curvature` on a joint with a jump).
     left_curvature: f64,
     grade: f64,
+}
+
+/// What an evaluation needs: positions or not, and which of the requested
+/// points are samples (the others are segment middles, which need only
+/// their curvature).
+#[derive(Debug, Clone, Copy)]
+struct Want {
+    positions: bool,
+    /// Index parity of the samples among the requested points.
+    sample_parity: usize,
+}
+
+impl Want {
+    fn is_sample(self, idx: usize) -> bool {
+        idx % 2 == self.sample_parity
+    }
+
+    /// One point, in full.
+    const ONE: Want = Want {
+        positions: true,
+        sample_parity: 0,
+    };
 }
 
 /// A centerline ready to evaluate.
@@ -392,10 +425,10 @@ impl Prepared {
         }
     }
 
-    fn eval(&self, s: &[f64], out: &mut Vec<Point>) {
+    fn eval(&self, s: &[f64], want: Want, emit: &mut impl FnMut(Point)) {
         match self {
-            Prepared::Alignment(a) => a.eval(s, out),
-            Prepared::Spline(sp) => sp.eval(s, out),
+            Prepared::Alignment(a) => a.eval(s, want, emit),
+            Prepared::Spline(sp) => sp.eval(s, want, emit),
         }
     }
 
@@ -417,9 +450,9 @@ impl Prepared {
     }
 
     fn point_at(&self, s: f64) -> Point {
-        let mut out = Vec::with_capacity(1);
-        self.eval(&[s], &mut out);
-        out[0]
+        let mut out = Point::default();
+        self.eval(&[s], Want::ONE, &mut |p| out = p);
+        out
     }
 }
 
@@ -430,7 +463,12 @@ impl Prepared {
 /// and its speed-limit curvature is the larger of the two sides; headings
 /// are made continuous across joints; each part's own top speed becomes a
 /// speed zone.
-fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> Result<Track> {
+fn sample_parts(
+    route: &str,
+    parts: &[(Prepared, Option<f64>)],
+    step_m: f64,
+    positions: bool,
+) -> Result<Track> {
     let lengths: Vec<f64> = parts.iter().map(|(p, _)| p.length_m()).collect();
     let length_m: f64 = lengths.iter().sum();
     let n = segment_count(route, length_m, step_m)?;
@@ -444,7 +482,16 @@ fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> 
         }
     };
     let joint_tol = 1e-9 * length_m.max(1.0);
-    let mut points: Vec<Point> = Vec::with_capacity(2 * n + 1);
+    // The speed limit at a sample takes the larger |κ| of its two sides; a joint
+    // between two samples (and so any element shorter than a step) lends both
+    // of its sides to both samples around it (below). Where the curvature is
+    // continuous the samples' own values stand, which keeps the profile second
+    // order in the step. Each segment's largest |κ| (ends, middle, joints
+    // inside) is kept for the loss map's range check.
+    let mut limit: Vec<f64> = Vec::with_capacity(n + 1);
+    let mut seg_max: Vec<f64> = Vec::with_capacity(n);
+    let (mut prev_right, mut mid_abs) = (0.0f64, 0.0f64);
+    let mut non_finite: Option<usize> = None;
     let mut local = Vec::new();
     let (mut k, mut start) = (0usize, 0.0f64);
     // what makes each part's headings continue the previous part's (which had its own)
@@ -453,24 +500,56 @@ fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> 
         let end = start + lengths[p];
         let last = p + 1 == parts.len();
         local.clear();
+        let k_first = k;
+        let want = Want {
+            positions,
+            sample_parity: k % 2,
+        };
         while k <= 2 * n && (last || grid(k) < end - joint_tol) {
             local.push((grid(k) - start).clamp(0.0, lengths[p]));
             k += 1;
         }
-        let first_new = points.len();
-        part.eval(&local, &mut points);
-        if p > 0 && first_new < points.len() {
-            // continuous heading across the joint, and the larger curvature on it
+        // continuous heading across the joint, and its other side's curvature
+        let mut joint_left = None;
+        if p > 0 {
             let before = parts[p - 1].0.point_at(lengths[p - 1]);
-            let raw = points[first_new].heading;
+            let raw = part.point_at(0.0).heading;
             offset = unwrap_angle(before.heading + offset, raw) - raw;
-            for q in &mut points[first_new..] {
-                q.heading += offset;
-            }
-            if local[0] <= joint_tol {
-                points[first_new].left_curvature = before.curvature;
+            if local.first().is_some_and(|&u| u <= joint_tol) {
+                joint_left = Some(before.curvature);
             }
         }
+        let mut kk = k_first;
+        part.eval(&local, want, &mut |mut q: Point| {
+            if kk == k_first
+                && let Some(left) = joint_left
+            {
+                q.left_curvature = left;
+            }
+            if !q.curvature.is_finite() && non_finite.is_none() {
+                non_finite = Some(kk);
+            }
+            if kk % 2 == 1 {
+                t.segment_curvature_per_m.push(q.curvature);
+                mid_abs = q.curvature.abs();
+            } else {
+                t.s_m.push(grid(kk));
+                if positions {
+                    t.x_m.push(q.x);
+                    t.y_m.push(q.y);
+                }
+                t.z_m.push(q.z);
+                t.heading_rad.push(q.heading + offset);
+                t.curvature_per_m.push(q.curvature);
+                t.grade.push(q.grade);
+                limit.push(q.curvature.abs().max(q.left_curvature.abs()));
+                if kk > 0 {
+                    seg_max.push(prev_right.max(mid_abs).max(q.left_curvature.abs()));
+                }
+                prev_right = q.curvature.abs();
+            }
+            kk += 1;
+        });
         if let Some(v) = max_speed {
             t.speed_zones.push(SpeedZone {
                 start_m: start,
@@ -480,49 +559,13 @@ fn sample_parts(route: &str, parts: &[(Prepared, Option<f64>)], step_m: f64) -> 
         }
         start = end;
     }
-    debug_assert_eq!(points.len(), 2 * n + 1);
-    if let Some(k) = points.iter().position(|q| !q.curvature.is_finite()) {
+    debug_assert_eq!(t.s_m.len(), n + 1);
+    if let Some(k) = non_finite {
         return Err(Error::NonFiniteCurvature {
             route: RouteId::from(route),
             s_m: grid(k),
         });
     }
-    for (k, q) in points.iter().enumerate() {
-        if k % 2 == 1 {
-            t.segment_curvature_per_m.push(q.curvature);
-            continue;
-        }
-        t.s_m.push(grid(k));
-        t.x_m.push(q.x);
-        t.y_m.push(q.y);
-        t.z_m.push(q.z);
-        t.heading_rad.push(q.heading);
-        t.curvature_per_m.push(q.curvature);
-        t.grade.push(q.grade);
-    }
-    // The speed limit at a sample takes the larger |κ| of its two sides; a joint
-    // between two samples (and so any element shorter than a step) lends both
-    // of its sides to both samples around it. Where the curvature is continuous
-    // the samples' own values stand, which keeps the profile second-order in
-    // the step. Each segment's largest |κ| (ends, middle, joints inside) is kept
-    // for the loss map's range check.
-    let mut limit: Vec<f64> = (0..=n)
-        .map(|i| {
-            points[2 * i]
-                .curvature
-                .abs()
-                .max(points[2 * i].left_curvature.abs())
-        })
-        .collect();
-    let mut seg_max: Vec<f64> = (0..n)
-        .map(|i| {
-            points[2 * i]
-                .curvature
-                .abs()
-                .max(points[2 * i + 1].curvature.abs())
-                .max(points[2 * i + 2].left_curvature.abs())
-        })
-        .collect();
     let mut start = 0.0;
     for (p, (part, _)) in parts.iter().enumerate() {
         let mut joints = part.joints();
@@ -559,6 +602,7 @@ pub struct Track {
     /// The step actually used: length / n.
     pub step_m: f64,
     pub s_m: Vec<f64>,
+    /// Plan position; empty if sampled with [`Route::sample_without_positions`].
     pub x_m: Vec<f64>,
     pub y_m: Vec<f64>,
     pub z_m: Vec<f64>,
@@ -669,6 +713,13 @@ const GL5_W: [f64; 5] = [
     0.478_628_670_499_366_5,
     0.236_926_885_056_189_1,
 ];
+
+/// 3-point Gauss–Legendre over [a, b] (b may be below a): exact for degree 5.
+fn gl3(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    const X: f64 = 0.774_596_669_241_483_4; // sqrt(3/5)
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    half * (5.0 / 9.0 * (f(mid - half * X) + f(mid + half * X)) + 8.0 / 9.0 * f(mid))
+}
 
 fn gl5(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
@@ -796,31 +847,37 @@ impl Alignment {
         })
     }
 
-    /// Points at ascending arc lengths `s` within the alignment.
-    fn eval(&self, s: &[f64], out: &mut Vec<Point>) {
+    /// Points at ascending arc lengths `s` within the alignment. Positions
+    /// are integrated only if `want.positions`, and only at samples.
+    fn eval(&self, s: &[f64], want: Want, emit: &mut impl FnMut(Point)) {
         // joints closer than this to a sample count as lying on it
         let joint_tol = 1e-9 * self.length_m.max(1.0);
         let last = self.elements.len() - 1;
         let (mut k, mut x, mut y) = (0usize, self.start.x_m, self.start.y_m);
-        let mut s_prev = 0.0;
-        for &s in s {
-            // integrate the position from the previous point across any joints
-            let mut from = s_prev;
+        // where the position was last integrated to, and in which element
+        let (mut s_pos, mut k_pos) = (0.0f64, 0usize);
+        for (idx, &s) in s.iter().enumerate() {
             while k < last && self.elements[k].end_m() <= s + joint_tol {
-                let el = &self.elements[k];
-                let (dx, dy) = el.displacement(from - el.start_m, el.length_m);
-                x += dx;
-                y += dy;
-                from = el.end_m();
                 k += 1;
             }
             let el = &self.elements[k];
             let u = (s - el.start_m).clamp(0.0, el.length_m);
-            let (dx, dy) = el.displacement((from - el.start_m).clamp(0.0, el.length_m), u);
-            x += dx;
-            y += dy;
-            s_prev = s;
-
+            if want.positions && want.is_sample(idx) {
+                // integrate the position from the last sample across any joints
+                while k_pos < k {
+                    let e = &self.elements[k_pos];
+                    let (dx, dy) =
+                        e.displacement((s_pos - e.start_m).clamp(0.0, e.length_m), e.length_m);
+                    x += dx;
+                    y += dy;
+                    s_pos = e.end_m();
+                    k_pos += 1;
+                }
+                let (dx, dy) = el.displacement((s_pos - el.start_m).clamp(0.0, el.length_m), u);
+                x += dx;
+                y += dy;
+                s_pos = s;
+            }
             let curvature = el.curvature(u);
             let left_curvature = if k > 0 && u <= joint_tol {
                 let before = &self.elements[k - 1];
@@ -828,7 +885,7 @@ impl Alignment {
             } else {
                 curvature
             };
-            out.push(Point {
+            emit(Point {
                 x,
                 y,
                 z: el.z0 + el.grade * u,
@@ -988,23 +1045,24 @@ impl Spline {
         std::array::from_fn(|k| 2.0 * c[k] + 6.0 * u * d[k])
     }
 
-    /// |dp/du| in plan.
+    /// |dp/du| in plan (sqrt, not hypot: derivatives of a chord-length spline are near 1).
     fn plan_speed(&self, j: usize, u: f64) -> f64 {
         let d = self.d1(j, u);
-        d[0].hypot(d[1])
+        (d[0] * d[0] + d[1] * d[1]).sqrt()
     }
 
     fn length_m(&self) -> f64 {
         self.lengths_m.iter().sum()
     }
 
-    /// Points at ascending arc lengths `s` along the spline.
-    fn eval(&self, s: &[f64], out: &mut Vec<Point>) {
+    /// Points at ascending arc lengths `s` along the spline; a segment
+    /// middle (not a sample) gets only its curvature.
+    fn eval(&self, s: &[f64], want: Want, emit: &mut impl FnMut(Point)) {
         let length_m = self.length_m();
         let last = self.spans.len() - 1;
         let mut heading_prev: Option<f64> = None;
         let (mut j, mut span_start, mut u, mut s_at_u) = (0usize, 0.0f64, 0.0f64, 0.0f64);
-        for &target in s {
+        for (idx, &target) in s.iter().enumerate() {
             while j < last && span_start + self.lengths_m[j] <= target {
                 span_start += self.lengths_m[j];
                 j += 1;
@@ -1012,23 +1070,11 @@ impl Spline {
                 s_at_u = span_start;
             }
             let width = self.widths[j];
-            if target >= length_m {
-                u = width;
+            u = if target >= length_m {
+                width
             } else {
-                // Newton on the arc length from the last solved point of this span
-                let (u_ref, s_ref) = (u, s_at_u);
-                let mut uu = (u_ref + (target - s_ref) / self.plan_speed(j, u_ref).max(1e-300))
-                    .clamp(0.0, width);
-                for _ in 0..8 {
-                    let f = s_ref + integral_signed(|x| self.plan_speed(j, x), u_ref, uu) - target;
-                    let step = f / self.plan_speed(j, uu).max(1e-300);
-                    uu = (uu - step).clamp(0.0, width);
-                    if step.abs() <= 1e-13 * width.max(1.0) {
-                        break;
-                    }
-                }
-                u = uu;
-            }
+                self.solve_arc_length(j, u, s_at_u, target)
+            };
             s_at_u = target;
 
             let d1 = self.d1(j, u);
@@ -1036,11 +1082,23 @@ impl Spline {
             let speed2 = d1[0] * d1[0] + d1[1] * d1[1];
             let speed = speed2.sqrt();
             let curvature = (d1[0] * d2[1] - d1[1] * d2[0]) / (speed2 * speed);
-            let p = self.point(j, u);
+            if !want.is_sample(idx) {
+                emit(Point {
+                    curvature,
+                    left_curvature: curvature,
+                    ..Point::default()
+                });
+                continue;
+            }
+            let p = if want.positions {
+                self.point(j, u)
+            } else {
+                [0.0, 0.0, self.z_at(j, u)]
+            };
             let raw = d1[1].atan2(d1[0]);
             let heading = heading_prev.map_or(raw, |prev| unwrap_angle(prev, raw));
             heading_prev = Some(heading);
-            out.push(Point {
+            emit(Point {
                 x: p[0],
                 y: p[1],
                 z: p[2],
@@ -1050,6 +1108,43 @@ impl Spline {
                 grade: d1[2] / speed,
             });
         }
+    }
+
+    fn z_at(&self, j: usize, u: f64) -> f64 {
+        let [a, b, c, d] = &self.spans[j];
+        a[2] + u * (b[2] + u * (c[2] + u * d[2]))
+    }
+
+    /// The parameter in span `j` at arc length `target`, from a known point
+    /// (`u_ref`, `s_ref`) of the span a little before it: Newton on the arc
+    /// length from a second-order guess. Short hops (the sampling grid's)
+    /// integrate with 3-point Gauss–Legendre, which is exact to ~1e-15 there;
+    /// long ones with the adaptive rule.
+    fn solve_arc_length(&self, j: usize, u_ref: f64, s_ref: f64, target: f64) -> f64 {
+        let width = self.widths[j];
+        let hop = target - s_ref;
+        let d1 = self.d1(j, u_ref);
+        let d2 = self.d2(j, u_ref);
+        let speed = (d1[0] * d1[0] + d1[1] * d1[1]).sqrt().max(1e-300);
+        // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
+        let accel = (d1[0] * d2[0] + d1[1] * d2[1]) / speed;
+        let first = hop / speed;
+        let mut uu = (u_ref + first - 0.5 * accel * first * first / speed).clamp(0.0, width);
+        let short = hop.abs() <= 1.0;
+        for _ in 0..8 {
+            let arc = if short {
+                gl3(|x| self.plan_speed(j, x), u_ref, uu)
+            } else {
+                integral_signed(|x| self.plan_speed(j, x), u_ref, uu)
+            };
+            let step = (s_ref + arc - target) / self.plan_speed(j, uu).max(1e-300);
+            uu = (uu - step).clamp(0.0, width);
+            // Newton converges quadratically: after a step this small the error is ~step²
+            if step.abs() <= 1e-7 * hop.abs().max(1e-3) {
+                break;
+            }
+        }
+        uu
     }
 }
 

@@ -417,17 +417,86 @@ impl LossMap {
             self.out_of_range,
         )
         .ok_or(Axis::Curvature)?;
+        Ok(self.interpolate(sb, cb))
+    }
+
+    /// Whether a curvature (either sign) is inside the map, or the map extrapolates.
+    pub fn covers_curvature(&self, curvature_per_m: f64) -> bool {
+        let k = curvature_per_m.abs();
+        match self.out_of_range {
+            OutOfRange::Extrapolate => k.is_finite(),
+            OutOfRange::Error => k <= self.max_curvature_per_m() * (1.0 + EDGE_TOLERANCE),
+        }
+    }
+
+    /// A lookup that remembers where the last one fell: along a route speed
+    /// and curvature change little from one segment to the next, so the
+    /// bracket is usually the same cell or its neighbour. Same values as
+    /// [`LossMap::power_loss_w`].
+    pub fn cursor(&self) -> Cursor<'_> {
+        Cursor {
+            map: self,
+            speed_index: 0,
+            curvature_index: 0,
+        }
+    }
+
+    fn interpolate(&self, sb: Bracket, cb: Bracket) -> f64 {
         let w = self.curvatures_per_m.len();
         let row = sb.index * w + cb.index;
         let (p00, p01) = (self.power_w[row], self.power_w[row + 1]);
         let (p10, p11) = (self.power_w[row + w], self.power_w[row + w + 1]);
         // (1 - t) a + t b is exact at t = 0 and t = 1, so grid points return the table
         let lerp = |a: f64, b: f64, t: f64| (1.0 - t) * a + t * b;
-        Ok(lerp(
+        lerp(
             lerp(p00, p01, cb.weight),
             lerp(p10, p11, cb.weight),
             sb.weight,
-        ))
+        )
+    }
+}
+
+/// See [`LossMap::cursor`].
+#[derive(Debug, Clone)]
+pub struct Cursor<'a> {
+    map: &'a LossMap,
+    speed_index: usize,
+    curvature_index: usize,
+}
+
+/// [`bracket`], trying the cell of the last lookup first.
+fn bracket_near(axis: &[f64], x: f64, policy: OutOfRange, hint: &mut usize) -> Option<Bracket> {
+    let i = *hint;
+    if axis[i] <= x && x < axis[i + 1] {
+        return Some(Bracket {
+            index: i,
+            weight: (x - axis[i]) / (axis[i + 1] - axis[i]),
+        });
+    }
+    let b = bracket(axis, x, policy)?;
+    *hint = b.index;
+    Some(b)
+}
+
+impl Cursor<'_> {
+    /// As [`LossMap::power_loss_w`].
+    pub fn power_loss_w(&mut self, speed_mps: f64, curvature_per_m: f64) -> Result<f64, Axis> {
+        let m = self.map;
+        let sb = bracket_near(
+            &m.speeds_mps,
+            speed_mps,
+            m.out_of_range,
+            &mut self.speed_index,
+        )
+        .ok_or(Axis::Speed)?;
+        let cb = bracket_near(
+            &m.curvatures_per_m,
+            curvature_per_m.abs(),
+            m.out_of_range,
+            &mut self.curvature_index,
+        )
+        .ok_or(Axis::Curvature)?;
+        Ok(m.interpolate(sb, cb))
     }
 }
 
@@ -621,6 +690,37 @@ mod tests {
             10500.0 + slope * (1.0 / 3.0 - 1.0 / 150.0),
             max_relative = 1e-12
         );
+    }
+
+    #[test]
+    fn the_cursor_gives_the_same_values_as_the_plain_lookup() {
+        let map = LossMap::eco_mobility();
+        let mut cursor = map.cursor();
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 0..20_000 {
+            // wander and jump, on and off grid points, in and out of range
+            let v = if k % 7 == 0 {
+                map.speeds_mps()[k % 12]
+            } else {
+                next() * 16.0
+            };
+            let c = if k % 5 == 0 {
+                map.curvatures_per_m()[k % 14]
+            } else {
+                (next() - 0.5) * 0.7
+            };
+            assert_eq!(
+                cursor.power_loss_w(v, c),
+                map.power_loss_w(v, c),
+                "v = {v}, k = {c}"
+            );
+        }
     }
 
     #[test]

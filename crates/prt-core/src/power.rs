@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use crate::error::{Axis, Error, Result, RouteId};
 use crate::geometry::Track;
-use crate::loss_map::{LossMap, OutOfRange};
+use crate::loss_map::LossMap;
 use crate::profile::Profile;
 use crate::vehicle::{GRAVITY_MPS2, Vehicle};
 
@@ -217,13 +217,46 @@ pub struct Evaluation {
     pub trace: Option<Trace>,
 }
 
-/// The yaw-rate factor ω / v at every sample: the heading change across the
-/// wheelbase, per metre (the window clipped to the route).
-fn yaw_curvature_per_m(track: &Track, wheelbase_m: f64, s_m: f64) -> f64 {
-    let half = 0.5 * wheelbase_m;
-    let lo = (s_m - half).max(0.0);
-    let hi = (s_m + half).min(track.length_m);
-    (track.heading_at(hi) - track.heading_at(lo)) / (hi - lo)
+/// The yaw-rate factor ω / v at each sample: the heading change across the
+/// wheelbase, per metre, the window clipped to the route. Inside the route
+/// the window's ends sit the same fraction of a step from samples, so the
+/// interpolation weights are worked out once.
+struct YawWindow<'a> {
+    track: &'a Track,
+    half_m: f64,
+    /// The window's half width in samples: whole part and fraction.
+    whole: usize,
+    frac: f64,
+}
+
+impl<'a> YawWindow<'a> {
+    fn new(track: &'a Track, wheelbase_m: f64) -> YawWindow<'a> {
+        let half_m = 0.5 * wheelbase_m;
+        let offset = half_m / track.step_m;
+        let whole = offset.floor();
+        YawWindow {
+            track,
+            half_m,
+            whole: whole as usize,
+            frac: offset - whole,
+        }
+    }
+
+    fn curvature_per_m(&self, i: usize) -> f64 {
+        let t = self.track;
+        let (m, f) = (self.whole, self.frac);
+        let n = t.segment_count();
+        if i > m && i + m < n {
+            let h = &t.heading_rad;
+            let hi = (1.0 - f) * h[i + m] + f * h[i + m + 1];
+            let lo = f * h[i - m - 1] + (1.0 - f) * h[i - m];
+            return (hi - lo) / (2.0 * self.half_m);
+        }
+        let s = t.s_m[i];
+        let lo = (s - self.half_m).max(0.0);
+        let hi = (s + self.half_m).min(t.length_m);
+        (t.heading_at(hi) - t.heading_at(lo)) / (hi - lo)
+    }
 }
 
 /// Powers and energies of a track driven with a profile.
@@ -274,10 +307,12 @@ pub fn evaluate(
     }
     let ds = track.step_m;
     let m_eff = vehicle.effective_mass_kg();
+    let yaw = YawWindow::new(track, vehicle.wheelbase_m);
     let kinetic = |i: usize| {
-        let omega = v[i] * yaw_curvature_per_m(track, vehicle.wheelbase_m, track.s_m[i]);
+        let omega = v[i] * yaw.curvature_per_m(i);
         0.5 * m_eff * v[i] * v[i] + 0.5 * vehicle.yaw_inertia_kgm2 * omega * omega
     };
+    let mut lookup = loss_map.cursor();
 
     let mut trace = with_trace.then(|| Trace::with_capacity(n + 1));
     let mut e = [0.0f64; 7]; // net, motoring, braking, kinetic, aero, loss, grade
@@ -311,12 +346,7 @@ pub fn evaluate(
             radius_m: 1.0 / sharpest,
             min_radius_m: loss_map.min_radius_m(),
         };
-        if loss_map.out_of_range() == OutOfRange::Error
-            && loss_map.power_loss_w(vm, sharpest) == Err(Axis::Curvature)
-        {
-            return Err(outside_curvature());
-        }
-        let p_loss = loss_map
+        let p_loss = lookup
             .power_loss_w(vm, curvature)
             .map_err(|axis| match axis {
                 Axis::Speed => Error::SpeedOutsideLossMap {
@@ -327,6 +357,9 @@ pub fn evaluate(
                 },
                 Axis::Curvature => outside_curvature(),
             })?;
+        if !loss_map.covers_curvature(sharpest) {
+            return Err(outside_curvature());
+        }
         let grade = (track.z_m[i + 1] - track.z_m[i]) / ds;
         let p_grade = grade_power_w(vehicle, grade, vm);
         let p_total = p_kin + p_aero + p_loss + p_grade;

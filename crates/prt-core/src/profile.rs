@@ -115,7 +115,11 @@ pub fn minimum_time(track: &Track, limits: &Limits) -> Result<Profile> {
     for i in (0..n).rev() {
         u[i] = u[i].min(u[i + 1] + down);
     }
-    let speed_mps: Vec<f64> = u.into_iter().map(f64::sqrt).collect();
+    // v² to v in place
+    for x in &mut u {
+        *x = x.sqrt();
+    }
+    let speed_mps = u;
     let time_s = arrival_times(track, &speed_mps)?;
     Ok(Profile { speed_mps, time_s })
 }

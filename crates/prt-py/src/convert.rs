@@ -108,7 +108,8 @@ pub fn failure_dict<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     // the keys of a summary, all None
     let dict = PyDict::new(py);
-    let keys = serde_json::to_value(prt_core::Summary::default()).map_err(|e| input(e.to_string()))?;
+    let keys =
+        serde_json::to_value(prt_core::Summary::default()).map_err(|e| input(e.to_string()))?;
     for key in keys.as_object().expect("a summary is an object").keys() {
         dict.set_item(key, py.None())?;
     }
