@@ -910,6 +910,8 @@ struct Spline {
     widths: Vec<f64>,
     /// Per span: horizontal arc length.
     lengths_m: Vec<f64>,
+    /// Per span: |dp/du|² in plan as a quartic in u, lowest power first.
+    speed2: Vec<[f64; 5]>,
 }
 
 impl Spline {
@@ -1019,6 +1021,7 @@ impl Spline {
             }
         }
         let mut spline = Spline {
+            speed2: spans.iter().map(speed_squared_quartic).collect(),
             spans,
             widths: h,
             lengths_m: Vec::with_capacity(n),
@@ -1045,10 +1048,12 @@ impl Spline {
         std::array::from_fn(|k| 2.0 * c[k] + 6.0 * u * d[k])
     }
 
-    /// |dp/du| in plan (sqrt, not hypot: derivatives of a chord-length spline are near 1).
+    /// |dp/du| in plan, from the span's quartic for |dp/du|².
     fn plan_speed(&self, j: usize, u: f64) -> f64 {
-        let d = self.d1(j, u);
-        (d[0] * d[0] + d[1] * d[1]).sqrt()
+        let q = &self.speed2[j];
+        (q[0] + u * (q[1] + u * (q[2] + u * (q[3] + u * q[4]))))
+            .max(0.0)
+            .sqrt()
     }
 
     fn length_m(&self) -> f64 {
@@ -1062,18 +1067,21 @@ impl Spline {
         let last = self.spans.len() - 1;
         let mut heading_prev: Option<f64> = None;
         let (mut j, mut span_start, mut u, mut s_at_u) = (0usize, 0.0f64, 0.0f64, 0.0f64);
+        // ds/du and d²s/du² at u, once known there
+        let mut slope: Option<(f64, f64)> = None;
         for (idx, &target) in s.iter().enumerate() {
             while j < last && span_start + self.lengths_m[j] <= target {
                 span_start += self.lengths_m[j];
                 j += 1;
                 u = 0.0;
                 s_at_u = span_start;
+                slope = None;
             }
             let width = self.widths[j];
             u = if target >= length_m {
                 width
             } else {
-                self.solve_arc_length(j, u, s_at_u, target)
+                self.solve_arc_length(j, u, s_at_u, target, slope)
             };
             s_at_u = target;
 
@@ -1081,6 +1089,7 @@ impl Spline {
             let d2 = self.d2(j, u);
             let speed2 = d1[0] * d1[0] + d1[1] * d1[1];
             let speed = speed2.sqrt();
+            slope = Some((speed, (d1[0] * d2[0] + d1[1] * d2[1]) / speed));
             let curvature = (d1[0] * d2[1] - d1[1] * d2[0]) / (speed2 * speed);
             if !want.is_sample(idx) {
                 emit(Point {
@@ -1120,16 +1129,37 @@ impl Spline {
     /// length from a second-order guess. Short hops (the sampling grid's)
     /// integrate with 3-point Gauss–Legendre, which is exact to ~1e-15 there;
     /// long ones with the adaptive rule.
-    fn solve_arc_length(&self, j: usize, u_ref: f64, s_ref: f64, target: f64) -> f64 {
+    fn solve_arc_length(
+        &self,
+        j: usize,
+        u_ref: f64,
+        s_ref: f64,
+        target: f64,
+        slope: Option<(f64, f64)>,
+    ) -> f64 {
         let width = self.widths[j];
         let hop = target - s_ref;
-        let d1 = self.d1(j, u_ref);
-        let d2 = self.d2(j, u_ref);
-        let speed = (d1[0] * d1[0] + d1[1] * d1[1]).sqrt().max(1e-300);
+        let (speed, accel) = slope.unwrap_or_else(|| {
+            let d1 = self.d1(j, u_ref);
+            let d2 = self.d2(j, u_ref);
+            let speed = (d1[0] * d1[0] + d1[1] * d1[1]).sqrt().max(1e-300);
+            (speed, (d1[0] * d2[0] + d1[1] * d2[1]) / speed)
+        });
+        let inv_speed = 1.0 / speed.max(1e-300);
         // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
-        let accel = (d1[0] * d2[0] + d1[1] * d2[1]) / speed;
-        let first = hop / speed;
-        let mut uu = (u_ref + first - 0.5 * accel * first * first / speed).clamp(0.0, width);
+        let first = hop * inv_speed;
+        let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
+        if hop.abs() <= 0.5 {
+            // the sampling grid's hops: 2-point Gauss-Legendre (its error is ~h⁵ |s⁽⁵⁾| / 4320,
+            // below 1e-14 m here) and one Newton step on the Taylor slope; quadratic
+            // convergence leaves an error of about |accel| step² / 2
+            let arc = gl2(|x| self.plan_speed(j, x), u_ref, uu);
+            let step = (s_ref + arc - target) / (speed + accel * (uu - u_ref)).max(1e-300);
+            uu = (uu - step).clamp(0.0, width);
+            if 0.5 * accel.abs().max(1.0) * step * step <= 1e-12 {
+                return uu;
+            }
+        }
         let short = hop.abs() <= 1.0;
         for _ in 0..8 {
             let arc = if short {
@@ -1139,13 +1169,36 @@ impl Spline {
             };
             let step = (s_ref + arc - target) / self.plan_speed(j, uu).max(1e-300);
             uu = (uu - step).clamp(0.0, width);
-            // Newton converges quadratically: after a step this small the error is ~step²
-            if step.abs() <= 1e-7 * hop.abs().max(1e-3) {
+            // Newton converges quadratically: after a step du the arc-length error
+            // is about |accel| du² / 2; stop once that is below a picometre
+            if 0.5 * accel.abs().max(1.0) * step * step <= 1e-12 {
                 break;
             }
         }
         uu
     }
+}
+
+/// |p'(u)|² in plan for p(u) = a + b u + c u² + d u³: the quartic
+/// Σ (b + 2 c u + 3 d u²)² over x and y, lowest power first.
+fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
+    let mut q = [0.0; 5];
+    for k in 0..2 {
+        let (b, c, d) = (coef[1][k], coef[2][k], coef[3][k]);
+        q[0] += b * b;
+        q[1] += 4.0 * b * c;
+        q[2] += 4.0 * c * c + 6.0 * b * d;
+        q[3] += 12.0 * c * d;
+        q[4] += 9.0 * d * d;
+    }
+    q
+}
+
+/// 2-point Gauss–Legendre over [a, b]: exact for degree 3.
+fn gl2(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    const X: f64 = 0.577_350_269_189_625_8; // 1/sqrt(3)
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    half * (f(mid - half * X) + f(mid + half * X))
 }
 
 /// ∫ f from a to b, b may be below a.
