@@ -465,3 +465,60 @@ fn the_mcap_file_holds_every_sample_of_every_route() {
     }
     assert_eq!(per_topic["/route/a"].len(), 301);
 }
+
+#[test]
+fn a_json_lines_batch_streams_through_several_chunks_in_order() {
+    // more routes than one chunk (4096), a bad one beyond the first chunk
+    let dir = tempfile::tempdir().unwrap();
+    let (jsonl, json) = (dir.path().join("many.jsonl"), dir.path().join("many.json"));
+    let n = 4500;
+    let lines: Vec<String> = (0..n)
+        .map(|k| {
+            let len = if k == 4200 {
+                -1.0
+            } else {
+                20.0 + (k % 17) as f64
+            };
+            format!(r#"{{"id": "r{k}", "elements": [{{"type": "line", "length_m": {len}}}]}}"#)
+        })
+        .collect();
+    std::fs::write(&jsonl, lines.join("\n")).unwrap();
+    std::fs::write(
+        &json,
+        format!(r#"{{"step_m": 1.0, "routes": [{}]}}"#, lines.join(",")),
+    )
+    .unwrap();
+    let config = write(dir.path(), "cfg.json", r#"{"step_m": 1.0}"#);
+    let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    let (code, out, err) = run(bin()
+        .arg("eval")
+        .arg(&jsonl)
+        .arg("--config")
+        .arg(&config)
+        .arg("--csv")
+        .arg(&a));
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("route \"r4200\" (#4200): route \"r4200\""),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        out.contains("total: 4500 routes, 4499 ok, 1 failed"),
+        "{out}"
+    );
+    let (code, _, _) = run(bin().arg("eval").arg(&json).arg("--csv").arg(&b).arg("-q"));
+    assert_eq!(code, 1);
+    let (ta, tb) = (
+        std::fs::read_to_string(&a).unwrap(),
+        std::fs::read_to_string(&b).unwrap(),
+    );
+    assert_eq!(ta, tb);
+    let ids: Vec<String> = ta
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().to_owned())
+        .collect();
+    assert_eq!(ids.len(), n);
+    assert!(ids.iter().enumerate().all(|(k, id)| *id == format!("r{k}")));
+}

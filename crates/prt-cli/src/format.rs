@@ -109,86 +109,137 @@ fn opt(x: Option<f64>, decimals: usize) -> String {
     x.map_or_else(|| "-".to_owned(), |v| format!("{v:.decimals$}"))
 }
 
-/// The table printed to stdout.
+/// The table for a list of records (the CLI streams them into [`TableStats`]).
+#[cfg(test)]
 pub fn render_table(records: &[Record]) -> String {
-    let mut out = String::new();
-    let header = format!(
-        "{:<24} {:>9} {:>8} {:>7} {:>10} {:>9} {:>9} {:>6}\n",
-        "route", "length_m", "time_s", "v_mps", "energy_kJ", "peak_kW", "mean_kW", "peak/mean"
-    );
-    let row = |r: &Record| {
-        if r.ok() {
-            format!(
-                "{:<24} {:>9} {:>8} {:>7} {:>10} {:>9} {:>9} {:>6}\n",
-                truncate(&r.route_id, 24),
-                opt(r.length_m, 1),
-                opt(r.time_s, 1),
-                opt(r.mean_speed_mps, 2),
-                opt(r.energy_net_kj, 1),
-                opt(r.peak_power_kw, 2),
-                opt(r.mean_power_kw, 2),
-                opt(r.peak_factor, 1)
-            )
-        } else {
-            format!("{:<24} error: {}\n", truncate(&r.route_id, 24), r.error)
+    let mut stats = TableStats::default();
+    for r in records {
+        stats.add(r);
+    }
+    stats.render()
+}
+
+/// What the table needs, gathered one record at a time, so a streamed batch
+/// of millions of routes keeps only a few records: the first rows, the
+/// extremes and the first failures.
+#[derive(Debug, Default)]
+pub struct TableStats {
+    count: usize,
+    failed: usize,
+    first: Vec<Record>,
+    failures: Vec<Record>,
+    /// (lowest, highest) for energy, peak power, energy per km.
+    extremes: [Option<(Record, Record)>; 3],
+    length_m: f64,
+    time_s: f64,
+    energy_kj: f64,
+}
+
+const EXTREME_KEYS: [(&str, fn(&Record) -> Option<f64>); 3] = [
+    ("energy", |r| r.energy_net_kj),
+    ("peak power", |r| r.peak_power_kw),
+    ("energy per km", |r| {
+        Some(r.energy_net_kj? / r.length_m? * 1000.0)
+    }),
+];
+
+impl TableStats {
+    pub fn add(&mut self, r: &Record) {
+        self.count += 1;
+        if self.first.len() <= TABLE_ROW_LIMIT {
+            self.first.push(r.clone());
         }
-    };
-    let ok: Vec<&Record> = records.iter().filter(|r| r.ok()).collect();
-    let failed = records.len() - ok.len();
-    if records.len() <= TABLE_ROW_LIMIT {
-        out.push_str(&header);
-        for r in records {
-            out.push_str(&row(r));
-        }
-    } else {
-        let extreme = |label: &str, key: fn(&Record) -> Option<f64>, out: &mut String| {
-            let by = |a: &&&Record, b: &&&Record| {
-                key(a).unwrap_or(0.0).total_cmp(&key(b).unwrap_or(0.0))
-            };
-            if let (Some(lo), Some(hi)) = (ok.iter().min_by(by), ok.iter().max_by(by)) {
-                out.push_str(&format!("lowest {label}:\n{}", row(lo)));
-                out.push_str(&format!("highest {label}:\n{}", row(hi)));
+        if !r.ok() {
+            self.failed += 1;
+            if self.failures.len() < 5 {
+                self.failures.push(r.clone());
             }
-        };
-        out.push_str(&header);
-        extreme("energy", |r| r.energy_net_kj, &mut out);
-        extreme("peak power", |r| r.peak_power_kw, &mut out);
-        extreme(
-            "energy per km",
-            |r| Some(r.energy_net_kj? / r.length_m? * 1000.0),
-            &mut out,
-        );
-        for r in records.iter().filter(|r| !r.ok()).take(5) {
-            out.push_str(&row(r));
+            return;
         }
-        if failed > 5 {
-            out.push_str(&format!(
-                "... and {} more failed routes (see the CSV's error column)\n",
-                failed - 5
-            ));
+        self.length_m += r.length_m.unwrap_or(0.0);
+        self.time_s += r.time_s.unwrap_or(0.0);
+        self.energy_kj += r.energy_net_kj.unwrap_or(0.0);
+        for (slot, (_, key)) in self.extremes.iter_mut().zip(EXTREME_KEYS) {
+            let v = key(r).unwrap_or(0.0);
+            match slot {
+                None => *slot = Some((r.clone(), r.clone())),
+                Some((lo, hi)) => {
+                    if v < key(lo).unwrap_or(0.0) {
+                        *lo = r.clone();
+                    }
+                    if v > key(hi).unwrap_or(0.0) {
+                        *hi = r.clone();
+                    }
+                }
+            }
         }
     }
-    let sum = |key: fn(&Record) -> Option<f64>| ok.iter().filter_map(|r| key(r)).sum::<f64>();
-    let (length, time, energy) = (
-        sum(|r| r.length_m),
-        sum(|r| r.time_s),
-        sum(|r| r.energy_net_kj),
-    );
-    out.push_str(&format!(
-        "total: {} routes, {} ok, {} failed; {:.3} km, {:.1} s, {:.1} kJ ({:.1} kJ/km)\n",
-        records.len(),
-        ok.len(),
-        failed,
-        length / 1000.0,
-        time,
-        energy,
-        if length > 0.0 {
-            energy / length * 1000.0
+
+    pub fn all_ok(&self) -> bool {
+        self.failed == 0
+    }
+
+    pub fn render(&self) -> String {
+        let mut out = String::new();
+        out.push_str(&format!(
+            "{:<24} {:>9} {:>8} {:>7} {:>10} {:>9} {:>9} {:>6}\n",
+            "route", "length_m", "time_s", "v_mps", "energy_kJ", "peak_kW", "mean_kW", "peak/mean"
+        ));
+        if self.count <= TABLE_ROW_LIMIT {
+            for r in &self.first {
+                out.push_str(&row(r));
+            }
         } else {
-            0.0
+            for ((label, _), slot) in EXTREME_KEYS.iter().zip(&self.extremes) {
+                if let Some((lo, hi)) = slot {
+                    out.push_str(&format!("lowest {label}:\n{}", row(lo)));
+                    out.push_str(&format!("highest {label}:\n{}", row(hi)));
+                }
+            }
+            for r in &self.failures {
+                out.push_str(&row(r));
+            }
+            if self.failed > self.failures.len() {
+                out.push_str(&format!(
+                    "... and {} more failed routes (see the CSV's error column)\n",
+                    self.failed - self.failures.len()
+                ));
+            }
         }
-    ));
-    out
+        out.push_str(&format!(
+            "total: {} routes, {} ok, {} failed; {:.3} km, {:.1} s, {:.1} kJ ({:.1} kJ/km)\n",
+            self.count,
+            self.count - self.failed,
+            self.failed,
+            self.length_m / 1000.0,
+            self.time_s,
+            self.energy_kj,
+            if self.length_m > 0.0 {
+                self.energy_kj / self.length_m * 1000.0
+            } else {
+                0.0
+            }
+        ));
+        out
+    }
+}
+
+fn row(r: &Record) -> String {
+    if r.ok() {
+        format!(
+            "{:<24} {:>9} {:>8} {:>7} {:>10} {:>9} {:>9} {:>6}\n",
+            truncate(&r.route_id, 24),
+            opt(r.length_m, 1),
+            opt(r.time_s, 1),
+            opt(r.mean_speed_mps, 2),
+            opt(r.energy_net_kj, 1),
+            opt(r.peak_power_kw, 2),
+            opt(r.mean_power_kw, 2),
+            opt(r.peak_factor, 1)
+        )
+    } else {
+        format!("{:<24} error: {}\n", truncate(&r.route_id, 24), r.error)
+    }
 }
 
 fn truncate(s: &str, width: usize) -> String {

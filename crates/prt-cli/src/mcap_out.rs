@@ -28,22 +28,43 @@ pub fn trace_schema() -> String {
     )
 }
 
-/// Writes every successful route's trace.
-pub fn write<W: Write + Seek>(out: W, outcomes: &[Outcome]) -> Result<()> {
-    let mut writer = mcap::Writer::new(out)?;
-    let schema = writer.add_schema(
-        "prt_energy.TraceSample",
-        "jsonschema",
-        trace_schema().as_bytes(),
-    )?;
-    let mut message = String::with_capacity(512);
-    for o in outcomes {
-        let Ok(eval) = &o.result else { continue };
-        let Some(trace) = &eval.trace else { continue };
+/// An MCAP file filled route by route.
+pub struct McapSink<W: Write + Seek> {
+    writer: mcap::Writer<W>,
+    schema: u16,
+    message: String,
+}
+
+impl<W: Write + Seek> McapSink<W> {
+    pub fn new(out: W) -> Result<Self> {
+        let mut writer = mcap::Writer::new(out)?;
+        let schema = writer.add_schema(
+            "prt_energy.TraceSample",
+            "jsonschema",
+            trace_schema().as_bytes(),
+        )?;
+        Ok(McapSink {
+            writer,
+            schema,
+            message: String::with_capacity(512),
+        })
+    }
+
+    /// Adds a successful route's trace and summary (failed routes have none).
+    pub fn add(&mut self, o: &Outcome) -> Result<()> {
+        let Ok(eval) = &o.result else { return Ok(()) };
+        let Some(trace) = &eval.trace else {
+            return Ok(());
+        };
         let mut meta = BTreeMap::new();
         meta.insert("route_index".to_owned(), o.index.to_string());
-        let channel =
-            writer.add_channel(schema, &format!("/route/{}", o.route_id), "json", &meta)?;
+        let channel = self.writer.add_channel(
+            self.schema,
+            &format!("/route/{}", o.route_id),
+            "json",
+            &meta,
+        )?;
+        let message = &mut self.message;
         for (i, row) in format::trace_rows(trace).enumerate() {
             message.clear();
             message.push('{');
@@ -58,7 +79,7 @@ pub fn write<W: Write + Seek>(out: W, outcomes: &[Outcome]) -> Result<()> {
             }
             message.push('}');
             let log_time = (trace.t_s[i] * 1e9).round() as u64;
-            writer.write_to_known_channel(
+            self.writer.write_to_known_channel(
                 &MessageHeader {
                     channel_id: channel,
                     sequence: i as u32,
@@ -77,13 +98,20 @@ pub fn write<W: Write + Seek>(out: W, outcomes: &[Outcome]) -> Result<()> {
             .filter(|(k, _)| k.as_str() != "error")
             .map(|(k, v)| (k.clone(), v.to_string()))
             .collect();
-        writer.write_metadata(&Metadata {
+        self.writer.write_metadata(&Metadata {
             name: format!("summary/{}", o.route_id),
             metadata,
         })?;
+        Ok(())
     }
-    writer.finish()?;
-    Ok(())
+
+    /// Writes the summary section and flushes; the output is complete after this.
+    pub fn finish(mut self) -> Result<W> {
+        self.writer.finish()?;
+        let mut out = self.writer.into_inner();
+        out.flush()?;
+        Ok(out)
+    }
 }
 
 fn json_number(x: f64) -> String {

@@ -1,13 +1,78 @@
 //! Output files written whole or not at all: to a temporary name beside the
-//! target, renamed into place when complete. `-` is standard output, and a
-//! target that is not a regular file (a pipe, /dev/stdout) is written
-//! directly, since it cannot be renamed over.
+//! target, renamed into place when complete (and removed if the run fails
+//! or is dropped before). `-` is standard output, and a target that is not a
+//! regular file (a pipe, /dev/stdout) is written directly, since it cannot
+//! be renamed over.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+
+/// A file being written: a temporary beside the target until [`AtomicFile::commit`].
+pub struct AtomicFile {
+    target: PathBuf,
+    shown: PathBuf,
+    tmp: Option<PathBuf>,
+    writer: Option<BufWriter<File>>,
+}
+
+impl AtomicFile {
+    /// Starts writing `path` (a regular file, or a new one).
+    pub fn create(path: &Path) -> Result<AtomicFile> {
+        let target = match std::fs::metadata(path) {
+            Ok(meta) if !meta.is_file() => {
+                bail!("cannot write {}: not a regular file", path.display())
+            }
+            // an existing file: write beside what it really is (through symlinks)
+            Ok(_) => std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned()),
+            Err(_) => path.to_owned(),
+        };
+        let tmp = temp_name(&target);
+        let file =
+            File::create(&tmp).with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(AtomicFile {
+            target,
+            shown: path.to_owned(),
+            tmp: Some(tmp),
+            writer: Some(BufWriter::new(file)),
+        })
+    }
+
+    pub fn writer(&mut self) -> &mut BufWriter<File> {
+        self.writer.as_mut().expect("not committed yet")
+    }
+
+    /// Flushes, syncs and renames the file into place.
+    pub fn commit(mut self) -> Result<()> {
+        let mut writer = self.writer.take().expect("committed once");
+        let shown = self.shown.display().to_string();
+        writer
+            .flush()
+            .with_context(|| format!("cannot write {shown}"))?;
+        writer
+            .get_ref()
+            .sync_all()
+            .with_context(|| format!("cannot write {shown}"))?;
+        drop(writer);
+        let tmp = self.tmp.take().expect("committed once");
+        if let Err(e) = std::fs::rename(&tmp, &self.target) {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(e).with_context(|| format!("cannot move {shown} into place"));
+        }
+        Ok(())
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if let Some(tmp) = self.tmp.take() {
+            drop(self.writer.take());
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
 
 /// Writes `path` through `fill`; on any error the partial file is removed.
 pub fn write_atomically(
@@ -35,38 +100,9 @@ pub fn write_file_atomically(
     path: &Path,
     fill: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
 ) -> Result<()> {
-    let target = match std::fs::metadata(path) {
-        Ok(meta) if !meta.is_file() => bail!("cannot write {}: not a regular file", path.display()),
-        // an existing file: write beside what it really is (through symlinks)
-        Ok(_) => std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned()),
-        Err(_) => path.to_owned(),
-    };
-    let tmp = temp_name(&target);
-    let file = File::create(&tmp).with_context(|| format!("cannot write {}", path.display()))?;
-    let _guard = RemoveOnDrop(&tmp);
-    let mut writer = BufWriter::new(file);
-    fill(&mut writer)
-        .and_then(|()| {
-            writer.flush()?;
-            writer.get_ref().sync_all()?;
-            Ok(())
-        })
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    drop(writer);
-    std::fs::rename(&tmp, &target)
-        .with_context(|| format!("cannot move {} into place", path.display()))?;
-    Ok(())
-}
-
-/// Removes the temporary file unless it was renamed away.
-struct RemoveOnDrop<'a>(&'a Path);
-
-impl Drop for RemoveOnDrop<'_> {
-    fn drop(&mut self) {
-        if self.0.exists() {
-            let _ = std::fs::remove_file(self.0);
-        }
-    }
+    let mut file = AtomicFile::create(path)?;
+    fill(file.writer()).with_context(|| format!("cannot write {}", path.display()))?;
+    file.commit()
 }
 
 fn temp_name(path: &Path) -> PathBuf {

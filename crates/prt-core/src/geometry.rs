@@ -1183,8 +1183,7 @@ impl Spline {
 /// Σ (b + 2 c u + 3 d u²)² over x and y, lowest power first.
 fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
     let mut q = [0.0; 5];
-    for k in 0..2 {
-        let (b, c, d) = (coef[1][k], coef[2][k], coef[3][k]);
+    for ((&b, &c), &d) in coef[1][..2].iter().zip(&coef[2][..2]).zip(&coef[3][..2]) {
         q[0] += b * b;
         q[1] += 4.0 * b * c;
         q[2] += 4.0 * c * c + 6.0 * b * d;

@@ -891,45 +891,23 @@ impl Input {
             }
             base_dir = base(cfg);
         }
-        let text = read_text(path)?;
         let name = path.display().to_string();
-        let lines = path
-            .extension()
-            .is_some_and(|e| e == "jsonl" || e == "ndjson");
-        if lines {
+        if is_json_lines(path) {
+            let mut lines = LineRoutes::from_spec(path, spec, &base_dir)?;
             let mut routes = Vec::new();
-            let mut pre_failed = Vec::new();
-            for (k, line) in text.lines().enumerate() {
-                if line.trim().is_empty() {
-                    continue;
+            loop {
+                let chunk = lines.next_chunk(65_536)?;
+                if chunk.is_empty() {
+                    break;
                 }
-                match serde_json::from_str::<Value>(line) {
-                    Ok(v) if v.is_object() => routes.push(v),
-                    Ok(_) => pre_failed
-                        .push((routes.len(), format!("line {}: not a JSON object", k + 1))),
-                    Err(e) => pre_failed.push((routes.len(), format!("line {}: {e}", k + 1))),
-                }
-                if let Some((index, _)) = pre_failed.last()
-                    && *index == routes.len()
-                {
-                    routes.push(Value::Null);
-                }
+                routes.extend(chunk);
             }
-            spec.routes = Some(routes);
-            let mut input = Input::from_spec(spec, &name, &base_dir)?;
-            for (index, reason) in pre_failed {
-                let id = format!("#{index}");
-                input.routes[index] = Err((
-                    id.clone(),
-                    Error::InvalidRoute {
-                        route: RouteId::route(id),
-                        index: Some(index),
-                        reason,
-                    },
-                ));
-            }
-            return Ok(input);
+            return Ok(Input {
+                settings: lines.settings,
+                routes,
+            });
         }
+        let text = read_text(path)?;
         let own = parse_spec(&text, &name)?;
         let own_has_map = own.loss_map.is_some();
         let merged = merge(spec, own);
@@ -986,30 +964,192 @@ impl Input {
                 .map_err(|reason| Error::InvalidNetwork { reason })?;
             for (a, b) in pairs {
                 let index = routes.len();
-                let id = format!("{a}->{b}");
-                let route = net
-                    .shortest_path(&a, &b)
-                    .and_then(|path| net.chain(&path))
-                    .map(|links| Route {
-                        id: id.clone(),
-                        geometry: Geometry::Chain(links),
-                        max_speed_mps: None,
-                    })
-                    .map_err(|reason| {
-                        (
-                            id.clone(),
-                            Error::InvalidRoute {
-                                route: RouteId::route(&id),
-                                index: Some(index),
-                                reason,
-                            },
-                        )
-                    });
-                routes.push(route);
+                routes.push(pair_route(net, &a, &b, index));
             }
         }
         Ok(Input { settings, routes })
     }
+}
+
+/// Whether a path names JSON Lines input (one route object per line): `.jsonl` or `.ndjson`.
+pub fn is_json_lines(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e == "jsonl" || e == "ndjson")
+}
+
+/// JSON Lines input read a chunk at a time, so a batch of millions of routes
+/// runs in bounded memory: one route object per line, settings (and a
+/// network, whose station pairs come after the lines) from a config.
+pub struct LineRoutes {
+    pub settings: Settings,
+    network: Option<Network>,
+    reader: std::io::BufReader<std::fs::File>,
+    path: PathBuf,
+    line_no: usize,
+    index: usize,
+    pairs: Option<Vec<(String, String)>>,
+    buf: String,
+}
+
+impl LineRoutes {
+    /// Opens `path`; settings and a network come from `config` (a JSON file without routes).
+    pub fn open(path: &Path, config: Option<&Path>) -> Result<LineRoutes> {
+        let (spec, base_dir) = match config {
+            Some(cfg) => {
+                let spec = parse_spec(&read_text(cfg)?, &cfg.display().to_string())?;
+                if spec.routes.is_some() {
+                    return Err(Error::InvalidInput {
+                        source_name: cfg.display().to_string(),
+                        reason: "a config file holds settings and a network, not routes".into(),
+                    });
+                }
+                (
+                    spec,
+                    cfg.parent()
+                        .map(Path::to_path_buf)
+                        .unwrap_or_else(|| PathBuf::from(".")),
+                )
+            }
+            None => (InputSpec::default(), PathBuf::from(".")),
+        };
+        LineRoutes::from_spec(path, spec, &base_dir)
+    }
+
+    fn from_spec(path: &Path, spec: InputSpec, base_dir: &Path) -> Result<LineRoutes> {
+        let io = |e: std::io::Error| Error::Io {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        };
+        let meta = std::fs::metadata(path).map_err(io)?;
+        if meta.is_dir() {
+            return Err(Error::Io {
+                path: path.to_owned(),
+                reason: "is a directory, not a file".into(),
+            });
+        }
+        let settings = spec.settings().resolve(base_dir)?;
+        let network = if spec.has_network() {
+            Some(Network::new(
+                spec.nodes.as_deref().unwrap_or_default(),
+                spec.links.as_deref().unwrap_or_default(),
+                spec.stations.as_deref().unwrap_or_default(),
+            )?)
+        } else {
+            None
+        };
+        let pairs = match (&network, &spec.station_pairs) {
+            (Some(net), Some(p)) => Some(
+                net.pairs(p)
+                    .map_err(|reason| Error::InvalidNetwork { reason })?,
+            ),
+            _ => None,
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        Ok(LineRoutes {
+            settings,
+            network,
+            reader: std::io::BufReader::with_capacity(1 << 20, file),
+            path: path.to_owned(),
+            line_no: 0,
+            index: 0,
+            pairs,
+            buf: String::new(),
+        })
+    }
+
+    /// The next routes (at most `max`), each parsed or with the error that
+    /// keeps it from running; empty at the end of the input.
+    pub fn next_chunk(
+        &mut self,
+        max: usize,
+    ) -> Result<Vec<std::result::Result<Route, (String, Error)>>> {
+        use std::io::BufRead;
+        let mut out = Vec::with_capacity(max.min(65_536));
+        while out.len() < max {
+            self.buf.clear();
+            let read = self
+                .reader
+                .read_line(&mut self.buf)
+                .map_err(|e| Error::Io {
+                    path: self.path.clone(),
+                    reason: format!("line {}: {e}", self.line_no + 1),
+                })?;
+            if read == 0 {
+                break;
+            }
+            self.line_no += 1;
+            let line = self.buf.trim();
+            if line.is_empty() {
+                continue;
+            }
+            let index = self.index;
+            self.index += 1;
+            let fail = |reason: String| {
+                let id = format!("#{index}");
+                Err((
+                    id.clone(),
+                    Error::InvalidRoute {
+                        route: RouteId::route(id),
+                        index: Some(index),
+                        reason,
+                    },
+                ))
+            };
+            let route = match serde_json::from_str::<Value>(line) {
+                Ok(v) if v.is_object() => {
+                    let id = v
+                        .get("id")
+                        .and_then(Value::as_str)
+                        .filter(|s| !s.is_empty())
+                        .map_or_else(|| format!("#{index}"), str::to_owned);
+                    RouteSpec::from_value(v, index)
+                        .and_then(|r| r.to_route(index, self.network.as_ref()))
+                        .map_err(|e| (id, e))
+                }
+                Ok(_) => fail(format!("line {}: not a JSON object", self.line_no)),
+                Err(e) => fail(format!("line {}: {e}", self.line_no)),
+            };
+            out.push(route);
+        }
+        if out.len() < max
+            && let (Some(net), Some(pairs)) = (&self.network, self.pairs.take())
+        {
+            // the station pairs of the config's network follow the lines
+            for (a, b) in pairs {
+                let index = self.index;
+                self.index += 1;
+                out.push(pair_route(net, &a, &b, index));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The route between two stations along the shortest path, or why not.
+fn pair_route(
+    net: &Network,
+    a: &str,
+    b: &str,
+    index: usize,
+) -> std::result::Result<Route, (String, Error)> {
+    let id = format!("{a}->{b}");
+    net.shortest_path(a, b)
+        .and_then(|path| net.chain(&path))
+        .map(|links| Route {
+            id: id.clone(),
+            geometry: Geometry::Chain(links),
+            max_speed_mps: None,
+        })
+        .map_err(|reason| {
+            (
+                id.clone(),
+                Error::InvalidRoute {
+                    route: RouteId::route(&id),
+                    index: Some(index),
+                    reason,
+                },
+            )
+        })
 }
 
 fn read_text(path: &Path) -> Result<String> {

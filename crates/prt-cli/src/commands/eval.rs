@@ -1,95 +1,283 @@
 //! `prt-energy eval FILE`: every route of the file, in parallel.
+//!
+//! Routes go through in chunks: each chunk runs on the worker threads, and
+//! its rows are written out, in input order, before the next is read. A JSON
+//! Lines input is read a chunk at a time too, so a batch of millions of
+//! routes runs in bounded memory.
 
 use std::collections::HashSet;
-use std::io::Write;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use prt_core::batch::{self, Outcome};
-use prt_core::network::Input;
+use prt_core::Error;
+use prt_core::Route;
+use prt_core::batch::{self, Outcome, Settings};
+use prt_core::network::{Input, LineRoutes, is_json_lines};
 
 use crate::cli::EvalArgs;
-use crate::format::{self, Record};
-use crate::output::{write_atomically, write_file_atomically};
+use crate::format::{self, Record, TableStats};
+use crate::mcap_out::McapSink;
+use crate::output::{AtomicFile, write_atomically};
 use crate::{EXIT_ROUTE_FAILED, EXIT_UNUSABLE};
 
+/// Routes per chunk: enough to keep every thread busy, few enough to bound memory.
+const CHUNK_ROUTES: usize = 4096;
+
+type Parsed = std::result::Result<Route, (String, Error)>;
+
+/// Where the routes come from: a whole JSON file, or JSON Lines read as we go.
+enum Source {
+    Whole(std::vec::IntoIter<Parsed>),
+    Lines(Box<LineRoutes>),
+}
+
+impl Source {
+    fn next_chunk(&mut self) -> prt_core::Result<Vec<Parsed>> {
+        match self {
+            Source::Whole(routes) => Ok(routes.by_ref().take(CHUNK_ROUTES).collect()),
+            Source::Lines(lines) => lines.next_chunk(CHUNK_ROUTES),
+        }
+    }
+}
+
+fn open(args: &EvalArgs) -> prt_core::Result<(Settings, Source, Option<u64>)> {
+    if is_json_lines(&args.input) {
+        let lines = LineRoutes::open(&args.input, args.config.as_deref())?;
+        let settings = lines.settings.clone();
+        return Ok((settings, Source::Lines(Box::new(lines)), None));
+    }
+    let input = Input::from_path(&args.input, args.config.as_deref())?;
+    let total = input.routes.len() as u64;
+    Ok((
+        input.settings,
+        Source::Whole(input.routes.into_iter()),
+        Some(total),
+    ))
+}
+
+/// An output that is either a file written atomically or a stream written directly.
+enum Out {
+    File(AtomicFile),
+    Direct(Box<dyn Write>),
+}
+
+impl Out {
+    fn create(path: &Path) -> Result<Out> {
+        if path == Path::new("-") {
+            return Ok(Out::Direct(Box::new(std::io::stdout())));
+        }
+        if let Ok(meta) = std::fs::metadata(path)
+            && !meta.is_file()
+        {
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            return Ok(Out::Direct(Box::new(f)));
+        }
+        Ok(Out::File(AtomicFile::create(path)?))
+    }
+
+    fn finish(self) -> Result<()> {
+        match self {
+            Out::File(f) => f.commit(),
+            Out::Direct(mut w) => Ok(w.flush()?),
+        }
+    }
+}
+
+impl Write for Out {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Out::File(f) => f.writer().write(buf),
+            Out::Direct(w) => w.write(buf),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Out::File(f) => f.writer().flush(),
+            Out::Direct(w) => w.flush(),
+        }
+    }
+}
+
+/// The outputs asked for, filled chunk by chunk.
+struct Sinks {
+    csv: Option<(PathBuf, csv::Writer<Out>)>,
+    json: Option<(PathBuf, Out, usize)>,
+    traces: Option<(PathBuf, HashSet<String>)>,
+    mcap: Option<(PathBuf, McapSink<BufWriter<File>>, AtomicFile)>,
+}
+
+impl Sinks {
+    fn open(args: &EvalArgs) -> Result<Sinks> {
+        let csv = match &args.csv {
+            Some(p) => {
+                // the header is written here, so that a batch with no routes still has one
+                let mut w = csv::WriterBuilder::new()
+                    .has_headers(false)
+                    .from_writer(Out::create(p)?);
+                w.write_record(format::CSV_COLUMNS)
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+                Some((p.clone(), w))
+            }
+            None => None,
+        };
+        let json = match &args.json {
+            Some(p) => {
+                let mut out = Out::create(p)?;
+                out.write_all(b"[")
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+                Some((p.clone(), out, 0))
+            }
+            None => None,
+        };
+        let traces = match &args.traces {
+            Some(dir) => {
+                std::fs::create_dir_all(dir).with_context(|| {
+                    format!("cannot create the trace directory {}", dir.display())
+                })?;
+                Some((dir.clone(), HashSet::new()))
+            }
+            None => None,
+        };
+        let mcap = match &args.mcap {
+            Some(p) => {
+                let mut file = AtomicFile::create(p)?;
+                // the MCAP writer seeks, so it writes to its own handle of the temporary file
+                let handle = file
+                    .writer()
+                    .get_ref()
+                    .try_clone()
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+                let sink = McapSink::new(BufWriter::new(handle))
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+                Some((p.clone(), sink, file))
+            }
+            None => None,
+        };
+        Ok(Sinks {
+            csv,
+            json,
+            traces,
+            mcap,
+        })
+    }
+
+    fn add(&mut self, outcomes: &[Outcome], records: &[Record]) -> Result<()> {
+        if let Some((p, w)) = &mut self.csv {
+            for r in records {
+                w.serialize(r)
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+            }
+        }
+        if let Some((p, out, count)) = &mut self.json {
+            for r in records {
+                let sep = if *count == 0 { "\n" } else { ",\n" };
+                out.write_all(sep.as_bytes())
+                    .and_then(|()| Ok(serde_json::to_writer_pretty(&mut *out, r)?))
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+                *count += 1;
+            }
+        }
+        if let Some((dir, used)) = &mut self.traces {
+            write_traces(dir, used, outcomes)?;
+        }
+        if let Some((p, sink, _)) = &mut self.mcap {
+            for o in outcomes {
+                sink.add(o)
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> Result<()> {
+        if let Some((p, w)) = self.csv {
+            let out = w
+                .into_inner()
+                .map_err(|e| anyhow::anyhow!("cannot write {}: {}", p.display(), e.error()))?;
+            out.finish()?;
+        }
+        if let Some((p, mut out, _)) = self.json {
+            out.write_all(b"\n]\n")
+                .with_context(|| format!("cannot write {}", p.display()))?;
+            out.finish()?;
+        }
+        if let Some((p, sink, file)) = self.mcap {
+            let written = sink
+                .finish()
+                .with_context(|| format!("cannot write {}", p.display()))?;
+            written
+                .get_ref()
+                .sync_all()
+                .with_context(|| format!("cannot write {}", p.display()))?;
+            drop(written);
+            file.commit()?;
+        }
+        Ok(())
+    }
+}
+
 pub fn run(args: EvalArgs) -> Result<u8> {
-    let mut input = match Input::from_path(&args.input, args.config.as_deref()) {
-        Ok(input) => input,
+    let (mut settings, mut source, total) = match open(&args) {
+        Ok(opened) => opened,
         Err(e) => {
             eprintln!("error: {e}");
             return Ok(EXIT_UNUSABLE);
         }
     };
     if let Some(step) = args.step {
-        input.settings.step_m = step;
+        settings.step_m = step;
     }
     if let Some(wind) = args.headwind {
         if !wind.is_finite() {
             bail!("--headwind {wind} must be finite");
         }
-        input.settings.headwind_mps = wind;
-    }
-    if let Some(dir) = &args.traces {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the trace directory {}", dir.display()))?;
+        settings.headwind_mps = wind;
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("cannot start the worker threads")?;
     let with_trace = args.traces.is_some() || args.mcap.is_some();
-    let outcomes = with_progress(input.routes.len() as u64, |tick| {
-        pool.install(|| {
-            batch::evaluate_all_with_progress(&input.routes, &input.settings, with_trace, tick)
-        })
-    });
-
-    let records: Vec<Record> = outcomes.iter().map(Record::from_outcome).collect();
-    for (o, r) in outcomes.iter().zip(&records) {
-        if !r.ok() {
-            eprintln!("route {:?} (#{}): {}", o.route_id, o.index, r.error);
+    let mut sinks = Sinks::open(&args)?;
+    let mut stats = TableStats::default();
+    let mut first_index = 0usize;
+    with_progress(total, |tick| -> Result<()> {
+        loop {
+            let chunk = source.next_chunk().map_err(|e| anyhow::anyhow!("{e}"))?;
+            if chunk.is_empty() {
+                return Ok(());
+            }
+            let mut outcomes = pool
+                .install(|| batch::evaluate_all_with_progress(&chunk, &settings, with_trace, tick));
+            for o in &mut outcomes {
+                o.index += first_index;
+            }
+            first_index += chunk.len();
+            let records: Vec<Record> = outcomes.iter().map(Record::from_outcome).collect();
+            for (o, r) in outcomes.iter().zip(&records) {
+                if !r.ok() {
+                    eprintln!("route {:?} (#{}): {}", o.route_id, o.index, r.error);
+                }
+                stats.add(r);
+            }
+            sinks.add(&outcomes, &records)?;
         }
-    }
-    if let Some(path) = &args.csv {
-        write_atomically(path, |w| {
-            let mut csv = csv::Writer::from_writer(w);
-            for r in &records {
-                csv.serialize(r)?;
-            }
-            if records.is_empty() {
-                csv.write_record(format::CSV_COLUMNS)?;
-            }
-            csv.flush()?;
-            Ok(())
-        })?;
-    }
-    if let Some(path) = &args.json {
-        write_atomically(path, |w| {
-            serde_json::to_writer_pretty(&mut *w, &records)?;
-            writeln!(w)?;
-            Ok(())
-        })?;
-    }
-    if let Some(dir) = &args.traces {
-        write_traces(dir, &outcomes)?;
-    }
-    if let Some(path) = &args.mcap {
-        write_file_atomically(path, |w| crate::mcap_out::write(w, &outcomes))?;
-    }
+    })?;
+    sinks.finish()?;
     if !args.quiet {
         let mut stdout = std::io::stdout().lock();
-        stdout.write_all(format::render_table(&records).as_bytes())?;
+        stdout.write_all(stats.render().as_bytes())?;
         stdout.flush()?;
     }
-    Ok(if records.iter().all(Record::ok) {
-        0
-    } else {
-        EXIT_ROUTE_FAILED
-    })
+    Ok(if stats.all_ok() { 0 } else { EXIT_ROUTE_FAILED })
 }
 
-fn write_traces(dir: &std::path::Path, outcomes: &[Outcome]) -> Result<()> {
-    let mut used = HashSet::new();
+fn write_traces(dir: &Path, used: &mut HashSet<String>, outcomes: &[Outcome]) -> Result<()> {
     for o in outcomes {
         let Ok(eval) = &o.result else { continue };
         let Some(trace) = &eval.trace else { continue };
@@ -113,16 +301,19 @@ fn write_traces(dir: &std::path::Path, outcomes: &[Outcome]) -> Result<()> {
 
 /// Runs `work` with a progress bar on stderr that appears only if the work
 /// takes longer than a second and stderr is a terminal.
-fn with_progress<T>(total: u64, work: impl FnOnce(&(dyn Fn() + Sync)) -> T) -> T {
+fn with_progress<T>(total: Option<u64>, work: impl FnOnce(&(dyn Fn() + Sync)) -> T) -> T {
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     use std::io::IsTerminal;
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::time::{Duration, Instant};
 
-    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} routes, {per_sec}, {eta} left")
-    {
+    let bar = ProgressBar::with_draw_target(total, ProgressDrawTarget::hidden());
+    let template = if total.is_some() {
+        "{bar:40} {pos}/{len} routes, {per_sec}, {eta} left"
+    } else {
+        "{spinner} {pos} routes, {per_sec}"
+    };
+    if let Ok(style) = ProgressStyle::with_template(template) {
         bar.set_style(style);
     }
     let done = AtomicBool::new(false);
