@@ -37,6 +37,9 @@
 
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": keep it
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// a route that fails to parse travels through a batch as an (id, Error) value
+// beside the parsed ones; errors carry their data, which makes the Err large
+#![allow(clippy::result_large_err)]
 
 pub mod batch;
 pub mod error;
