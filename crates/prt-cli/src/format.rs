@@ -135,7 +135,10 @@ pub struct TableStats {
     energy_kj: f64,
 }
 
-const EXTREME_KEYS: [(&str, fn(&Record) -> Option<f64>); 3] = [
+/// A figure of a record the table ranks routes by.
+type RecordKey = fn(&Record) -> Option<f64>;
+
+const EXTREME_KEYS: [(&str, RecordKey); 3] = [
     ("energy", |r| r.energy_net_kj),
     ("peak power", |r| r.peak_power_kw),
     ("energy per km", |r| {
