@@ -68,7 +68,7 @@ pub struct SynthArgs {
     /// Longest route, m.
     #[arg(long, default_value_t = 2000.0)]
     pub max_length: f64,
-    /// Output JSON file.
+    /// Output JSON file (JSON Lines, one route per line, if it ends in .jsonl).
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
 }

@@ -24,6 +24,18 @@ pub fn run(args: SynthArgs) -> Result<u8> {
         max_length_m: args.max_length,
         ..SynthOptions::default()
     };
+    if prt_core::network::is_json_lines(&args.output) {
+        // one route object per line, for `eval` to stream
+        write_atomically(&args.output, |w| {
+            for k in 0..args.routes {
+                let spec = RouteSpec::from_route(&synth::route(k, args.seed, &options));
+                writeln!(w, "{}", serde_json::to_string(&spec)?)?;
+            }
+            Ok(())
+        })?;
+        eprintln!("wrote {} routes (seed {}) to {} as JSON Lines", args.routes, args.seed, args.output.display());
+        return Ok(0);
+    }
     write_atomically(&args.output, |w| {
         writeln!(w, "{{\"routes\": [")?;
         for k in 0..args.routes {
