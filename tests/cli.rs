@@ -522,3 +522,51 @@ fn a_json_lines_batch_streams_through_several_chunks_in_order() {
     assert_eq!(ids.len(), n);
     assert!(ids.iter().enumerate().all(|(k, id)| *id == format!("r{k}")));
 }
+
+#[test]
+fn an_interrupted_eval_leaves_no_output_file() {
+    // the debug binary takes about a minute for the 2,000-route example: interrupt it early
+    for signal in ["INT", "TERM"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        std::fs::create_dir(&out).unwrap();
+        let mut child = bin()
+            .arg("eval")
+            .arg(example("synth-2000.json"))
+            .args(["--threads", "1", "-q", "--csv"])
+            .arg(out.join("r.csv"))
+            .arg("--json")
+            .arg(out.join("r.json"))
+            .arg("--mcap")
+            .arg(out.join("r.mcap"))
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(800));
+        let killed = Command::new("kill")
+            .arg(format!("-{signal}"))
+            .arg(child.id().to_string())
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let started = std::time::Instant::now();
+        let status = child.wait().unwrap();
+        assert!(
+            started.elapsed().as_secs() < 20,
+            "stopping took {:?}",
+            started.elapsed()
+        );
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+        assert_eq!(status.code(), Some(130), "SIG{signal}: {err}");
+        assert!(
+            err.contains("interrupted after 0 routes: no output file written"),
+            "{err}"
+        );
+        let left: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert!(left.is_empty(), "SIG{signal} left {left:?}");
+    }
+}

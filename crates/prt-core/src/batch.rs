@@ -84,35 +84,42 @@ pub fn evaluate_all(
     settings: &Settings,
     with_trace: bool,
 ) -> Vec<Outcome> {
-    evaluate_all_with_progress(routes, settings, with_trace, &|| {})
+    evaluate_all_with_progress(routes, settings, with_trace, &|| true)
 }
 
-/// [`evaluate_all`], calling `on_done` (from any worker thread) as each route finishes.
+/// [`evaluate_all`], calling `on_done` (from any worker thread) as each route
+/// finishes. When it returns false the batch is being cancelled: the routes
+/// not yet started are skipped, as [`Error::Cancelled`](crate::Error::Cancelled).
 pub fn evaluate_all_with_progress(
     routes: &[std::result::Result<Route, (String, crate::Error)>],
     settings: &Settings,
     with_trace: bool,
-    on_done: &(dyn Fn() + Sync),
+    on_done: &(dyn Fn() -> bool + Sync),
 ) -> Vec<Outcome> {
     use rayon::prelude::*;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let cancelled = AtomicBool::new(false);
     routes
         .par_iter()
         .enumerate()
         .map(|(index, route)| {
-            let outcome = match route {
-                Ok(route) => Outcome {
-                    index,
-                    route_id: route.id.clone(),
-                    result: evaluate_route(route, settings, &Driving::MinimumTime, with_trace),
-                },
-                Err((id, err)) => Outcome {
-                    index,
-                    route_id: id.clone(),
-                    result: Err(err.clone()),
-                },
+            let result = match route {
+                _ if cancelled.load(Ordering::Relaxed) => Err(crate::Error::Cancelled),
+                Ok(route) => evaluate_route(route, settings, &Driving::MinimumTime, with_trace),
+                Err((_, err)) => Err(err.clone()),
             };
-            on_done();
-            outcome
+            let route_id = match route {
+                Ok(r) => r.id.clone(),
+                Err((id, _)) => id.clone(),
+            };
+            if !on_done() {
+                cancelled.store(true, Ordering::Relaxed);
+            }
+            Outcome {
+                index,
+                route_id,
+                result,
+            }
         })
         .collect()
 }

@@ -151,6 +151,9 @@ pub enum Error {
         ratio: f64,
     },
 
+    #[error("the evaluation was cancelled before this route ran")]
+    Cancelled,
+
     #[error("{route}: no elements given")]
     NoElements { route: RouteId },
 

@@ -246,14 +246,21 @@ pub fn run(args: EvalArgs) -> Result<u8> {
     let mut sinks = Sinks::open(&args)?;
     let mut stats = TableStats::default();
     let mut first_index = 0usize;
+    let interrupted = || crate::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst);
     with_progress(total, |tick| -> Result<()> {
         loop {
+            if interrupted() {
+                return Ok(());
+            }
             let chunk = source.next_chunk().map_err(|e| anyhow::anyhow!("{e}"))?;
             if chunk.is_empty() {
                 return Ok(());
             }
             let mut outcomes = pool
                 .install(|| batch::evaluate_all_with_progress(&chunk, &settings, with_trace, tick));
+            if interrupted() {
+                return Ok(());
+            }
             for o in &mut outcomes {
                 o.index += first_index;
             }
@@ -268,6 +275,12 @@ pub fn run(args: EvalArgs) -> Result<u8> {
             sinks.add(&outcomes, &records)?;
         }
     })?;
+    if interrupted() {
+        // dropping the sinks removes their temporary files: no output is left half written
+        drop(sinks);
+        eprintln!("interrupted after {first_index} routes: no output file written");
+        return Ok(crate::EXIT_INTERRUPTED);
+    }
     sinks.finish()?;
     if !args.quiet {
         let mut stdout = std::io::stdout().lock();
@@ -301,7 +314,8 @@ fn write_traces(dir: &Path, used: &mut HashSet<String>, outcomes: &[Outcome]) ->
 
 /// Runs `work` with a progress bar on stderr that appears only if the work
 /// takes longer than a second and stderr is a terminal.
-fn with_progress<T>(total: Option<u64>, work: impl FnOnce(&(dyn Fn() + Sync)) -> T) -> T {
+/// The callback it gives `work` returns false once the run is interrupted.
+fn with_progress<T>(total: Option<u64>, work: impl FnOnce(&(dyn Fn() -> bool + Sync)) -> T) -> T {
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     use std::io::IsTerminal;
     use std::sync::atomic::{AtomicBool, Ordering};
@@ -330,7 +344,10 @@ fn with_progress<T>(total: Option<u64>, work: impl FnOnce(&(dyn Fn() + Sync)) ->
                 }
             });
         }
-        let out = work(&|| bar.inc(1));
+        let out = work(&|| {
+            bar.inc(1);
+            !crate::INTERRUPTED.load(Ordering::Relaxed)
+        });
         done.store(true, Ordering::Relaxed);
         out
     });

@@ -33,7 +33,12 @@ pub fn run(args: SynthArgs) -> Result<u8> {
             }
             Ok(())
         })?;
-        eprintln!("wrote {} routes (seed {}) to {} as JSON Lines", args.routes, args.seed, args.output.display());
+        eprintln!(
+            "wrote {} routes (seed {}) to {} as JSON Lines",
+            args.routes,
+            args.seed,
+            args.output.display()
+        );
         return Ok(0);
     }
     write_atomically(&args.output, |w| {
