@@ -108,7 +108,7 @@ fn a_failed_route_does_not_stop_the_others() {
     let (code, out, err) = run(bin().arg("eval").arg(&input).arg("--csv").arg(&csv));
     assert_eq!(code, 1, "{out}{err}");
     assert!(
-        err.contains("route \"tight\" (#1): route \"tight\": radius 2 m at s = 30"),
+        err.contains("route \"tight\" (#1): radius 2 m at s = 30"),
         "{err}"
     );
     assert!(
@@ -254,11 +254,105 @@ fn step_and_headwind_flags_override_the_file() {
         .arg("--step")
         .arg("0")
         .arg("-q"));
-    assert_eq!(code, 1);
+    // a setting that no route can use is unusable input, said once
+    assert_eq!(code, 2);
+    assert_eq!(err, "error: step_m = 0 must be finite and positive\n");
+    for bad in [
+        ["--step", "-1"],
+        ["--step", "nan"],
+        ["--headwind", "inf"],
+        ["--threads", "100000"],
+    ] {
+        let (code, _, err) = run(bin()
+            .arg("eval")
+            .arg(example("fig8.json"))
+            .args(bad)
+            .arg("-q"));
+        assert_eq!(code, 2, "{bad:?}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.lines().count() == 1,
+            "{bad:?}: {err}"
+        );
+    }
+}
+
+#[test]
+fn colliding_outputs_are_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let same = dir.path().join("same.out");
+    std::fs::write(&same, "keep me").unwrap();
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(example("fig8.json"))
+        .arg("--csv")
+        .arg(&same)
+        .arg("--mcap")
+        .arg(&same));
+    assert_eq!(code, 2);
+    assert!(err.contains("--csv and --mcap both name"), "{err}");
+    assert_eq!(std::fs::read_to_string(&same).unwrap(), "keep me");
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(example("fig8.json"))
+        .args(["--csv", "-", "--json", "-"]));
+    assert_eq!(code, 2, "{err}");
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(example("fig8.json"))
+        .args(["--mcap", "-"]));
+    assert_eq!(code, 2);
+    assert!(err.contains("--mcap needs a file"), "{err}");
+    // with the CSV on stdout the table goes to stderr
+    let (code, out, err) = run(bin()
+        .arg("eval")
+        .arg(example("fig8.json"))
+        .args(["--csv", "-"]));
+    assert_eq!(code, 0);
     assert!(
-        err.contains("step_m = 0 must be finite and positive"),
-        "{err}"
+        out.starts_with("route_id,length_m,") && out.lines().count() == 2,
+        "{out}"
     );
+    assert!(err.contains("total: 1 routes"), "{err}");
+}
+
+#[test]
+fn trace_names_never_collide_and_long_ids_fit() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = "L".repeat(300);
+    let input = write(
+        dir.path(),
+        "ids.json",
+        &format!(
+            r#"{{"step_m": 0.5, "routes": [
+            {{"id": "x", "elements": [{{"type": "line", "length_m": 20}}]}},
+            {{"id": "x-2", "elements": [{{"type": "line", "length_m": 50}}]}},
+            {{"id": "x", "elements": [{{"type": "line", "length_m": 30}}]}},
+            {{"id": "{long}", "elements": [{{"type": "line", "length_m": 40}}]}}]}}"#
+        ),
+    );
+    let traces = dir.path().join("t");
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&input)
+        .arg("--traces")
+        .arg(&traces)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let last_s = |name: &str| -> f64 {
+        let text = std::fs::read_to_string(traces.join(name)).unwrap();
+        text.lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(last_s("x.csv"), 20.0);
+    assert_eq!(last_s("x-2.csv"), 50.0);
+    assert_eq!(last_s("x-3.csv"), 30.0);
+    assert_eq!(std::fs::read_dir(&traces).unwrap().count(), 4);
 }
 
 #[test]
@@ -499,7 +593,7 @@ fn a_json_lines_batch_streams_through_several_chunks_in_order() {
         .arg(&a));
     assert_eq!(code, 1, "{err}");
     assert!(
-        err.contains("route \"r4200\" (#4200): route \"r4200\""),
+        err.starts_with("route \"r4200\" (#4200): element 0 (line): length_m = -1"),
         "{err}"
     );
     assert_eq!(err.lines().count(), 1, "{err}");
@@ -569,4 +663,47 @@ fn an_interrupted_eval_leaves_no_output_file() {
             .collect();
         assert!(left.is_empty(), "SIG{signal} left {left:?}");
     }
+}
+
+#[test]
+fn hostile_numbers_fail_only_their_route() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(
+        dir.path(),
+        "hostile.json",
+        r#"{"routes": [
+            {"id": "ok", "elements": [{"type": "line", "length_m": 50}]},
+            {"id": "huge", "waypoints": [[-1e308, 0], [1e308, 0]]},
+            {"id": "steep", "elements": [{"type": "line", "length_m": 50, "grade_permille": 1e308}]},
+            {"id": "far", "elements": [{"type": "line", "length_m": 5e6}]},
+            {"id": "ok2", "waypoints": [[0, 0], [30, 5]]}]}"#,
+    );
+    let csv = dir.path().join("o.csv");
+    let (code, out, err) = run(bin().arg("eval").arg(&input).arg("--csv").arg(&csv));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(out.contains("total: 5 routes, 2 ok, 3 failed"), "{out}");
+    assert!(
+        err.contains(
+            "route \"far\" (#3): length 5000000 m is not finite or above the 1000 km accepted"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("route \"steep\" (#2)") && err.contains("is not finite"),
+        "{err}"
+    );
+    assert!(err.contains("route \"huge\" (#1)"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 6);
+
+    // a JSON Lines line that is not UTF-8 fails alone
+    let jsonl = dir.path().join("bytes.jsonl");
+    let mut bytes = br#"{"id": "a", "elements": [{"type": "line", "length_m": 50}]}"#.to_vec();
+    bytes.extend_from_slice(b"\n\xff\xfe\n");
+    bytes.extend_from_slice(br#"{"id": "b", "elements": [{"type": "line", "length_m": 60}]}"#);
+    std::fs::write(&jsonl, bytes).unwrap();
+    let (code, out, err) = run(bin().arg("eval").arg(&jsonl));
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("line 2: not UTF-8 text"), "{err}");
+    assert!(out.contains("total: 3 routes, 2 ok, 1 failed"), "{out}");
 }

@@ -40,11 +40,11 @@ pub struct EvalArgs {
     /// Write the per-sample traces of every route as one MCAP file here.
     #[arg(long, value_name = "OUT")]
     pub mcap: Option<PathBuf>,
-    /// Worker threads (default: all cores).
+    /// Worker threads (default, or 0: all cores; at most 64 times the cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// Sampling step along the track in m, overriding the file.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub step: Option<f64>,
     /// Head wind in m/s, overriding the file.
     #[arg(long, value_name = "V", allow_negative_numbers = true)]

@@ -290,7 +290,8 @@ pub fn trace_rows(trace: &Trace) -> impl Iterator<Item = [f64; 11]> + '_ {
 }
 
 /// A file name for a route's trace: the id with anything but letters,
-/// digits, '.', '-' and '_' replaced by '_'.
+/// digits, '.', '-' and '_' replaced by '_', at most 100 bytes (a longer id
+/// is cut and given a hash of the whole id, so two long ids stay apart).
 pub fn trace_file_stem(route_id: &str) -> String {
     let s: String = route_id
         .chars()
@@ -302,10 +303,29 @@ pub fn trace_file_stem(route_id: &str) -> String {
             }
         })
         .collect();
-    if s.is_empty() || s.starts_with('.') {
+    let s = if s.is_empty() || s.starts_with('.') {
         format!("_{s}")
     } else {
         s
+    };
+    if s.len() <= 100 {
+        return s;
+    }
+    // FNV-1a of the whole id
+    let hash = route_id.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
+    });
+    format!("{}-{hash:016x}", &s[..83])
+}
+
+/// A failed route's line on stderr: the route, its index in the input, the
+/// error (whose own text usually begins with the route already).
+pub fn error_line(route_id: &str, index: usize, error: &str) -> String {
+    let named = format!("route {route_id:?}");
+    match error.strip_prefix(&named) {
+        Some(rest) if rest.starts_with(" (#") => error.to_owned(),
+        Some(rest) => format!("{named} (#{index}){rest}"),
+        None => format!("{named} (#{index}): {error}"),
     }
 }
 
@@ -377,6 +397,30 @@ mod tests {
         let e = Record::from_error("x", "bad");
         assert_eq!(e.energy_net_kj, None);
         assert!(!e.ok());
+    }
+
+    #[test]
+    fn error_lines_name_the_route_once() {
+        assert_eq!(
+            error_line("a", 3, "route \"a\": radius 2 m"),
+            "route \"a\" (#3): radius 2 m"
+        );
+        assert_eq!(
+            error_line("a", 3, "route \"a\" (#3): unknown field"),
+            "route \"a\" (#3): unknown field"
+        );
+        assert_eq!(
+            error_line("a", 3, "limits: bad"),
+            "route \"a\" (#3): limits: bad"
+        );
+    }
+
+    #[test]
+    fn long_ids_make_short_distinct_names() {
+        let a = trace_file_stem(&"x".repeat(300));
+        let b = trace_file_stem(&format!("{}y", "x".repeat(299)));
+        assert!(a.len() <= 100 && b.len() <= 100);
+        assert_ne!(a, b);
     }
 
     #[test]

@@ -57,6 +57,10 @@ impl AtomicFile {
             .with_context(|| format!("cannot write {shown}"))?;
         drop(writer);
         let tmp = self.tmp.take().expect("committed once");
+        // a file written anew keeps the permissions of the one it replaces
+        if let Ok(meta) = std::fs::metadata(&self.target) {
+            let _ = std::fs::set_permissions(&tmp, meta.permissions());
+        }
         if let Err(e) = std::fs::rename(&tmp, &self.target) {
             let _ = std::fs::remove_file(&tmp);
             return Err(e).with_context(|| format!("cannot move {shown} into place"));
@@ -105,10 +109,13 @@ pub fn write_file_atomically(
     file.commit()
 }
 
+/// A temporary name beside `path`, unique within this process too.
 fn temp_name(path: &Path) -> PathBuf {
+    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!(".{name}.partial-{}", std::process::id()))
+    path.with_file_name(format!(".{name}.partial-{}-{k}", std::process::id()))
 }

@@ -34,6 +34,24 @@ impl Default for Settings {
     }
 }
 
+impl Settings {
+    /// Checks what applies to every route: step, head wind, limits, vehicle.
+    /// A batch checks this once, so a bad setting is one error, not one per route.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.step_m.is_finite() && self.step_m > 0.0) {
+            return Err(crate::Error::InvalidSettingsStep { value: self.step_m });
+        }
+        if !self.headwind_mps.is_finite() {
+            return Err(crate::Error::InvalidParameter {
+                field: "headwind_mps",
+                value: self.headwind_mps,
+            });
+        }
+        self.limits.validate()?;
+        self.vehicle.validate()
+    }
+}
+
 /// How the route is driven.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum Driving {
@@ -51,7 +69,7 @@ pub fn evaluate_route(
     driving: &Driving,
     with_trace: bool,
 ) -> Result<Evaluation> {
-    settings.limits.validate()?;
+    settings.validate()?;
     let track = route.sample_without_positions(settings.step_m)?;
     let profile = match driving {
         Driving::MinimumTime => profile::minimum_time(&track, &settings.limits)?,
@@ -105,7 +123,7 @@ pub fn evaluate_all_with_progress(
         .map(|(index, route)| {
             let result = match route {
                 _ if cancelled.load(Ordering::Relaxed) => Err(crate::Error::Cancelled),
-                Ok(route) => evaluate_route(route, settings, &Driving::MinimumTime, with_trace),
+                Ok(route) => evaluate_guarded(route, settings, with_trace),
                 Err((_, err)) => Err(err.clone()),
             };
             let route_id = match route {
@@ -122,6 +140,39 @@ pub fn evaluate_all_with_progress(
             }
         })
         .collect()
+}
+
+/// A pool of `threads` workers (None or 0: one per core), at most 64 per core:
+/// more only costs time to start them.
+pub fn thread_pool(threads: Option<usize>) -> std::result::Result<rayon::ThreadPool, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let n = threads.unwrap_or(0);
+    if n > 64 * cores {
+        return Err(format!(
+            "threads = {n}: at most {} on this machine of {cores} cores",
+            64 * cores
+        ));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| format!("cannot start {n} threads: {e}"))
+}
+
+/// [`evaluate_route`], with a panic (a bug) turned into this route's error,
+/// so that it cannot take the rest of a batch down with it.
+fn evaluate_guarded(route: &Route, settings: &Settings, with_trace: bool) -> Result<Evaluation> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        evaluate_route(route, settings, &Driving::MinimumTime, with_trace)
+    }))
+    .unwrap_or_else(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no message".into());
+        Err(crate::Error::Panicked { message })
+    })
 }
 
 #[cfg(test)]

@@ -137,6 +137,15 @@ pub enum Error {
         kink_deg: f64,
     },
 
+    #[error("{route}: waypoint {index} has {axis} = {value:e} m, beyond the ±{max_m:e} m accepted")]
+    WaypointTooFar {
+        route: RouteId,
+        index: usize,
+        axis: char,
+        value: f64,
+        max_m: f64,
+    },
+
     #[error("{route}: the curvature is not finite at s = {} m (the centerline turns back on itself)", num(*s_m, 2))]
     NonFiniteCurvature { route: RouteId, s_m: f64 },
 
@@ -150,6 +159,30 @@ pub enum Error {
         index: usize,
         ratio: f64,
     },
+
+    #[error("{route}: length {} m is not finite or above the {} km accepted", num(*length_m, 1), max_length_m / 1000.0)]
+    RouteTooLong {
+        route: RouteId,
+        length_m: f64,
+        max_length_m: f64,
+    },
+
+    #[error(
+        "{route}: {field} = {value} is not finite: the input's numbers are too large to evaluate"
+    )]
+    NonFiniteResult {
+        route: RouteId,
+        field: &'static str,
+        value: f64,
+    },
+
+    #[error("step_m = {value} must be finite and positive")]
+    InvalidSettingsStep { value: f64 },
+
+    #[error(
+        "the evaluation of this route panicked (a bug: please report it with the route): {message}"
+    )]
+    Panicked { message: String },
 
     #[error("the evaluation was cancelled before this route ran")]
     Cancelled,

@@ -674,6 +674,13 @@ fn segment_count(route: &str, length_m: f64, step_m: f64) -> Result<usize> {
     if !(step_m.is_finite() && step_m > 0.0) {
         return Err(bad("must be finite and positive"));
     }
+    if !(length_m.is_finite() && length_m <= MAX_LENGTH_M) {
+        return Err(Error::RouteTooLong {
+            route: RouteId::from(route),
+            length_m,
+            max_length_m: MAX_LENGTH_M,
+        });
+    }
     let n = (length_m / step_m).round();
     if n < 2.0 {
         return Err(bad(
@@ -682,11 +689,20 @@ fn segment_count(route: &str, length_m: f64, step_m: f64) -> Result<usize> {
     }
     if n > MAX_SEGMENTS as f64 {
         return Err(bad(
-            "gives more than 100 million samples; use a larger step",
+            "gives more than 10 million segments; use a larger step",
         ));
     }
     Ok(n as usize)
 }
+
+/// The largest waypoint coordinate accepted, m (a tenth of the way to the
+/// Moon: anything farther is a unit or projection mistake, and loses the
+/// precision a 0.1 m step needs).
+pub const MAX_COORDINATE_M: f64 = 1e8;
+
+/// The longest route accepted, m: longer than any guideway between two stops,
+/// and short enough that sampling it stays within memory.
+pub const MAX_LENGTH_M: f64 = 1_000_000.0;
 
 /// A spline span whose plan speed |dp/du| (about 1 for chord-length
 /// parameters) falls below this somewhere doubles back on itself.
@@ -743,7 +759,10 @@ fn integrate_adaptive(
     let (left, right) = (gl5(f, a, m), gl5(f, m, b));
     let halves = left + right;
     // relative to the integral or to the interval (|f| is about 1 for a chord-length spline)
-    if depth == 0 || (halves - whole).abs() <= rel_tol * halves.abs().max(b - a) {
+    if depth == 0
+        || !halves.is_finite()
+        || (halves - whole).abs() <= rel_tol * halves.abs().max(b - a)
+    {
         return halves;
     }
     integrate_adaptive(f, a, m, left, rel_tol, depth - 1)
@@ -931,6 +950,15 @@ impl Spline {
                         index,
                         axis: *axis,
                         value,
+                    });
+                }
+                if value.abs() > MAX_COORDINATE_M {
+                    return Err(Error::WaypointTooFar {
+                        route: rid(),
+                        index,
+                        axis: *axis,
+                        value,
+                        max_m: MAX_COORDINATE_M,
                     });
                 }
             }

@@ -452,6 +452,7 @@ impl SettingsSpec {
             settings.headwind_mps = w;
         }
         settings.step_m = self.step_m.unwrap_or(DEFAULT_STEP_M);
+        settings.validate()?;
         Ok(settings)
     }
 
@@ -988,7 +989,9 @@ pub struct LineRoutes {
     line_no: usize,
     index: usize,
     pairs: Option<Vec<(String, String)>>,
-    buf: String,
+    /// 0 while lines remain; then 1 + the next station pair to emit.
+    pairs_next: usize,
+    buf: Vec<u8>,
 }
 
 impl LineRoutes {
@@ -1053,7 +1056,8 @@ impl LineRoutes {
             line_no: 0,
             index: 0,
             pairs,
-            buf: String::new(),
+            pairs_next: 0,
+            buf: Vec::new(),
         })
     }
 
@@ -1065,25 +1069,22 @@ impl LineRoutes {
     ) -> Result<Vec<std::result::Result<Route, (String, Error)>>> {
         use std::io::BufRead;
         let mut out = Vec::with_capacity(max.min(65_536));
-        while out.len() < max {
+        while out.len() < max && self.pairs_next == 0 {
             self.buf.clear();
             let read = self
                 .reader
-                .read_line(&mut self.buf)
+                .read_until(b'\n', &mut self.buf)
                 .map_err(|e| Error::Io {
                     path: self.path.clone(),
                     reason: format!("line {}: {e}", self.line_no + 1),
                 })?;
             if read == 0 {
+                // the lines are done; the station pairs of the config's network follow
+                self.pairs_next = 1;
                 break;
             }
             self.line_no += 1;
-            let line = self.buf.trim();
-            if line.is_empty() {
-                continue;
-            }
             let index = self.index;
-            self.index += 1;
             let fail = |reason: String| {
                 let id = format!("#{index}");
                 Err((
@@ -1095,6 +1096,18 @@ impl LineRoutes {
                     },
                 ))
             };
+            let line = match std::str::from_utf8(&self.buf) {
+                Ok(text) => text.trim(),
+                Err(e) => {
+                    self.index += 1;
+                    out.push(fail(format!("line {}: not UTF-8 text ({e})", self.line_no)));
+                    continue;
+                }
+            };
+            if line.is_empty() {
+                continue;
+            }
+            self.index += 1;
             let route = match serde_json::from_str::<Value>(line) {
                 Ok(v) if v.is_object() => {
                     let id = v
@@ -1111,14 +1124,14 @@ impl LineRoutes {
             };
             out.push(route);
         }
-        if out.len() < max
-            && let (Some(net), Some(pairs)) = (&self.network, self.pairs.take())
-        {
-            // the station pairs of the config's network follow the lines
-            for (a, b) in pairs {
+        if let (Some(net), Some(pairs)) = (&self.network, &self.pairs) {
+            // the station pairs, a chunk at a time like the lines
+            while out.len() < max && self.pairs_next > 0 && self.pairs_next <= pairs.len() {
+                let (a, b) = &pairs[self.pairs_next - 1];
                 let index = self.index;
                 self.index += 1;
-                out.push(pair_route(net, &a, &b, index));
+                self.pairs_next += 1;
+                out.push(pair_route(net, a, b, index));
             }
         }
         Ok(out)

@@ -412,6 +412,24 @@ pub fn evaluate(
         },
         sample_count: n + 1,
     };
+    for (field, value) in [
+        ("time_s", summary.time_s),
+        ("energy_net_j", summary.energy_net_j),
+        ("energy_motoring_j", summary.energy_motoring_j),
+        ("energy_braking_j", summary.energy_braking_j),
+        ("energy_aero_j", summary.energy_aero_j),
+        ("energy_grade_j", summary.energy_grade_j),
+        ("peak_power_w", summary.peak_power_w),
+        ("mean_power_w", summary.mean_power_w),
+    ] {
+        if !value.is_finite() {
+            return Err(Error::NonFiniteResult {
+                route: route(),
+                field,
+                value,
+            });
+        }
+    }
     Ok(Evaluation { summary, trace })
 }
 

@@ -10,14 +10,11 @@ use crate::convert::{failure_dict, summary_dict};
 use crate::error::{input, to_py};
 use crate::geometry::Route;
 use crate::loss_map::LossMap;
-use crate::power::settings;
+use crate::power::checked_settings;
 use crate::vehicle::{Limits, Vehicle};
 
 fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| input(format!("threads: {e}")))
+    batch::thread_pool(threads).map_err(input)
 }
 
 fn outcomes_to_list<'py>(py: Python<'py>, outcomes: &[Outcome]) -> PyResult<Bound<'py, PyList>> {
@@ -49,7 +46,7 @@ pub fn evaluate_many<'py>(
     step_m: f64,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let s = settings(vehicle, loss_map, limits, headwind_mps, step_m);
+    let s = checked_settings(vehicle, loss_map, limits, headwind_mps, step_m)?;
     let routes: Vec<_> = routes.iter().map(|r| Ok(r.0.clone())).collect();
     let pool = pool(threads)?;
     let outcomes = py.detach(|| pool.install(|| batch::evaluate_all(&routes, &s, false)));
@@ -79,6 +76,7 @@ pub fn evaluate_file<'py>(
     if let Some(w) = headwind_mps {
         parsed.settings.headwind_mps = w;
     }
+    parsed.settings.validate().map_err(to_py)?;
     let pool = pool(threads)?;
     let outcomes =
         py.detach(|| pool.install(|| batch::evaluate_all(&parsed.routes, &parsed.settings, false)));

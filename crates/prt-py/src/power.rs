@@ -36,6 +36,19 @@ pub fn settings(
     s
 }
 
+/// [`settings`], checked once for the whole call.
+pub fn checked_settings(
+    vehicle: Option<&Vehicle>,
+    loss_map: Option<&LossMap>,
+    limits: Option<&Limits>,
+    headwind_mps: f64,
+    step_m: f64,
+) -> PyResult<Settings> {
+    let s = settings(vehicle, loss_map, limits, headwind_mps, step_m);
+    s.validate().map_err(to_py)?;
+    Ok(s)
+}
+
 /// One route's result: ``summary`` (a dict of SI figures) and ``trace``
 /// (a dict of per-sample numpy arrays, or None when not asked for).
 #[pyclass(frozen, module = "prt_energy", name = "Result")]

@@ -238,11 +238,22 @@ pub fn run(args: EvalArgs) -> Result<u8> {
         }
         settings.headwind_mps = wind;
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .context("cannot start the worker threads")?;
+    if let Err(e) = settings.validate() {
+        eprintln!("error: {e}");
+        return Ok(EXIT_UNUSABLE);
+    }
+    let pool = match batch::thread_pool(args.threads) {
+        Ok(pool) => pool,
+        Err(e) => {
+            eprintln!("error: --threads: {e}");
+            return Ok(EXIT_UNUSABLE);
+        }
+    };
     let with_trace = args.traces.is_some() || args.mcap.is_some();
+    if let Err(e) = check_outputs(&args, total) {
+        eprintln!("error: {e}");
+        return Ok(EXIT_UNUSABLE);
+    }
     let mut sinks = Sinks::open(&args)?;
     let mut stats = TableStats::default();
     let mut first_index = 0usize;
@@ -268,7 +279,7 @@ pub fn run(args: EvalArgs) -> Result<u8> {
             let records: Vec<Record> = outcomes.iter().map(Record::from_outcome).collect();
             for (o, r) in outcomes.iter().zip(&records) {
                 if !r.ok() {
-                    eprintln!("route {:?} (#{}): {}", o.route_id, o.index, r.error);
+                    eprintln!("{}", format::error_line(&o.route_id, o.index, &r.error));
                 }
                 stats.add(r);
             }
@@ -283,21 +294,79 @@ pub fn run(args: EvalArgs) -> Result<u8> {
     }
     sinks.finish()?;
     if !args.quiet {
-        let mut stdout = std::io::stdout().lock();
-        stdout.write_all(stats.render().as_bytes())?;
-        stdout.flush()?;
+        // an output on standard output keeps it to itself: the table goes to stderr then
+        if [&args.csv, &args.json]
+            .iter()
+            .any(|p| p.as_deref() == Some(Path::new("-")))
+        {
+            eprint!("{}", stats.render());
+        } else {
+            let mut stdout = std::io::stdout().lock();
+            stdout.write_all(stats.render().as_bytes())?;
+            stdout.flush()?;
+        }
     }
     Ok(if stats.all_ok() { 0 } else { EXIT_ROUTE_FAILED })
 }
+
+/// Refuses outputs that would collide: two flags naming one file, two on
+/// standard output, MCAP on standard output (it must seek), or more routes
+/// than an MCAP file has channels for.
+fn check_outputs(args: &EvalArgs, total: Option<u64>) -> Result<(), String> {
+    let named: Vec<(&str, &PathBuf)> = [
+        ("--csv", &args.csv),
+        ("--json", &args.json),
+        ("--mcap", &args.mcap),
+    ]
+    .into_iter()
+    .filter_map(|(flag, p)| p.as_ref().map(|p| (flag, p)))
+    .collect();
+    if args.mcap.as_deref() == Some(Path::new("-")) {
+        return Err("--mcap needs a file (MCAP is written with seeks), not standard output".into());
+    }
+    let key = |p: &Path| {
+        let parent = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::canonicalize(parent)
+            .unwrap_or_else(|_| parent.to_owned())
+            .join(p.file_name().unwrap_or_default())
+    };
+    for (i, (fa, pa)) in named.iter().enumerate() {
+        for (fb, pb) in &named[i + 1..] {
+            if pa == pb || (pa.as_path() != Path::new("-") && key(pa) == key(pb)) {
+                return Err(format!(
+                    "{fa} and {fb} both name {}; give each output its own file",
+                    pa.display()
+                ));
+            }
+        }
+    }
+    if args.mcap.is_some()
+        && let Some(n) = total
+        && n > MCAP_MAX_ROUTES
+    {
+        return Err(format!(
+            "--mcap holds at most {MCAP_MAX_ROUTES} routes (one channel each), this batch has {n}; split it"
+        ));
+    }
+    Ok(())
+}
+
+/// An MCAP file has 16-bit channel ids.
+const MCAP_MAX_ROUTES: u64 = 65_535;
 
 fn write_traces(dir: &Path, used: &mut HashSet<String>, outcomes: &[Outcome]) -> Result<()> {
     for o in outcomes {
         let Ok(eval) = &o.result else { continue };
         let Some(trace) = &eval.trace else { continue };
-        let mut stem = format::trace_file_stem(&o.route_id);
-        if !used.insert(stem.clone()) {
-            stem = format!("{stem}-{}", o.index);
-            used.insert(stem.clone());
+        let base = format::trace_file_stem(&o.route_id);
+        let mut stem = base.clone();
+        let mut k = 1;
+        while !used.insert(stem.clone()) {
+            k += 1;
+            stem = format!("{base}-{k}");
         }
         write_atomically(&dir.join(format!("{stem}.csv")), |w| {
             let mut csv = csv::Writer::from_writer(w);
