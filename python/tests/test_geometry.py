@@ -70,3 +70,11 @@ def test_json_round_trip():
     assert pe.evaluate(back, trace=False).summary == pe.evaluate(r, trace=False).summary
     assert pe.Route.from_json(json.loads(r.to_json())).id == r.id
     assert repr(r).startswith("Route(")
+
+
+def test_numpy_scalars_and_nan_in_elements():
+    r = pe.Route.from_elements([{"type": "line", "length_m": np.int64(50)}, {"type": "arc", "length_m": np.float32(10.0),
+                                 "radius_m": np.float64(20), "direction": "left"}], id="np")
+    assert pe.evaluate(r, trace=False).summary["length_m"] == pytest.approx(60.0)
+    with pytest.raises(pe.InputError, match="NaN or infinite"):
+        pe.Route.from_elements([{"type": "line", "length_m": float("nan")}])

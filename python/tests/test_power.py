@@ -122,3 +122,16 @@ def test_help_reads_well():
     for obj in (pe.evaluate, pe.evaluate_many, pe.evaluate_file, pe.power_breakdown, pe.synth_routes, pe.Route, pe.Route.from_waypoints,
                 pe.Route.from_elements, pe.Vehicle, pe.Limits, pe.LossMap, pe.LossMap.from_csv, pe.Result, pe.InputError, pe.OutsideLossMapError):
         assert obj.__doc__ and len(obj.__doc__.strip()) > 20, obj
+
+
+def test_trace_is_built_once_and_settings_checked_once():
+    res = pe.evaluate(pe.Route.from_elements([{"type": "line", "length_m": 100}]))
+    assert res.trace is res.trace
+    with pytest.raises(pe.InputError, match="headwind_mps = NaN must be finite"):
+        pe.evaluate_many([pe.Route.from_elements([{"type": "line", "length_m": 100}])], headwind_mps=float("nan"))
+    with pytest.raises(pe.InputError, match="step_m = -1 must be finite and positive"):
+        pe.evaluate_many([pe.Route.from_elements([{"type": "line", "length_m": 100}])], step_m=-1)
+    with pytest.raises(pe.InputError, match="threads = 100000: at most"):
+        pe.evaluate_many([], threads=100000)
+    with pytest.raises(pe.InputError, match="speed_mps: None is not a number"):
+        pe.power_breakdown(None, 0.0, 0.0)  # type: ignore[arg-type]

@@ -42,9 +42,27 @@ use crate::vehicle::{Vehicle, VehiclePatch};
 /// (with an optional `"preset"` key naming another base).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
+#[serde(try_from = "Value")]
 pub enum VehicleSpec {
     Preset(String),
     Fields(VehicleFields),
+}
+
+// Read by hand rather than as an untagged enum, whose only message is
+// "data did not match any variant": a typo in a field must be named.
+impl TryFrom<Value> for VehicleSpec {
+    type Error = String;
+    fn try_from(v: Value) -> std::result::Result<Self, String> {
+        match v {
+            Value::String(name) => Ok(VehicleSpec::Preset(name)),
+            Value::Object(_) => serde_json::from_value(v)
+                .map(VehicleSpec::Fields)
+                .map_err(|e| format!("vehicle: {e}")),
+            other => Err(format!(
+                "vehicle: expected a preset name or an object of vehicle fields, found {other}"
+            )),
+        }
+    }
 }
 
 /// A vehicle object: the fields of [`Vehicle`], each optional, and a base preset.
@@ -519,9 +537,29 @@ pub struct StationSpec {
 /// Which station pairs become routes: `"all"` (every ordered pair) or a list.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
+#[serde(try_from = "Value")]
 pub enum StationPairs {
     All(String),
     List(Vec<[String; 2]>),
+}
+
+impl TryFrom<Value> for StationPairs {
+    type Error = String;
+    fn try_from(v: Value) -> std::result::Result<Self, String> {
+        match v {
+            Value::String(word) => Ok(StationPairs::All(word)),
+            Value::Array(_) => serde_json::from_value(v)
+                .map(StationPairs::List)
+                .map_err(|e| {
+                    format!(
+                        "station_pairs: expected \"all\" or a list of [from, to] station ids ({e})"
+                    )
+                }),
+            other => Err(format!(
+                "station_pairs: expected \"all\" or a list of [from, to] station ids, found {other}"
+            )),
+        }
+    }
 }
 
 /// A whole input file. Every key is optional but `routes` or `links`; a
@@ -1299,6 +1337,17 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert_eq!(err, "unknown vehicle preset \"tesla\"; known: eco-mobility");
+        let err = parse(r#"{"vehicle": {"mas_kg": 1}, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("vehicle: unknown field `mas_kg`"), "{err}");
+        let err = parse(r#"{"vehicle": 7, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("vehicle: expected a preset name or an object of vehicle fields, found 7"),
+            "{err}"
+        );
         let err = parse(r#"{"vehicles": []}"#).unwrap_err().to_string();
         assert!(err.contains("unknown field `vehicles`"), "{err}");
     }

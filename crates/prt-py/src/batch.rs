@@ -17,6 +17,29 @@ fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
     batch::thread_pool(threads).map_err(input)
 }
 
+/// Routes per chunk between checks for Ctrl-C.
+const CHUNK_ROUTES: usize = 256;
+
+/// Evaluates in chunks with the GIL released, checking between chunks for a
+/// KeyboardInterrupt (or any pending signal handler's exception).
+fn run_interruptible(
+    py: Python<'_>,
+    pool: &rayon::ThreadPool,
+    routes: &[std::result::Result<prt_core::Route, (String, prt_core::Error)>],
+    settings: &prt_core::batch::Settings,
+) -> PyResult<Vec<Outcome>> {
+    let mut out = Vec::with_capacity(routes.len());
+    for (k, chunk) in routes.chunks(CHUNK_ROUTES).enumerate() {
+        let mut part = py.detach(|| pool.install(|| batch::evaluate_all(chunk, settings, false)));
+        for o in &mut part {
+            o.index += k * CHUNK_ROUTES;
+        }
+        out.extend(part);
+        py.check_signals()?;
+    }
+    Ok(out)
+}
+
 fn outcomes_to_list<'py>(py: Python<'py>, outcomes: &[Outcome]) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
     for o in outcomes {
@@ -49,7 +72,7 @@ pub fn evaluate_many<'py>(
     let s = checked_settings(vehicle, loss_map, limits, headwind_mps, step_m)?;
     let routes: Vec<_> = routes.iter().map(|r| Ok(r.0.clone())).collect();
     let pool = pool(threads)?;
-    let outcomes = py.detach(|| pool.install(|| batch::evaluate_all(&routes, &s, false)));
+    let outcomes = run_interruptible(py, &pool, &routes, &s)?;
     outcomes_to_list(py, &outcomes)
 }
 

@@ -13,6 +13,9 @@ pub fn f64_array<'py>(
     obj: &Bound<'py, PyAny>,
     name: &str,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if obj.is_none() {
+        return Err(input(format!("{name}: None is not a number")));
+    }
     let np = py.import("numpy")?;
     let kwargs = pyo3::types::PyDict::new(py);
     kwargs.set_item("dtype", "float64")?;
@@ -52,11 +55,20 @@ pub fn points(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>>
 /// A Python object (dict, list, …) as JSON, through the json module, so the
 /// core's serde types (and their messages on unknown keys) read it.
 pub fn to_json(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<serde_json::Value> {
+    // numpy scalars (np.int64, np.float32) are not JSON: pass them as floats
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("default", py.get_type::<pyo3::types::PyFloat>())?;
+    kwargs.set_item("allow_nan", false)?;
     let text: String = py
         .import("json")?
         .getattr("dumps")?
-        .call1((obj,))
-        .map_err(|e| input(format!("{what}: not JSON-like ({})", e.value(py))))?
+        .call((obj,), Some(&kwargs))
+        .map_err(|e| {
+            input(format!(
+                "{what}: holds a NaN or infinite number, or a value that is not JSON ({})",
+                e.value(py)
+            ))
+        })?
         .extract()?;
     serde_json::from_str(&text).map_err(|e| input(format!("{what}: {e}")))
 }

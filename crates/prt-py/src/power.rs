@@ -52,7 +52,7 @@ pub fn checked_settings(
 /// One route's result: ``summary`` (a dict of SI figures) and ``trace``
 /// (a dict of per-sample numpy arrays, or None when not asked for).
 #[pyclass(frozen, module = "prt_energy", name = "Result")]
-pub struct RouteResult(pub Evaluation);
+pub struct RouteResult(pub Evaluation, std::sync::OnceLock<Py<PyDict>>);
 
 #[pymethods]
 impl RouteResult {
@@ -71,7 +71,15 @@ impl RouteResult {
     /// evaluated with ``trace=False``.
     #[getter]
     fn trace<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.0.trace.as_ref().map(|t| trace_dict(py, t)).transpose()
+        let Some(t) = self.0.trace.as_ref() else {
+            return Ok(None);
+        };
+        // built once: the arrays are copied out of the core on first access only
+        if self.1.get().is_none() {
+            let dict = trace_dict(py, t)?.unbind();
+            let _ = self.1.set(dict);
+        }
+        Ok(self.1.get().map(|d| d.bind(py).clone()))
     }
 
     fn __repr__(&self) -> String {
@@ -102,12 +110,12 @@ pub fn evaluate(
     step_m: f64,
     trace: bool,
 ) -> PyResult<RouteResult> {
-    let s = settings(vehicle, loss_map, limits, headwind_mps, step_m);
+    let s = checked_settings(vehicle, loss_map, limits, headwind_mps, step_m)?;
     let r = &route.0;
     let eval = py
         .detach(|| prt_core::evaluate_route(r, &s, &Driving::MinimumTime, trace))
         .map_err(to_py)?;
-    Ok(RouteResult(eval))
+    Ok(RouteResult(eval, std::sync::OnceLock::new()))
 }
 
 /// The power breakdown of vehicle states, for simulators that move vehicles
