@@ -259,6 +259,13 @@ impl<'a> YawWindow<'a> {
     }
 }
 
+/// The larger of two numbers that are not NaN (the loop's values are checked
+/// finite first): a plain compare, cheaper than the NaN-aware `f64::max`.
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
 /// Powers and energies of a track driven with a profile.
 pub fn evaluate(
     track: &Track,
@@ -320,7 +327,7 @@ pub fn evaluate(
         (f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
     let mut e_kin0 = kinetic(0);
     for i in 0..=n {
-        max_lat = max_lat.max(v[i] * v[i] * track.limit_curvature_per_m[i]);
+        max_lat = fmax(max_lat, v[i] * v[i] * track.limit_curvature_per_m[i]);
         if i == n {
             break;
         }
@@ -329,8 +336,8 @@ pub fn evaluate(
         let vm = 0.5 * (v0 + v1);
         let s_mid = 0.5 * (track.s_m[i] + track.s_m[i + 1]);
         let accel = (v1 * v1 - v0 * v0) / (2.0 * ds);
-        max_acc = max_acc.max(accel);
-        max_dec = max_dec.max(-accel);
+        max_acc = fmax(max_acc, accel);
+        max_dec = fmax(max_dec, -accel);
 
         let e_kin1 = kinetic(i + 1);
         let d_kin = e_kin1 - e_kin0;
@@ -363,10 +370,13 @@ pub fn evaluate(
         let grade = (track.z_m[i + 1] - track.z_m[i]) / ds;
         let p_grade = grade_power_w(vehicle, grade, vm);
         let p_total = p_kin + p_aero + p_loss + p_grade;
-        peak = peak.max(p_total);
+        peak = fmax(peak, p_total);
         e[0] += p_total * dt;
-        e[1] += p_total.max(0.0) * dt;
-        e[2] += p_total.min(0.0) * dt;
+        if p_total > 0.0 {
+            e[1] += p_total * dt;
+        } else {
+            e[2] += p_total * dt;
+        }
         e[3] += d_kin;
         e[4] += p_aero * dt;
         e[5] += p_loss * dt;

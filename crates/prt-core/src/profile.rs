@@ -110,10 +110,10 @@ pub fn minimum_time(track: &Track, limits: &Limits) -> Result<Profile> {
     u[0] = 0.0;
     u[n] = 0.0;
     for i in 0..n {
-        u[i + 1] = u[i + 1].min(u[i] + up);
+        u[i + 1] = min(u[i + 1], u[i] + up);
     }
     for i in (0..n).rev() {
-        u[i] = u[i].min(u[i + 1] + down);
+        u[i] = min(u[i], u[i + 1] + down);
     }
     // v² to v in place
     for x in &mut u {
@@ -122,6 +122,13 @@ pub fn minimum_time(track: &Track, limits: &Limits) -> Result<Profile> {
     let speed_mps = u;
     let time_s = arrival_times(track, &speed_mps)?;
     Ok(Profile { speed_mps, time_s })
+}
+
+/// The smaller of two numbers that are not NaN: a plain compare, which the
+/// passes' dependency chains run faster than the NaN-aware `f64::min`.
+#[inline(always)]
+fn min(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
 }
 
 /// Cumulative times for speeds at the samples: 2 ds / (v[i] + v[i+1]) per segment.
