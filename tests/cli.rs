@@ -707,3 +707,33 @@ fn hostile_numbers_fail_only_their_route() {
     assert!(err.contains("line 2: not UTF-8 text"), "{err}");
     assert!(out.contains("total: 3 routes, 2 ok, 1 failed"), "{out}");
 }
+
+#[test]
+fn oversized_and_deeply_nested_inputs_are_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    // 100,000 levels of nesting: serde_json's recursion limit, not a stack overflow
+    let deep = write(
+        dir.path(),
+        "deep.json",
+        &format!(
+            "{{\"routes\": [{}{}]}}",
+            "[".repeat(100_000),
+            "]".repeat(100_000)
+        ),
+    );
+    let (code, _, err) = run(bin().arg("eval").arg(&deep));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("recursion limit exceeded"), "{err}");
+    // a 300 MB JSON file (sparse, so the test writes nothing) is refused before it is read
+    let big = dir.path().join("big.json");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(300_000_000)
+        .unwrap();
+    let (code, _, err) = run(bin().arg("eval").arg(&big));
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("is 300 MB; a JSON input is read whole, so above 256 MB give JSON Lines"),
+        "{err}"
+    );
+}

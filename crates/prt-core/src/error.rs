@@ -137,6 +137,13 @@ pub enum Error {
         kink_deg: f64,
     },
 
+    #[error("{route}: {count} waypoints given, at most {max} are accepted")]
+    TooManyWaypoints {
+        route: RouteId,
+        count: usize,
+        max: usize,
+    },
+
     #[error("{route}: waypoint {index} has {axis} = {value:e} m, beyond the ±{max_m:e} m accepted")]
     WaypointTooFar {
         route: RouteId,

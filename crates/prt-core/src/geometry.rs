@@ -700,6 +700,10 @@ fn segment_count(route: &str, length_m: f64, step_m: f64) -> Result<usize> {
 /// precision a 0.1 m step needs).
 pub const MAX_COORDINATE_M: f64 = 1e8;
 
+/// The most waypoints in one route: a spline through more would take
+/// gigabytes; at 1 m spacing this is 1000 km, the longest route accepted.
+pub const MAX_WAYPOINTS: usize = 1_000_000;
+
 /// The longest route accepted, m: longer than any guideway between two stops,
 /// and short enough that sampling it stays within memory.
 pub const MAX_LENGTH_M: f64 = 1_000_000.0;
@@ -940,6 +944,13 @@ impl Spline {
             return Err(Error::TooFewWaypoints {
                 route: rid(),
                 count: points.len(),
+            });
+        }
+        if points.len() > MAX_WAYPOINTS {
+            return Err(Error::TooManyWaypoints {
+                route: rid(),
+                count: points.len(),
+                max: MAX_WAYPOINTS,
             });
         }
         for (index, p) in points.iter().enumerate() {
@@ -1418,6 +1429,19 @@ mod tests {
         }
         // 1e-7 of a step is 10 nm: the next terms of the chord series, not misplacement
         assert!(worst < 1e-7, "worst spacing error {worst}");
+    }
+
+    #[test]
+    fn too_many_waypoints_are_refused_before_any_work() {
+        let points: Vec<[f64; 3]> = (0..=MAX_WAYPOINTS).map(|k| [k as f64, 0.0, 0.0]).collect();
+        let err = Route::from_waypoints("many", points)
+            .sample(1.0)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            err,
+            "route \"many\": 1000001 waypoints given, at most 1000000 are accepted"
+        );
     }
 
     #[test]

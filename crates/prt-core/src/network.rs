@@ -1010,6 +1010,13 @@ impl Input {
     }
 }
 
+/// The largest JSON (not JSON Lines) input read, bytes: it is read whole,
+/// and its parsed form takes several times its size.
+pub const MAX_JSON_BYTES: u64 = 256_000_000;
+
+/// The longest JSON Lines line read, bytes (a route of about a million waypoints).
+pub const MAX_LINE_BYTES: u64 = 64 << 20;
+
 /// Whether a path names JSON Lines input (one route object per line): `.jsonl` or `.ndjson`.
 pub fn is_json_lines(path: &Path) -> bool {
     path.extension()
@@ -1105,17 +1112,34 @@ impl LineRoutes {
         &mut self,
         max: usize,
     ) -> Result<Vec<std::result::Result<Route, (String, Error)>>> {
-        use std::io::BufRead;
+        use std::io::{BufRead, Read};
         let mut out = Vec::with_capacity(max.min(65_536));
         while out.len() < max && self.pairs_next == 0 {
             self.buf.clear();
-            let read = self
-                .reader
+            let io = |e: std::io::Error, line: usize| Error::Io {
+                path: self.path.clone(),
+                reason: format!("line {line}: {e}"),
+            };
+            // at most MAX_LINE_BYTES of one line in memory; the rest of a longer one is skipped
+            let read = (&mut self.reader)
+                .take(MAX_LINE_BYTES + 1)
                 .read_until(b'\n', &mut self.buf)
-                .map_err(|e| Error::Io {
-                    path: self.path.clone(),
-                    reason: format!("line {}: {e}", self.line_no + 1),
-                })?;
+                .map_err(|e| io(e, self.line_no + 1))?;
+            let too_long =
+                self.buf.len() as u64 > MAX_LINE_BYTES && self.buf.last() != Some(&b'\n');
+            if too_long {
+                let mut rest = Vec::new();
+                loop {
+                    rest.clear();
+                    let n = (&mut self.reader)
+                        .take(1 << 20)
+                        .read_until(b'\n', &mut rest)
+                        .map_err(|e| io(e, self.line_no + 1))?;
+                    if n == 0 || rest.last() == Some(&b'\n') {
+                        break;
+                    }
+                }
+            }
             if read == 0 {
                 // the lines are done; the station pairs of the config's network follow
                 self.pairs_next = 1;
@@ -1134,6 +1158,15 @@ impl LineRoutes {
                     },
                 ))
             };
+            if too_long {
+                self.index += 1;
+                out.push(fail(format!(
+                    "line {} is longer than {} MiB",
+                    self.line_no,
+                    MAX_LINE_BYTES >> 20
+                )));
+                continue;
+            }
             let line = match std::str::from_utf8(&self.buf) {
                 Ok(text) => text.trim(),
                 Err(e) => {
@@ -1212,6 +1245,16 @@ fn read_text(path: &Path) -> Result<String> {
         return Err(Error::Io {
             path: path.to_owned(),
             reason: "is a directory, not a file".into(),
+        });
+    }
+    if meta.len() > MAX_JSON_BYTES {
+        return Err(Error::Io {
+            path: path.to_owned(),
+            reason: format!(
+                "is {} MB; a JSON input is read whole, so above {} MB give JSON Lines (.jsonl, one route per line), which is streamed",
+                meta.len() / 1_000_000,
+                MAX_JSON_BYTES / 1_000_000
+            ),
         });
     }
     std::fs::read_to_string(path).map_err(|e| Error::Io {
