@@ -324,6 +324,19 @@ impl Route {
     }
 }
 
+/// `x` held to [0, hi] (hi ≥ 0): two compares, where `f64::clamp` also
+/// checks its bounds on every call in the sampling loops.
+#[inline(always)]
+fn within(x: f64, hi: f64) -> f64 {
+    if x < 0.0 {
+        0.0
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
 /// Where a link begins and ends, and its length.
 pub fn link_ends(link: &Link) -> Result<([f64; 3], [f64; 3], f64)> {
     let p = Prepared::new(&RouteId::link(&link.id), &link.geometry)?;
@@ -395,6 +408,23 @@ impl Want {
     };
 }
 
+/// Where evaluated points go. A trait with an always-inlined method rather
+/// than a closure: the sampling loop's sink is large, and as a closure it
+/// was called, not inlined, once per grid point.
+trait Sink {
+    fn take(&mut self, p: Point);
+}
+
+/// Keeps the last point (for single evaluations).
+struct Last(Point);
+
+impl Sink for Last {
+    #[inline(always)]
+    fn take(&mut self, p: Point) {
+        self.0 = p;
+    }
+}
+
 /// A centerline ready to evaluate.
 enum Prepared {
     Alignment(Alignment),
@@ -425,7 +455,7 @@ impl Prepared {
         }
     }
 
-    fn eval(&self, s: &[f64], want: Want, emit: &mut impl FnMut(Point)) {
+    fn eval(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
         match self {
             Prepared::Alignment(a) => a.eval(s, want, emit),
             Prepared::Spline(sp) => sp.eval(s, want, emit),
@@ -450,9 +480,78 @@ impl Prepared {
     }
 
     fn point_at(&self, s: f64) -> Point {
-        let mut out = Point::default();
-        self.eval(&[s], Want::ONE, &mut |p| out = p);
-        out
+        let mut out = Last(Point::default());
+        self.eval(&[s], Want::ONE, &mut out);
+        out.0
+    }
+}
+
+/// The track being built from the points of [`sample_parts`], in grid order:
+/// samples (even grid indices) and segment middles (odd).
+struct TrackBuilder {
+    t: Track,
+    limit: Vec<f64>,
+    seg_max: Vec<f64>,
+    /// |κ| just after the last sample, and at the last middle.
+    prev_right: f64,
+    mid_abs: f64,
+    non_finite: Option<usize>,
+    /// The grid index of the next point, and of the part's first.
+    kk: usize,
+    k_first: usize,
+    /// The curvature before a joint on the part's first point.
+    joint_left: Option<f64>,
+    /// Added to the part's headings.
+    offset: f64,
+    positions: bool,
+    half: f64,
+    n: usize,
+    length_m: f64,
+}
+
+impl Sink for TrackBuilder {
+    #[inline(always)]
+    fn take(&mut self, mut q: Point) {
+        let kk = self.kk;
+        self.kk += 1;
+        if kk == self.k_first
+            && let Some(left) = self.joint_left
+        {
+            q.left_curvature = left;
+        }
+        if !q.curvature.is_finite() && self.non_finite.is_none() {
+            self.non_finite = Some(kk);
+        }
+        let t = &mut self.t;
+        if kk % 2 == 1 {
+            t.segment_curvature_per_m.push(q.curvature);
+            self.mid_abs = q.curvature.abs();
+            return;
+        }
+        t.s_m.push(if kk == 2 * self.n {
+            self.length_m
+        } else {
+            kk as f64 * self.half
+        });
+        if self.positions {
+            t.x_m.push(q.x);
+            t.y_m.push(q.y);
+        }
+        t.z_m.push(q.z);
+        t.heading_rad.push(q.heading + self.offset);
+        t.curvature_per_m.push(q.curvature);
+        t.grade.push(q.grade);
+        let (right, left) = (q.curvature.abs(), q.left_curvature.abs());
+        self.limit.push(if left > right { left } else { right });
+        if kk > 0 {
+            let m = if self.mid_abs > self.prev_right {
+                self.mid_abs
+            } else {
+                self.prev_right
+            };
+            self.seg_max.push(if left > m { left } else { m });
+        }
+        self.prev_right = right;
     }
 }
 
@@ -472,7 +571,7 @@ fn sample_parts(
     let lengths: Vec<f64> = parts.iter().map(|(p, _)| p.length_m()).collect();
     let length_m: f64 = lengths.iter().sum();
     let n = segment_count(route, length_m, step_m)?;
-    let mut t = Track::with_capacity(route, length_m, n);
+    let t = Track::with_capacity(route, length_m, n);
     let half = t.step_m / 2.0;
     let grid = |k: usize| {
         if k == 2 * n {
@@ -488,14 +587,24 @@ fn sample_parts(
     // continuous the samples' own values stand, which keeps the profile second
     // order in the step. Each segment's largest |κ| (ends, middle, joints
     // inside) is kept for the loss map's range check.
-    let mut limit: Vec<f64> = Vec::with_capacity(n + 1);
-    let mut seg_max: Vec<f64> = Vec::with_capacity(n);
-    let (mut prev_right, mut mid_abs) = (0.0f64, 0.0f64);
-    let mut non_finite: Option<usize> = None;
+    let mut b = TrackBuilder {
+        t,
+        limit: Vec::with_capacity(n + 1),
+        seg_max: Vec::with_capacity(n),
+        prev_right: 0.0,
+        mid_abs: 0.0,
+        non_finite: None,
+        kk: 0,
+        k_first: 0,
+        joint_left: None,
+        offset: 0.0,
+        positions,
+        half,
+        n,
+        length_m,
+    };
     let mut local = Vec::new();
     let (mut k, mut start) = (0usize, 0.0f64);
-    // what makes each part's headings continue the previous part's (which had its own)
-    let mut offset = 0.0f64;
     for (p, (part, max_speed)) in parts.iter().enumerate() {
         let end = start + lengths[p];
         let last = p + 1 == parts.len();
@@ -506,52 +615,25 @@ fn sample_parts(
             sample_parity: k % 2,
         };
         while k <= 2 * n && (last || grid(k) < end - joint_tol) {
-            local.push((grid(k) - start).clamp(0.0, lengths[p]));
+            local.push(within(grid(k) - start, lengths[p]));
             k += 1;
         }
         // continuous heading across the joint, and its other side's curvature
-        let mut joint_left = None;
+        b.joint_left = None;
         if p > 0 {
             let before = parts[p - 1].0.point_at(lengths[p - 1]);
             let raw = part.point_at(0.0).heading;
-            offset = unwrap_angle(before.heading + offset, raw) - raw;
+            // what makes this part's headings continue the previous part's (which had its own)
+            b.offset = unwrap_angle(before.heading + b.offset, raw) - raw;
             if local.first().is_some_and(|&u| u <= joint_tol) {
-                joint_left = Some(before.curvature);
+                b.joint_left = Some(before.curvature);
             }
         }
-        let mut kk = k_first;
-        part.eval(&local, want, &mut |mut q: Point| {
-            if kk == k_first
-                && let Some(left) = joint_left
-            {
-                q.left_curvature = left;
-            }
-            if !q.curvature.is_finite() && non_finite.is_none() {
-                non_finite = Some(kk);
-            }
-            if kk % 2 == 1 {
-                t.segment_curvature_per_m.push(q.curvature);
-                mid_abs = q.curvature.abs();
-            } else {
-                t.s_m.push(grid(kk));
-                if positions {
-                    t.x_m.push(q.x);
-                    t.y_m.push(q.y);
-                }
-                t.z_m.push(q.z);
-                t.heading_rad.push(q.heading + offset);
-                t.curvature_per_m.push(q.curvature);
-                t.grade.push(q.grade);
-                limit.push(q.curvature.abs().max(q.left_curvature.abs()));
-                if kk > 0 {
-                    seg_max.push(prev_right.max(mid_abs).max(q.left_curvature.abs()));
-                }
-                prev_right = q.curvature.abs();
-            }
-            kk += 1;
-        });
+        b.k_first = k_first;
+        b.kk = k_first;
+        part.eval(&local, want, &mut b);
         if let Some(v) = max_speed {
-            t.speed_zones.push(SpeedZone {
+            b.t.speed_zones.push(SpeedZone {
                 start_m: start,
                 end_m: end,
                 max_speed_mps: *v,
@@ -559,6 +641,13 @@ fn sample_parts(
         }
         start = end;
     }
+    let TrackBuilder {
+        mut t,
+        mut limit,
+        mut seg_max,
+        non_finite,
+        ..
+    } = b;
     debug_assert_eq!(t.s_m.len(), n + 1);
     if let Some(k) = non_finite {
         return Err(Error::NonFiniteCurvature {
@@ -872,7 +961,7 @@ impl Alignment {
 
     /// Points at ascending arc lengths `s` within the alignment. Positions
     /// are integrated only if `want.positions`, and only at samples.
-    fn eval(&self, s: &[f64], want: Want, emit: &mut impl FnMut(Point)) {
+    fn eval(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
         // joints closer than this to a sample count as lying on it
         let joint_tol = 1e-9 * self.length_m.max(1.0);
         let last = self.elements.len() - 1;
@@ -884,7 +973,7 @@ impl Alignment {
                 k += 1;
             }
             let el = &self.elements[k];
-            let u = (s - el.start_m).clamp(0.0, el.length_m);
+            let u = within(s - el.start_m, el.length_m);
             if want.positions && want.is_sample(idx) {
                 // integrate the position from the last sample across any joints
                 while k_pos < k {
@@ -908,7 +997,7 @@ impl Alignment {
             } else {
                 curvature
             };
-            emit(Point {
+            emit.take(Point {
                 x,
                 y,
                 z: el.z0 + el.grade * u,
@@ -1101,7 +1190,7 @@ impl Spline {
 
     /// Points at ascending arc lengths `s` along the spline; a segment
     /// middle (not a sample) gets only its curvature.
-    fn eval(&self, s: &[f64], want: Want, emit: &mut impl FnMut(Point)) {
+    fn eval(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
         let length_m = self.length_m();
         let last = self.spans.len() - 1;
         let mut heading_prev: Option<f64> = None;
@@ -1131,7 +1220,7 @@ impl Spline {
             slope = Some((speed, (d1[0] * d2[0] + d1[1] * d2[1]) / speed));
             let curvature = (d1[0] * d2[1] - d1[1] * d2[0]) / (speed2 * speed);
             if !want.is_sample(idx) {
-                emit(Point {
+                emit.take(Point {
                     curvature,
                     left_curvature: curvature,
                     ..Point::default()
@@ -1146,7 +1235,7 @@ impl Spline {
             let raw = d1[1].atan2(d1[0]);
             let heading = heading_prev.map_or(raw, |prev| unwrap_angle(prev, raw));
             heading_prev = Some(heading);
-            emit(Point {
+            emit.take(Point {
                 x: p[0],
                 y: p[1],
                 z: p[2],

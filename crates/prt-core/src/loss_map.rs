@@ -441,6 +441,7 @@ impl LossMap {
         }
     }
 
+    #[inline]
     fn interpolate(&self, sb: Bracket, cb: Bracket) -> f64 {
         let w = self.curvatures_per_m.len();
         let row = sb.index * w + cb.index;
@@ -465,6 +466,7 @@ pub struct Cursor<'a> {
 }
 
 /// [`bracket`], trying the cell of the last lookup first.
+#[inline]
 fn bracket_near(axis: &[f64], x: f64, policy: OutOfRange, hint: &mut usize) -> Option<Bracket> {
     let i = *hint;
     if axis[i] <= x && x < axis[i + 1] {
@@ -480,6 +482,7 @@ fn bracket_near(axis: &[f64], x: f64, policy: OutOfRange, hint: &mut usize) -> O
 
 impl Cursor<'_> {
     /// As [`LossMap::power_loss_w`].
+    #[inline]
     pub fn power_loss_w(&mut self, speed_mps: f64, curvature_per_m: f64) -> Result<f64, Axis> {
         let m = self.map;
         let sb = bracket_near(

@@ -242,6 +242,7 @@ impl<'a> YawWindow<'a> {
         }
     }
 
+    #[inline]
     fn curvature_per_m(&self, i: usize) -> f64 {
         let t = self.track;
         let (m, f) = (self.whole, self.frac);
@@ -297,7 +298,7 @@ pub fn evaluate(
             ),
         });
     }
-    for i in 0..=n {
+    for i in 0..n + 1 {
         if !(v[i].is_finite() && v[i] >= 0.0) {
             return Err(Error::InvalidSpeed {
                 route: route(),
@@ -326,7 +327,7 @@ pub fn evaluate(
     let (mut peak, mut max_lat, mut max_acc, mut max_dec) =
         (f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
     let mut e_kin0 = kinetic(0);
-    for i in 0..=n {
+    for i in 0..n + 1 {
         max_lat = fmax(max_lat, v[i] * v[i] * track.limit_curvature_per_m[i]);
         if i == n {
             break;
