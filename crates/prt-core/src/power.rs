@@ -298,56 +298,76 @@ pub fn evaluate(
             ),
         });
     }
-    for i in 0..n + 1 {
-        if !(v[i].is_finite() && v[i] >= 0.0) {
-            return Err(Error::InvalidSpeed {
-                route: route(),
-                s_m: track.s_m[i],
-                speed_mps: v[i],
-            });
-        }
-        if i > 0 && !(t[i] > t[i - 1]) {
-            return Err(Error::InvalidTrace {
-                route: route(),
-                reason: format!("time_s[{i}] = {} does not increase from {}", t[i], t[i - 1]),
-            });
-        }
+    let bad_speed = |i: usize| Error::InvalidSpeed {
+        route: route(),
+        s_m: track.s_m[i],
+        speed_mps: v[i],
+    };
+    if !(v[0].is_finite() && v[0] >= 0.0) {
+        return Err(bad_speed(0));
     }
     let ds = track.step_m;
-    let m_eff = vehicle.effective_mass_kg();
+    // (½ m k_W) v² + (½ J_Y) ω², in that order of operations
+    let (half_m, half_j) = (
+        0.5 * vehicle.effective_mass_kg(),
+        0.5 * vehicle.yaw_inertia_kgm2,
+    );
     let yaw = YawWindow::new(track, vehicle.wheelbase_m);
-    let kinetic = |i: usize| {
-        let omega = v[i] * yaw.curvature_per_m(i);
-        0.5 * m_eff * v[i] * v[i] + 0.5 * vehicle.yaw_inertia_kgm2 * omega * omega
+    let kinetic = |i: usize, v: f64| {
+        let omega = v * yaw.curvature_per_m(i);
+        half_m * v * v + half_j * omega * omega
     };
     let mut lookup = loss_map.cursor();
+    // the per-sample and per-segment columns, cut to their lengths once so the
+    // loop's indexing needs no bounds checks
+    let (v, t) = (&v[..n + 1], &t[..n + 1]);
+    let (s_m, z_m, limit) = (
+        &track.s_m[..n + 1],
+        &track.z_m[..n + 1],
+        &track.limit_curvature_per_m[..n + 1],
+    );
+    let (seg_curvature, seg_sharpest) = (
+        &track.segment_curvature_per_m[..n],
+        &track.segment_max_curvature_per_m[..n],
+    );
 
     let mut trace = with_trace.then(|| Trace::with_capacity(n + 1));
     let mut e = [0.0f64; 7]; // net, motoring, braking, kinetic, aero, loss, grade
     let (mut peak, mut max_lat, mut max_acc, mut max_dec) =
         (f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
-    let mut e_kin0 = kinetic(0);
-    for i in 0..n + 1 {
-        max_lat = fmax(max_lat, v[i] * v[i] * track.limit_curvature_per_m[i]);
-        if i == n {
-            break;
-        }
+    let mut e_kin0 = kinetic(0, v[0]);
+    for i in 0..n {
         let (v0, v1) = (v[i], v[i + 1]);
+        if !(v1.is_finite() && v1 >= 0.0) {
+            return Err(bad_speed(i + 1));
+        }
         let dt = t[i + 1] - t[i];
+        if !(dt > 0.0) {
+            return Err(Error::InvalidTrace {
+                route: route(),
+                reason: format!(
+                    "time_s[{}] = {} does not increase from {}",
+                    i + 1,
+                    t[i + 1],
+                    t[i]
+                ),
+            });
+        }
+        max_lat = fmax(max_lat, v0 * v0 * limit[i]);
         let vm = 0.5 * (v0 + v1);
-        let s_mid = 0.5 * (track.s_m[i] + track.s_m[i + 1]);
+        let s_mid = 0.5 * (s_m[i] + s_m[i + 1]);
         let accel = (v1 * v1 - v0 * v0) / (2.0 * ds);
         max_acc = fmax(max_acc, accel);
         max_dec = fmax(max_dec, -accel);
 
-        let e_kin1 = kinetic(i + 1);
+        let e_kin1 = kinetic(i + 1, v1);
         let d_kin = e_kin1 - e_kin0;
         e_kin0 = e_kin1;
         let p_kin = d_kin / dt;
         let p_aero = aero_power_w(vehicle, vm, headwind_mps);
-        let curvature = track.segment_curvature_per_m[i];
+        let curvature = seg_curvature[i];
         // the map must cover the sharpest point of the segment, not only its middle
-        let sharpest = track.segment_max_curvature_per_m[i];
+        let sharpest = seg_sharpest[i];
         let outside_curvature = || Error::CurvatureOutsideLossMap {
             route: route(),
             s_m: s_mid,
@@ -368,7 +388,7 @@ pub fn evaluate(
         if !loss_map.covers_curvature(sharpest) {
             return Err(outside_curvature());
         }
-        let grade = (track.z_m[i + 1] - track.z_m[i]) / ds;
+        let grade = (z_m[i + 1] - z_m[i]) / ds;
         let p_grade = grade_power_w(vehicle, grade, vm);
         let p_total = p_kin + p_aero + p_loss + p_grade;
         peak = fmax(peak, p_total);
@@ -393,6 +413,7 @@ pub fn evaluate(
             );
         }
     }
+    max_lat = fmax(max_lat, v[n] * v[n] * limit[n]);
     if let Some(tr) = trace.as_mut() {
         push_row(tr, track, profile, n, 0.0, [0.0; 5]);
     }
