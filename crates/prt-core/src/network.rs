@@ -40,12 +40,14 @@ use crate::vehicle::{Vehicle, VehiclePatch};
 
 /// A vehicle in the input: a preset name, or fields over the default preset
 /// (with an optional `"preset"` key naming another base).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "Value")]
 pub enum VehicleSpec {
     Preset(String),
-    Fields(VehicleFields),
+    Fields {
+        preset: Option<String>,
+        patch: VehiclePatch,
+    },
 }
 
 // Read by hand rather than as an untagged enum, whose only message is
@@ -55,9 +57,21 @@ impl TryFrom<Value> for VehicleSpec {
     fn try_from(v: Value) -> std::result::Result<Self, String> {
         match v {
             Value::String(name) => Ok(VehicleSpec::Preset(name)),
-            Value::Object(_) => serde_json::from_value(v)
-                .map(VehicleSpec::Fields)
-                .map_err(|e| format!("vehicle: {e}")),
+            Value::Object(mut fields) => {
+                let preset = match fields.remove("preset") {
+                    None => None,
+                    Some(Value::String(name)) => Some(name),
+                    Some(other) => {
+                        return Err(format!(
+                            "vehicle: preset must be a preset name, found {other}"
+                        ));
+                    }
+                };
+                // the vehicle's own fields, unknown keys refused
+                let patch = serde_json::from_value(Value::Object(fields))
+                    .map_err(|e| format!("vehicle: {e}"))?;
+                Ok(VehicleSpec::Fields { preset, patch })
+            }
             other => Err(format!(
                 "vehicle: expected a preset name or an object of vehicle fields, found {other}"
             )),
@@ -65,45 +79,8 @@ impl TryFrom<Value> for VehicleSpec {
     }
 }
 
-/// A vehicle object: the fields of [`Vehicle`], each optional, and a base preset.
-/// (Written out rather than flattened: serde cannot deny unknown keys through a flatten.)
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct VehicleFields {
-    #[serde(default)]
-    pub preset: Option<String>,
-    #[serde(default)]
-    pub mass_kg: Option<f64>,
-    #[serde(default)]
-    pub rotating_mass_factor: Option<f64>,
-    #[serde(default)]
-    pub yaw_inertia_kgm2: Option<f64>,
-    #[serde(default)]
-    pub wheelbase_m: Option<f64>,
-    #[serde(default)]
-    pub frontal_area_m2: Option<f64>,
-    #[serde(default)]
-    pub drag_coefficient: Option<f64>,
-    #[serde(default)]
-    pub air_density_kgpm3: Option<f64>,
-}
-
-impl VehicleFields {
-    fn patch(&self) -> VehiclePatch {
-        VehiclePatch {
-            mass_kg: self.mass_kg,
-            rotating_mass_factor: self.rotating_mass_factor,
-            yaw_inertia_kgm2: self.yaw_inertia_kgm2,
-            wheelbase_m: self.wheelbase_m,
-            frontal_area_m2: self.frontal_area_m2,
-            drag_coefficient: self.drag_coefficient,
-            air_density_kgpm3: self.air_density_kgpm3,
-        }
-    }
-}
-
 /// The top-level keys other than the routes (also the `--config` file).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SettingsSpec {
     #[serde(default)]
@@ -438,12 +415,12 @@ impl SettingsSpec {
         if let Some(spec) = &self.vehicle {
             settings.vehicle = match spec {
                 VehicleSpec::Preset(name) => Vehicle::preset(name)?,
-                VehicleSpec::Fields(f) => {
-                    let base = match &f.preset {
+                VehicleSpec::Fields { preset, patch } => {
+                    let base = match preset {
                         Some(name) => Vehicle::preset(name)?,
                         None => Vehicle::eco_mobility(),
                     };
-                    base.patched(&f.patch())?
+                    base.patched(patch)?
                 }
             };
         }
@@ -564,7 +541,7 @@ impl TryFrom<Value> for StationPairs {
 
 /// A whole input file. Every key is optional but `routes` or `links`; a
 /// `--config` file has the same keys without `routes`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InputSpec {
     /// Free text for people; not read.
@@ -1364,6 +1341,26 @@ mod tests {
             "route \"dim\": waypoint 1 has 3 coordinates, expected 2 like waypoint 0"
         );
         assert!(msg(5).contains("unknown type \"spiral\""), "{}", msg(5));
+    }
+
+    #[test]
+    fn a_vehicle_object_may_name_its_base_preset() {
+        let input =
+            parse(r#"{"vehicle": {"preset": "eco-mobility", "wheelbase_m": 3}, "routes": []}"#)
+                .unwrap();
+        assert_eq!(input.settings.vehicle.wheelbase_m, 3.0);
+        assert_eq!(input.settings.vehicle.mass_kg, 1332.0);
+        let err = parse(r#"{"vehicle": {"preset": 5}, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("vehicle: preset must be a preset name, found 5"),
+            "{err}"
+        );
+        let err = parse(r#"{"vehicle": {"preset": "pod"}, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(err, "unknown vehicle preset \"pod\"; known: eco-mobility");
     }
 
     #[test]
