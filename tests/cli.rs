@@ -737,3 +737,71 @@ fn oversized_and_deeply_nested_inputs_are_refused_by_name() {
         "{err}"
     );
 }
+
+/// tests/bad_inputs/catalogue.json: every case gives its exit code and its
+/// message, and a bad route never costs the good one its row.
+#[test]
+fn the_bad_input_catalogue() {
+    let catalogue: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(repo().join("tests/bad_inputs/catalogue.json")).unwrap(),
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut failures = Vec::new();
+    let cases = catalogue["cases"].as_array().unwrap();
+    for (k, case) in cases.iter().enumerate() {
+        let name = case["name"].as_str().unwrap();
+        let want_exit = case["exit"].as_i64().unwrap() as i32;
+        let message = case["message"].as_str().unwrap();
+        let input = write(
+            dir.path(),
+            &format!("case{k}.json"),
+            case["text"].as_str().unwrap(),
+        );
+        let csv = dir.path().join(format!("case{k}.csv"));
+        let (code, _, err) = run(bin()
+            .arg("eval")
+            .arg(&input)
+            .arg("--csv")
+            .arg(&csv)
+            .arg("-q"));
+        if code != want_exit {
+            failures.push(format!("{name}: exit {code}, want {want_exit}: {err}"));
+            continue;
+        }
+        if want_exit == 2 {
+            if !err.contains(message) || std::fs::metadata(&csv).is_ok() {
+                failures.push(format!(
+                    "{name}: stderr {err:?} lacks {message:?} (or a CSV was written)"
+                ));
+            }
+            continue;
+        }
+        let mut reader = csv::Reader::from_path(&csv).unwrap();
+        let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+        let good = rows.iter().find(|r| &r[0] == "good");
+        let bad = rows.iter().find(|r| !r[15].is_empty());
+        // stderr names the route and its index once: route "bad" (#1): <the rest>
+        let rest = message
+            .strip_prefix("route \"bad\": ")
+            .or_else(|| message.strip_prefix("route \"bad\" (#1): "))
+            .unwrap_or(message);
+        match (good, bad) {
+            (Some(g), Some(b))
+                if g[15].is_empty()
+                    && b[15].contains(message)
+                    && err.contains(rest)
+                    && err.contains("(#1)") => {}
+            _ => failures.push(format!(
+                "{name}: rows {rows:?}, stderr {err:?}, want {message:?}"
+            )),
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
+}
