@@ -70,7 +70,11 @@ pub fn evaluate_route(
     with_trace: bool,
 ) -> Result<Evaluation> {
     settings.validate()?;
-    let track = route.sample_without_positions(settings.step_m)?;
+    let track = if with_trace {
+        route.sample_without_positions(settings.step_m)?
+    } else {
+        route.sample_for_summary(settings.step_m)?
+    };
     let profile = match driving {
         Driving::MinimumTime => profile::minimum_time(&track, &settings.limits)?,
         Driving::Trace(trace) => profile::from_trace(&track, trace)?,

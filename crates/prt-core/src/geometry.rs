@@ -283,7 +283,17 @@ impl Route {
         self.sample_with(step_m, false)
     }
 
+    /// For a summary only: without positions, and without the per-sample
+    /// curvature and grade columns, which only a trace shows.
+    pub(crate) fn sample_for_summary(&self, step_m: f64) -> Result<Track> {
+        self.sample_columns(step_m, false, false)
+    }
+
     fn sample_with(&self, step_m: f64, positions: bool) -> Result<Track> {
+        self.sample_columns(step_m, positions, true)
+    }
+
+    fn sample_columns(&self, step_m: f64, positions: bool, trace_columns: bool) -> Result<Track> {
         let route = RouteId::from(self.id.as_str());
         if let Some(v) = self.max_speed_mps
             && !(v.is_finite() && v > 0.0)
@@ -312,7 +322,7 @@ impl Route {
             }
             geometry => vec![(Prepared::new(&route, geometry)?, None)],
         };
-        let mut track = sample_parts(&self.id, &parts, step_m, positions)?;
+        let mut track = sample_parts(&self.id, &parts, step_m, positions, trace_columns)?;
         if let Some(v) = self.max_speed_mps {
             track.speed_zones.push(SpeedZone {
                 start_m: 0.0,
@@ -504,6 +514,8 @@ struct TrackBuilder {
     /// Added to the part's headings.
     offset: f64,
     positions: bool,
+    /// Per-sample curvature and grade, which only a trace needs.
+    trace_columns: bool,
     half: f64,
     n: usize,
     length_m: f64,
@@ -539,8 +551,10 @@ impl Sink for TrackBuilder {
         }
         t.z_m.push(q.z);
         t.heading_rad.push(q.heading + self.offset);
-        t.curvature_per_m.push(q.curvature);
-        t.grade.push(q.grade);
+        if self.trace_columns {
+            t.curvature_per_m.push(q.curvature);
+            t.grade.push(q.grade);
+        }
         let (right, left) = (q.curvature.abs(), q.left_curvature.abs());
         self.limit.push(if left > right { left } else { right });
         if kk > 0 {
@@ -567,6 +581,7 @@ fn sample_parts(
     parts: &[(Prepared, Option<f64>)],
     step_m: f64,
     positions: bool,
+    trace_columns: bool,
 ) -> Result<Track> {
     let lengths: Vec<f64> = parts.iter().map(|(p, _)| p.length_m()).collect();
     let length_m: f64 = lengths.iter().sum();
@@ -599,6 +614,7 @@ fn sample_parts(
         joint_left: None,
         offset: 0.0,
         positions,
+        trace_columns,
         half,
         n,
         length_m,

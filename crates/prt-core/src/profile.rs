@@ -74,21 +74,21 @@ impl Profile {
 /// the limits' and the track's zones covering the sample) and the
 /// centripetal limit a_lat / |κ|.
 pub fn speed_limit_squared(track: &Track, limits: &Limits) -> Vec<f64> {
-    let mut out = Vec::with_capacity(track.sample_count());
     let top2 = limits.max_speed_mps * limits.max_speed_mps;
-    for i in 0..track.sample_count() {
-        let s = track.s_m[i];
-        let mut cap2 = top2;
-        for z in &track.speed_zones {
-            if s >= z.start_m && s <= z.end_m {
-                cap2 = cap2.min(z.max_speed_mps * z.max_speed_mps);
-            }
+    let a_lat = limits.max_lateral_accel_mps2;
+    let mut out: Vec<f64> = track
+        .limit_curvature_per_m
+        .iter()
+        .map(|&k| if k > 0.0 { min(top2, a_lat / k) } else { top2 })
+        .collect();
+    // each zone caps the samples with start <= s <= end (s is sorted)
+    for z in &track.speed_zones {
+        let first = track.s_m.partition_point(|&s| s < z.start_m);
+        let end = track.s_m.partition_point(|&s| s <= z.end_m);
+        let cap2 = z.max_speed_mps * z.max_speed_mps;
+        for u in &mut out[first..end.max(first)] {
+            *u = min(*u, cap2);
         }
-        let k = track.limit_curvature_per_m[i];
-        if k > 0.0 {
-            cap2 = cap2.min(limits.max_lateral_accel_mps2 / k);
-        }
-        out.push(cap2);
     }
     out
 }
