@@ -580,6 +580,19 @@ impl InputSpec {
         }
     }
 
+    /// The network, if the input has one.
+    fn network(&self) -> Result<Option<Network>> {
+        if !self.has_network() {
+            return Ok(None);
+        }
+        Network::new(
+            self.nodes.as_deref().unwrap_or_default(),
+            self.links.as_deref().unwrap_or_default(),
+            self.stations.as_deref().unwrap_or_default(),
+        )
+        .map(Some)
+    }
+
     fn has_network(&self) -> bool {
         self.nodes.is_some()
             || self.links.is_some()
@@ -894,19 +907,10 @@ impl Input {
                 .map(Path::to_path_buf)
                 .unwrap_or_else(|| PathBuf::from("."))
         };
-        let mut spec = InputSpec::default();
-        let mut base_dir = base(path);
-        if let Some(cfg) = config {
-            let text = read_text(cfg)?;
-            spec = parse_spec(&text, &cfg.display().to_string())?;
-            if spec.routes.is_some() {
-                return Err(Error::InvalidInput {
-                    source_name: cfg.display().to_string(),
-                    reason: "a config file holds settings and a network, not routes".into(),
-                });
-            }
-            base_dir = base(cfg);
-        }
+        let (spec, base_dir) = match config {
+            Some(cfg) => read_config(cfg)?,
+            None => (InputSpec::default(), base(path)),
+        };
         let name = path.display().to_string();
         if is_json_lines(path) {
             let mut lines = LineRoutes::from_spec(path, spec, &base_dir)?;
@@ -952,27 +956,10 @@ impl Input {
             });
         }
         let settings = spec.settings().resolve(base_dir)?;
-        let network = if spec.has_network() {
-            Some(Network::new(
-                spec.nodes.as_deref().unwrap_or_default(),
-                spec.links.as_deref().unwrap_or_default(),
-                spec.stations.as_deref().unwrap_or_default(),
-            )?)
-        } else {
-            None
-        };
+        let network = spec.network()?;
         let mut routes: Vec<std::result::Result<Route, (String, Error)>> = Vec::new();
         for (index, value) in spec.routes.into_iter().flatten().enumerate() {
-            let id = value
-                .get("id")
-                .and_then(Value::as_str)
-                .filter(|s| !s.is_empty())
-                .map_or_else(|| format!("#{index}"), str::to_owned);
-            routes.push(
-                RouteSpec::from_value(value, index)
-                    .and_then(|r| r.to_route(index, network.as_ref()))
-                    .map_err(|e| (id, e)),
-            );
+            routes.push(parse_route(value, index, network.as_ref()));
         }
         if let (Some(net), Some(pairs)) = (&network, &spec.station_pairs) {
             let pairs = net
@@ -1020,21 +1007,7 @@ impl LineRoutes {
     /// Opens `path`; settings and a network come from `config` (a JSON file without routes).
     pub fn open(path: &Path, config: Option<&Path>) -> Result<LineRoutes> {
         let (spec, base_dir) = match config {
-            Some(cfg) => {
-                let spec = parse_spec(&read_text(cfg)?, &cfg.display().to_string())?;
-                if spec.routes.is_some() {
-                    return Err(Error::InvalidInput {
-                        source_name: cfg.display().to_string(),
-                        reason: "a config file holds settings and a network, not routes".into(),
-                    });
-                }
-                (
-                    spec,
-                    cfg.parent()
-                        .map(Path::to_path_buf)
-                        .unwrap_or_else(|| PathBuf::from(".")),
-                )
-            }
+            Some(cfg) => read_config(cfg)?,
             None => (InputSpec::default(), PathBuf::from(".")),
         };
         LineRoutes::from_spec(path, spec, &base_dir)
@@ -1053,15 +1026,7 @@ impl LineRoutes {
             });
         }
         let settings = spec.settings().resolve(base_dir)?;
-        let network = if spec.has_network() {
-            Some(Network::new(
-                spec.nodes.as_deref().unwrap_or_default(),
-                spec.links.as_deref().unwrap_or_default(),
-                spec.stations.as_deref().unwrap_or_default(),
-            )?)
-        } else {
-            None
-        };
+        let network = spec.network()?;
         let pairs = match (&network, &spec.station_pairs) {
             (Some(net), Some(p)) => Some(
                 net.pairs(p)
@@ -1157,16 +1122,7 @@ impl LineRoutes {
             }
             self.index += 1;
             let route = match serde_json::from_str::<Value>(line) {
-                Ok(v) if v.is_object() => {
-                    let id = v
-                        .get("id")
-                        .and_then(Value::as_str)
-                        .filter(|s| !s.is_empty())
-                        .map_or_else(|| format!("#{index}"), str::to_owned);
-                    RouteSpec::from_value(v, index)
-                        .and_then(|r| r.to_route(index, self.network.as_ref()))
-                        .map_err(|e| (id, e))
-                }
+                Ok(v) if v.is_object() => parse_route(v, index, self.network.as_ref()),
                 Ok(_) => fail(format!("line {}: not a JSON object", self.line_no)),
                 Err(e) => fail(format!("line {}: {e}", self.line_no)),
             };
@@ -1184,6 +1140,39 @@ impl LineRoutes {
         }
         Ok(out)
     }
+}
+
+/// One route object of the input, or the error that keeps it from running
+/// with the id to report it under (its own if readable, else its index).
+fn parse_route(
+    value: Value,
+    index: usize,
+    network: Option<&Network>,
+) -> std::result::Result<Route, (String, Error)> {
+    let id = value
+        .get("id")
+        .and_then(Value::as_str)
+        .filter(|s| !s.is_empty())
+        .map_or_else(|| format!("#{index}"), str::to_owned);
+    RouteSpec::from_value(value, index)
+        .and_then(|r| r.to_route(index, network))
+        .map_err(|e| (id, e))
+}
+
+/// A config file: settings and a network, no routes, and the folder its paths are relative to.
+fn read_config(cfg: &Path) -> Result<(InputSpec, PathBuf)> {
+    let spec = parse_spec(&read_text(cfg)?, &cfg.display().to_string())?;
+    if spec.routes.is_some() {
+        return Err(Error::InvalidInput {
+            source_name: cfg.display().to_string(),
+            reason: "a config file holds settings and a network, not routes".into(),
+        });
+    }
+    let base = cfg
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
+    Ok((spec, base))
 }
 
 /// The route between two stations along the shortest path, or why not.
