@@ -78,35 +78,62 @@ impl Drop for AtomicFile {
     }
 }
 
+/// An output that is either a file written atomically or a stream written directly.
+pub enum Out {
+    File(AtomicFile),
+    Direct(Box<dyn Write>),
+}
+
+impl Out {
+    /// `-` is standard output; a target that is not a regular file is written directly.
+    pub fn create(path: &Path) -> Result<Out> {
+        if path == Path::new("-") {
+            return Ok(Out::Direct(Box::new(std::io::stdout())));
+        }
+        if let Ok(meta) = std::fs::metadata(path)
+            && !meta.is_file()
+        {
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            return Ok(Out::Direct(Box::new(f)));
+        }
+        Ok(Out::File(AtomicFile::create(path)?))
+    }
+
+    /// Commits a file; flushes a stream.
+    pub fn finish(self) -> Result<()> {
+        match self {
+            Out::File(f) => f.commit(),
+            Out::Direct(mut w) => Ok(w.flush()?),
+        }
+    }
+}
+
+impl Write for Out {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Out::File(f) => f.writer().write(buf),
+            Out::Direct(w) => w.write(buf),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Out::File(f) => f.writer().flush(),
+            Out::Direct(w) => w.flush(),
+        }
+    }
+}
+
 /// Writes `path` through `fill`; on any error the partial file is removed.
 pub fn write_atomically(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> Result<()>,
 ) -> Result<()> {
-    if path == Path::new("-") {
-        let mut out = std::io::stdout().lock();
-        return fill(&mut out).and_then(|()| Ok(out.flush()?));
-    }
-    if let Ok(meta) = std::fs::metadata(path)
-        && !meta.is_file()
-    {
-        let mut file = std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        return fill(&mut file).with_context(|| format!("cannot write {}", path.display()));
-    }
-    write_file_atomically(path, |w| fill(w))
-}
-
-/// The same for formats that seek (MCAP): the target must be a regular file.
-pub fn write_file_atomically(
-    path: &Path,
-    fill: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
-) -> Result<()> {
-    let mut file = AtomicFile::create(path)?;
-    fill(file.writer()).with_context(|| format!("cannot write {}", path.display()))?;
-    file.commit()
+    let mut out = Out::create(path)?;
+    fill(&mut out).with_context(|| format!("cannot write {}", path.display()))?;
+    out.finish()
 }
 
 /// A temporary name beside `path`, unique within this process too.

@@ -19,7 +19,7 @@ use prt_core::network::{Input, LineRoutes, is_json_lines};
 use crate::cli::EvalArgs;
 use crate::format::{self, Record, TableStats};
 use crate::mcap_out::McapSink;
-use crate::output::{AtomicFile, write_atomically};
+use crate::output::{AtomicFile, Out, write_atomically};
 use crate::{EXIT_ROUTE_FAILED, EXIT_UNUSABLE};
 
 /// Routes per chunk: enough to keep every thread busy, few enough to bound memory.
@@ -55,52 +55,6 @@ fn open(args: &EvalArgs) -> prt_core::Result<(Settings, Source, Option<u64>)> {
         Source::Whole(input.routes.into_iter()),
         Some(total),
     ))
-}
-
-/// An output that is either a file written atomically or a stream written directly.
-enum Out {
-    File(AtomicFile),
-    Direct(Box<dyn Write>),
-}
-
-impl Out {
-    fn create(path: &Path) -> Result<Out> {
-        if path == Path::new("-") {
-            return Ok(Out::Direct(Box::new(std::io::stdout())));
-        }
-        if let Ok(meta) = std::fs::metadata(path)
-            && !meta.is_file()
-        {
-            let f = std::fs::OpenOptions::new()
-                .write(true)
-                .open(path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            return Ok(Out::Direct(Box::new(f)));
-        }
-        Ok(Out::File(AtomicFile::create(path)?))
-    }
-
-    fn finish(self) -> Result<()> {
-        match self {
-            Out::File(f) => f.commit(),
-            Out::Direct(mut w) => Ok(w.flush()?),
-        }
-    }
-}
-
-impl Write for Out {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        match self {
-            Out::File(f) => f.writer().write(buf),
-            Out::Direct(w) => w.write(buf),
-        }
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        match self {
-            Out::File(f) => f.writer().flush(),
-            Out::Direct(w) => w.flush(),
-        }
-    }
 }
 
 /// The outputs asked for, filled chunk by chunk.
