@@ -53,11 +53,14 @@ fn check(case: &str) {
             } else {
                 ((have - want) / want).abs()
             };
-            // energy_kinetic_j nets to ~0; compare it against the motoring energy instead
-            let rel = if key == "energy_kinetic_j" {
-                (have - want).abs() / e["energy_motoring_j"].as_f64().unwrap()
-            } else {
-                rel
+            // energy_kinetic_j nets to ~0 between stops, and energy_grade_j (m g Δz)
+            // on a route that ends at its start's height: where they are rounding
+            // noise, compare them against the motoring energy instead
+            let motoring = e["energy_motoring_j"].as_f64().unwrap();
+            let rel = match key.as_str() {
+                "energy_kinetic_j" => (have - want).abs() / motoring,
+                "energy_grade_j" => (have - want).abs() / want.abs().max(motoring),
+                _ => rel,
             };
             assert!(
                 rel <= TOLERANCE,

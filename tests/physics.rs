@@ -215,6 +215,54 @@ fn invariants_over_generated_routes() {
     }
 }
 
+/// The summary-only path (reused buffers, v² straight into the powers) and
+/// the traced path give the same summary.
+#[test]
+fn summary_only_agrees_with_the_traced_path() {
+    let settings = Settings::default();
+    let mut routes = generated(60, 12);
+    routes.extend(synth::routes(
+        4,
+        13,
+        &SynthOptions {
+            min_length_m: 5000.0,
+            max_length_m: 12000.0,
+            waypoint_share: 0.5,
+        },
+    ));
+    for route in &routes {
+        let fast = evaluate_route(route, &settings, &Driving::MinimumTime, false)
+            .unwrap()
+            .summary;
+        let traced = evaluate_route(route, &settings, &Driving::MinimumTime, true)
+            .unwrap()
+            .summary;
+        let (a, b) = (
+            serde_json::to_value(&fast).unwrap(),
+            serde_json::to_value(&traced).unwrap(),
+        );
+        for (key, want) in b.as_object().unwrap() {
+            let Some(want) = want.as_f64() else {
+                assert_eq!(a[key], *want, "{}: {key}", route.id);
+                continue;
+            };
+            let have = a[key].as_f64().unwrap();
+            // the two nets that are ~0 between stops on a level route: against motoring
+            let scale = match key.as_str() {
+                "energy_kinetic_j" | "energy_grade_j" => traced.energy_motoring_j,
+                _ => want.abs(),
+            };
+            // the traced path takes segment times as differences of arrival times
+            // (t[i+1] - t[i], with t up to ~10³ s), which round at ~1e-13 s each
+            assert!(
+                (have - want).abs() <= 1e-10 * scale,
+                "{}: {key} = {have}, traced {want}",
+                route.id
+            );
+        }
+    }
+}
+
 #[test]
 fn halving_the_step_converges() {
     let settings = Settings::default();

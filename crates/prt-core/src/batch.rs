@@ -1,7 +1,9 @@
 //! Evaluating routes under one set of settings.
 
+use std::cell::RefCell;
+
 use crate::error::Result;
-use crate::geometry::Route;
+use crate::geometry::{Route, Track};
 use crate::loss_map::LossMap;
 use crate::power::{self, Evaluation};
 use crate::profile::{self, Limits, SpeedTrace};
@@ -70,11 +72,36 @@ pub fn evaluate_route(
     with_trace: bool,
 ) -> Result<Evaluation> {
     settings.validate()?;
-    let track = if with_trace {
-        route.sample_without_positions(settings.step_m)?
-    } else {
-        route.sample_for_summary(settings.step_m)?
-    };
+    if !with_trace && *driving == Driving::MinimumTime {
+        // the planning loop's case: the same numbers through reused buffers,
+        // with only v² between the profile and the powers
+        let summary = SCRATCH.with(|scratch| {
+            let mut scratch = scratch.borrow_mut();
+            let Scratch { track, v2 } = &mut *scratch;
+            let summary = route
+                .sample_for_summary_into(settings.step_m, track)
+                .and_then(|()| profile::minimum_time_squared_into(track, &settings.limits, v2))
+                .and_then(|()| {
+                    power::evaluate_squared(
+                        track,
+                        v2,
+                        &settings.vehicle,
+                        &settings.loss_map,
+                        settings.headwind_mps,
+                    )
+                });
+            if v2.capacity() > RETAINED_SAMPLES {
+                // a very long route's buffers go, rather than stay with the thread
+                *scratch = Scratch::default();
+            }
+            summary
+        })?;
+        return Ok(Evaluation {
+            summary,
+            trace: None,
+        });
+    }
+    let track = route.sample_without_positions(settings.step_m)?;
     let profile = match driving {
         Driving::MinimumTime => profile::minimum_time(&track, &settings.limits)?,
         Driving::Trace(trace) => profile::from_trace(&track, trace)?,
@@ -87,6 +114,21 @@ pub fn evaluate_route(
         settings.headwind_mps,
         with_trace,
     )
+}
+
+/// A thread's buffers for summary-only evaluation, kept from route to route.
+#[derive(Default)]
+struct Scratch {
+    track: Track,
+    v2: Vec<f64>,
+}
+
+/// The most samples whose buffers a thread keeps for the next route (about
+/// 100 km at the default step, some 60 MB).
+const RETAINED_SAMPLES: usize = 1 << 20;
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::default();
 }
 
 /// One route's result in a batch: its place in the input, its id, and its

@@ -285,15 +285,25 @@ impl Route {
 
     /// For a summary only: without positions, and without the per-sample
     /// curvature and grade columns, which only a trace shows.
-    pub(crate) fn sample_for_summary(&self, step_m: f64) -> Result<Track> {
-        self.sample_columns(step_m, false, false)
+    /// Also without `s_m` ([`Track::s_at`] gives it), and into the buffers
+    /// of `track`, which a batch reuses from route to route: a long route's
+    /// columns are megabytes, and fresh ones would page-fault on every route.
+    pub(crate) fn sample_for_summary_into(&self, step_m: f64, track: &mut Track) -> Result<()> {
+        *track = self.sample_columns(step_m, false, false, std::mem::take(track))?;
+        Ok(())
     }
 
     fn sample_with(&self, step_m: f64, positions: bool) -> Result<Track> {
-        self.sample_columns(step_m, positions, true)
+        self.sample_columns(step_m, positions, true, Track::default())
     }
 
-    fn sample_columns(&self, step_m: f64, positions: bool, trace_columns: bool) -> Result<Track> {
+    fn sample_columns(
+        &self,
+        step_m: f64,
+        positions: bool,
+        trace_columns: bool,
+        buffers: Track,
+    ) -> Result<Track> {
         let route = RouteId::from(self.id.as_str());
         if let Some(v) = self.max_speed_mps
             && !(v.is_finite() && v > 0.0)
@@ -322,7 +332,7 @@ impl Route {
             }
             geometry => vec![(Prepared::new(&route, geometry)?, None)],
         };
-        let mut track = sample_parts(&self.id, &parts, step_m, positions, trace_columns)?;
+        let mut track = sample_parts(&self.id, &parts, step_m, positions, trace_columns, buffers)?;
         if let Some(v) = self.max_speed_mps {
             track.speed_zones.push(SpeedZone {
                 start_m: 0.0,
@@ -540,11 +550,14 @@ impl Sink for TrackBuilder {
             self.mid_abs = q.curvature.abs();
             return;
         }
-        t.s_m.push(if kk == 2 * self.n {
-            self.length_m
-        } else {
-            kk as f64 * self.half
-        });
+        if self.trace_columns {
+            // the same value as `Track::s_at`
+            t.s_m.push(if kk == 2 * self.n {
+                self.length_m
+            } else {
+                kk as f64 * self.half
+            });
+        }
         if self.positions {
             t.x_m.push(q.x);
             t.y_m.push(q.y);
@@ -582,11 +595,12 @@ fn sample_parts(
     step_m: f64,
     positions: bool,
     trace_columns: bool,
+    mut t: Track,
 ) -> Result<Track> {
     let lengths: Vec<f64> = parts.iter().map(|(p, _)| p.length_m()).collect();
     let length_m: f64 = lengths.iter().sum();
     let n = segment_count(route, length_m, step_m)?;
-    let t = Track::with_capacity(route, length_m, n);
+    t.reset(route, length_m, n, positions, trace_columns);
     let half = t.step_m / 2.0;
     let grid = |k: usize| {
         if k == 2 * n {
@@ -603,9 +617,9 @@ fn sample_parts(
     // order in the step. Each segment's largest |κ| (ends, middle, joints
     // inside) is kept for the loss map's range check.
     let mut b = TrackBuilder {
+        limit: std::mem::take(&mut t.limit_curvature_per_m),
+        seg_max: std::mem::take(&mut t.segment_max_curvature_per_m),
         t,
-        limit: Vec::with_capacity(n + 1),
-        seg_max: Vec::with_capacity(n),
         prev_right: 0.0,
         mid_abs: 0.0,
         non_finite: None,
@@ -664,7 +678,7 @@ fn sample_parts(
         non_finite,
         ..
     } = b;
-    debug_assert_eq!(t.s_m.len(), n + 1);
+    debug_assert_eq!(t.z_m.len(), n + 1);
     if let Some(k) = non_finite {
         return Err(Error::NonFiniteCurvature {
             route: RouteId::from(route),
@@ -700,7 +714,7 @@ fn sample_parts(
 /// Per sample (n + 1 of them, s = 0 … length): position, heading, curvature,
 /// grade. Per segment (n of them, between samples i and i + 1): the curvature
 /// at the segment's middle, which the loss-map lookup uses.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Track {
     pub route_id: String,
     pub length_m: f64,
@@ -730,31 +744,54 @@ pub struct Track {
 
 impl Track {
     pub fn sample_count(&self) -> usize {
-        self.s_m.len()
+        self.z_m.len()
     }
 
     pub fn segment_count(&self) -> usize {
-        self.s_m.len() - 1
+        self.z_m.len() - 1
     }
 
-    fn with_capacity(route_id: &str, length_m: f64, n: usize) -> Track {
-        let v = || Vec::with_capacity(n + 1);
-        Track {
-            route_id: route_id.to_owned(),
-            length_m,
-            step_m: length_m / n as f64,
-            s_m: v(),
-            x_m: v(),
-            y_m: v(),
-            z_m: v(),
-            heading_rad: v(),
-            curvature_per_m: v(),
-            limit_curvature_per_m: v(),
-            grade: v(),
-            segment_curvature_per_m: Vec::with_capacity(n),
-            segment_max_curvature_per_m: Vec::new(),
-            speed_zones: Vec::new(),
+    /// Arc length at sample `i`: `s_m[i]`, also where `s_m` was not kept.
+    #[inline]
+    pub fn s_at(&self, i: usize) -> f64 {
+        let n = self.segment_count();
+        if i == n {
+            self.length_m
+        } else {
+            // as the sampling grid has it: sample i is grid point 2 i at a half step
+            (2 * i) as f64 * (self.step_m / 2.0)
         }
+    }
+
+    /// Empties the columns for `n` segments, keeping their allocations.
+    fn reset(&mut self, route_id: &str, length_m: f64, n: usize, positions: bool, trace: bool) {
+        self.route_id.clear();
+        self.route_id.push_str(route_id);
+        self.length_m = length_m;
+        self.step_m = length_m / n as f64;
+        for (column, wanted) in [
+            (&mut self.s_m, trace),
+            (&mut self.x_m, positions),
+            (&mut self.y_m, positions),
+            (&mut self.z_m, true),
+            (&mut self.heading_rad, true),
+            (&mut self.curvature_per_m, trace),
+            (&mut self.limit_curvature_per_m, true),
+            (&mut self.grade, trace),
+        ] {
+            column.clear();
+            if wanted {
+                column.reserve(n + 1);
+            }
+        }
+        for column in [
+            &mut self.segment_curvature_per_m,
+            &mut self.segment_max_curvature_per_m,
+        ] {
+            column.clear();
+            column.reserve(n);
+        }
+        self.speed_zones.clear();
     }
 
     /// Heading at any s (clamped to the route), linear between samples.

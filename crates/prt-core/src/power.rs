@@ -253,7 +253,7 @@ impl<'a> YawWindow<'a> {
             let lo = f * h[i - m - 1] + (1.0 - f) * h[i - m];
             return (hi - lo) / (2.0 * self.half_m);
         }
-        let s = t.s_m[i];
+        let s = t.s_at(i);
         let lo = (s - self.half_m).max(0.0);
         let hi = (s + self.half_m).min(t.length_m);
         (t.heading_at(hi) - t.heading_at(lo)) / (hi - lo)
@@ -276,6 +276,143 @@ pub fn evaluate(
     headwind_mps: f64,
     with_trace: bool,
 ) -> Result<Evaluation> {
+    let n = track.segment_count();
+    let (v, t) = (&profile.speed_mps, &profile.time_s);
+    if v.len() != n + 1 || t.len() != n + 1 {
+        return Err(Error::InvalidTrace {
+            route: RouteId::from(track.route_id.as_str()),
+            reason: format!(
+                "the profile has {} speeds and {} times for a track of {} samples",
+                v.len(),
+                t.len(),
+                n + 1
+            ),
+        });
+    }
+    let mut trace = with_trace.then(|| Trace::with_capacity(n + 1));
+    let summary = evaluate_driven(
+        track,
+        &Given {
+            speed_mps: &v[..n + 1],
+            time_s: &t[..n + 1],
+        },
+        vehicle,
+        loss_map,
+        headwind_mps,
+        trace.as_mut(),
+    )?;
+    Ok(Evaluation { summary, trace })
+}
+
+/// The summary of a track driven with the speeds whose squares are `v2`
+/// (the minimum-time profile as its passes leave it): the segment times are
+/// 2 ds / (v[i] + v[i+1]), as [`profile::minimum_time`] has them.
+///
+/// [`profile::minimum_time`]: crate::profile::minimum_time
+pub(crate) fn evaluate_squared(
+    track: &Track,
+    v2: &[f64],
+    vehicle: &Vehicle,
+    loss_map: &LossMap,
+    headwind_mps: f64,
+) -> Result<Summary> {
+    let n = track.segment_count();
+    assert_eq!(v2.len(), n + 1, "one squared speed per sample");
+    let driven = Squared {
+        v2,
+        twice_ds: 2.0 * track.step_m,
+    };
+    evaluate_driven(track, &driven, vehicle, loss_map, headwind_mps, None)
+}
+
+/// The speeds a track is driven with, as the power loop reads them.
+trait Driven {
+    /// The speed at sample `i`.
+    fn speed_mps(&self, i: usize) -> f64;
+    /// The time from sample `i` to `i + 1`, driven at `v0` and then `v1`; an
+    /// error if it is not positive.
+    fn segment_time_s(&self, track: &Track, i: usize, v0: f64, v1: f64) -> Result<f64>;
+    /// The time at sample `i`, given the segment times summed up to it.
+    fn time_s(&self, i: usize, summed_s: f64) -> f64;
+}
+
+/// Speeds and times given as columns (a [`Profile`]).
+struct Given<'a> {
+    speed_mps: &'a [f64],
+    time_s: &'a [f64],
+}
+
+impl Driven for Given<'_> {
+    #[inline(always)]
+    fn speed_mps(&self, i: usize) -> f64 {
+        self.speed_mps[i]
+    }
+
+    #[inline(always)]
+    fn segment_time_s(&self, track: &Track, i: usize, _: f64, _: f64) -> Result<f64> {
+        let t = self.time_s;
+        let dt = t[i + 1] - t[i];
+        if !(dt > 0.0) {
+            return Err(Error::InvalidTrace {
+                route: RouteId::from(track.route_id.as_str()),
+                reason: format!(
+                    "time_s[{}] = {} does not increase from {}",
+                    i + 1,
+                    t[i + 1],
+                    t[i]
+                ),
+            });
+        }
+        Ok(dt)
+    }
+
+    #[inline(always)]
+    fn time_s(&self, i: usize, _: f64) -> f64 {
+        self.time_s[i]
+    }
+}
+
+/// Squared speeds; the times follow from them.
+struct Squared<'a> {
+    v2: &'a [f64],
+    twice_ds: f64,
+}
+
+impl Driven for Squared<'_> {
+    #[inline(always)]
+    fn speed_mps(&self, i: usize) -> f64 {
+        self.v2[i].sqrt()
+    }
+
+    #[inline(always)]
+    fn segment_time_s(&self, track: &Track, i: usize, v0: f64, v1: f64) -> Result<f64> {
+        let sum = v0 + v1;
+        if !(sum > 0.0) {
+            return Err(Error::Standstill {
+                route: RouteId::from(track.route_id.as_str()),
+                s0_m: track.s_at(i),
+                s1_m: track.s_at(i + 1),
+            });
+        }
+        Ok(self.twice_ds / sum)
+    }
+
+    #[inline(always)]
+    fn time_s(&self, _: usize, summed_s: f64) -> f64 {
+        summed_s
+    }
+}
+
+/// The power loop: per segment P_K, P_V, P_D (map and grade), summed into
+/// the summary, and into the trace if one is given.
+fn evaluate_driven(
+    track: &Track,
+    driven: &impl Driven,
+    vehicle: &Vehicle,
+    loss_map: &LossMap,
+    headwind_mps: f64,
+    mut trace: Option<&mut Trace>,
+) -> Result<Summary> {
     vehicle.validate()?;
     if !headwind_mps.is_finite() {
         return Err(Error::InvalidParameter {
@@ -285,27 +422,11 @@ pub fn evaluate(
     }
     let route = || RouteId::from(track.route_id.as_str());
     let n = track.segment_count();
-    let v = &profile.speed_mps;
-    let t = &profile.time_s;
-    if v.len() != n + 1 || t.len() != n + 1 {
-        return Err(Error::InvalidTrace {
-            route: route(),
-            reason: format!(
-                "the profile has {} speeds and {} times for a track of {} samples",
-                v.len(),
-                t.len(),
-                n + 1
-            ),
-        });
-    }
-    let bad_speed = |i: usize| Error::InvalidSpeed {
+    let bad_speed = |i: usize, speed_mps: f64| Error::InvalidSpeed {
         route: route(),
-        s_m: track.s_m[i],
-        speed_mps: v[i],
+        s_m: track.s_at(i),
+        speed_mps,
     };
-    if !(v[0].is_finite() && v[0] >= 0.0) {
-        return Err(bad_speed(0));
-    }
     let ds = track.step_m;
     // (½ m k_W) v² + (½ J_Y) ω², in that order of operations
     let (half_m, half_j) = (
@@ -320,42 +441,32 @@ pub fn evaluate(
     let mut lookup = loss_map.cursor();
     // the per-sample and per-segment columns, cut to their lengths once so the
     // loop's indexing needs no bounds checks
-    let (v, t) = (&v[..n + 1], &t[..n + 1]);
-    let (s_m, z_m, limit) = (
-        &track.s_m[..n + 1],
-        &track.z_m[..n + 1],
-        &track.limit_curvature_per_m[..n + 1],
-    );
+    let (z_m, limit) = (&track.z_m[..n + 1], &track.limit_curvature_per_m[..n + 1]);
     let (seg_curvature, seg_sharpest) = (
         &track.segment_curvature_per_m[..n],
         &track.segment_max_curvature_per_m[..n],
     );
 
-    let mut trace = with_trace.then(|| Trace::with_capacity(n + 1));
     let mut e = [0.0f64; 7]; // net, motoring, braking, kinetic, aero, loss, grade
     let (mut peak, mut max_lat, mut max_acc, mut max_dec) =
         (f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
-    let mut e_kin0 = kinetic(0, v[0]);
+    let mut v0 = driven.speed_mps(0);
+    if !(v0.is_finite() && v0 >= 0.0) {
+        return Err(bad_speed(0, v0));
+    }
+    let mut max_speed = v0;
+    let mut time_s = 0.0;
+    let mut e_kin0 = kinetic(0, v0);
     for i in 0..n {
-        let (v0, v1) = (v[i], v[i + 1]);
+        let v1 = driven.speed_mps(i + 1);
         if !(v1.is_finite() && v1 >= 0.0) {
-            return Err(bad_speed(i + 1));
+            return Err(bad_speed(i + 1, v1));
         }
-        let dt = t[i + 1] - t[i];
-        if !(dt > 0.0) {
-            return Err(Error::InvalidTrace {
-                route: route(),
-                reason: format!(
-                    "time_s[{}] = {} does not increase from {}",
-                    i + 1,
-                    t[i + 1],
-                    t[i]
-                ),
-            });
-        }
+        max_speed = fmax(max_speed, v1);
+        let dt = driven.segment_time_s(track, i, v0, v1)?;
         max_lat = fmax(max_lat, v0 * v0 * limit[i]);
         let vm = 0.5 * (v0 + v1);
-        let s_mid = 0.5 * (s_m[i] + s_m[i + 1]);
+        let s_mid = || 0.5 * (track.s_at(i) + track.s_at(i + 1));
         let accel = (v1 * v1 - v0 * v0) / (2.0 * ds);
         max_acc = fmax(max_acc, accel);
         max_dec = fmax(max_dec, -accel);
@@ -370,7 +481,7 @@ pub fn evaluate(
         let sharpest = seg_sharpest[i];
         let outside_curvature = || Error::CurvatureOutsideLossMap {
             route: route(),
-            s_m: s_mid,
+            s_m: s_mid(),
             radius_m: 1.0 / sharpest,
             min_radius_m: loss_map.min_radius_m(),
         };
@@ -379,7 +490,7 @@ pub fn evaluate(
             .map_err(|axis| match axis {
                 Axis::Speed => Error::SpeedOutsideLossMap {
                     route: route(),
-                    s_m: s_mid,
+                    s_m: s_mid(),
                     speed_mps: vm,
                     max_speed_mps: loss_map.max_speed_mps(),
                 },
@@ -402,29 +513,25 @@ pub fn evaluate(
         e[4] += p_aero * dt;
         e[5] += p_loss * dt;
         e[6] += p_grade * dt;
-        if let Some(tr) = trace.as_mut() {
-            push_row(
-                tr,
-                track,
-                profile,
-                i,
-                accel,
-                [p_kin, p_aero, p_loss, p_grade, p_total],
-            );
+        if let Some(tr) = trace.as_deref_mut() {
+            let row = [p_kin, p_aero, p_loss, p_grade, p_total];
+            push_row(tr, track, i, driven.time_s(i, time_s), v0, accel, row);
         }
+        time_s += dt;
+        v0 = v1;
     }
-    max_lat = fmax(max_lat, v[n] * v[n] * limit[n]);
-    if let Some(tr) = trace.as_mut() {
-        push_row(tr, track, profile, n, 0.0, [0.0; 5]);
+    max_lat = fmax(max_lat, v0 * v0 * limit[n]);
+    let time_s = driven.time_s(n, time_s);
+    if let Some(tr) = trace {
+        push_row(tr, track, n, time_s, v0, 0.0, [0.0; 5]);
     }
-    let time_s = profile.total_time_s();
     let mean_power_w = e[0] / time_s;
     let summary = Summary {
         route_id: track.route_id.clone(),
         length_m: track.length_m,
         time_s,
         mean_speed_mps: track.length_m / time_s,
-        max_speed_mps: v.iter().cloned().fold(0.0, f64::max),
+        max_speed_mps: max_speed,
         max_lateral_accel_mps2: max_lat,
         max_accel_mps2: max_acc,
         max_decel_mps2: max_dec,
@@ -462,13 +569,21 @@ pub fn evaluate(
             });
         }
     }
-    Ok(Evaluation { summary, trace })
+    Ok(summary)
 }
 
-fn push_row(tr: &mut Trace, track: &Track, profile: &Profile, i: usize, accel: f64, p: [f64; 5]) {
-    tr.s_m.push(track.s_m[i]);
-    tr.t_s.push(profile.time_s[i]);
-    tr.speed_mps.push(profile.speed_mps[i]);
+fn push_row(
+    tr: &mut Trace,
+    track: &Track,
+    i: usize,
+    time_s: f64,
+    speed_mps: f64,
+    accel: f64,
+    p: [f64; 5],
+) {
+    tr.s_m.push(track.s_at(i));
+    tr.t_s.push(time_s);
+    tr.speed_mps.push(speed_mps);
     tr.accel_mps2.push(accel);
     tr.curvature_per_m.push(track.curvature_per_m[i]);
     tr.grade.push(track.grade[i]);

@@ -74,23 +74,45 @@ impl Profile {
 /// the limits' and the track's zones covering the sample) and the
 /// centripetal limit a_lat / |κ|.
 pub fn speed_limit_squared(track: &Track, limits: &Limits) -> Vec<f64> {
+    let mut out = Vec::new();
+    speed_limit_squared_into(track, limits, &mut out);
+    out
+}
+
+fn speed_limit_squared_into(track: &Track, limits: &Limits, out: &mut Vec<f64>) {
     let top2 = limits.max_speed_mps * limits.max_speed_mps;
     let a_lat = limits.max_lateral_accel_mps2;
-    let mut out: Vec<f64> = track
-        .limit_curvature_per_m
-        .iter()
-        .map(|&k| if k > 0.0 { min(top2, a_lat / k) } else { top2 })
-        .collect();
+    out.clear();
+    out.extend(
+        track
+            .limit_curvature_per_m
+            .iter()
+            .map(|&k| if k > 0.0 { min(top2, a_lat / k) } else { top2 }),
+    );
     // each zone caps the samples with start <= s <= end (s is sorted)
     for z in &track.speed_zones {
-        let first = track.s_m.partition_point(|&s| s < z.start_m);
-        let end = track.s_m.partition_point(|&s| s <= z.end_m);
+        let first = partition_samples(track, |s| s < z.start_m);
+        let end = partition_samples(track, |s| s <= z.end_m);
         let cap2 = z.max_speed_mps * z.max_speed_mps;
         for u in &mut out[first..end.max(first)] {
             *u = min(*u, cap2);
         }
     }
-    out
+}
+
+/// The index of the first sample whose s fails `pred`, which must hold for
+/// a prefix of them (as `slice::partition_point` on `s_m`).
+fn partition_samples(track: &Track, pred: impl Fn(f64) -> bool) -> usize {
+    let (mut lo, mut hi) = (0usize, track.sample_count());
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if pred(track.s_at(mid)) {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
 
 /// The minimum-time profile: standstill at both ends, and at every sample
@@ -99,14 +121,33 @@ pub fn speed_limit_squared(track: &Track, limits: &Limits) -> Vec<f64> {
 /// v²[i+1] = min(vlim²[i+1], v²[i] + 2 a ds), then
 /// v²[i] = min(v²[i], v²[i+1] + 2 d ds). Segment time 2 ds / (v[i] + v[i+1]).
 pub fn minimum_time(track: &Track, limits: &Limits) -> Result<Profile> {
+    let mut u = Vec::new();
+    minimum_time_squared_into(track, limits, &mut u)?;
+    // v² to v in place
+    for x in &mut u {
+        *x = x.sqrt();
+    }
+    let speed_mps = u;
+    let time_s = arrival_times(track, &speed_mps)?;
+    Ok(Profile { speed_mps, time_s })
+}
+
+/// The minimum-time profile as v² at the samples, into `u` (whose
+/// allocation a batch reuses): what the summary needs, no roots taken.
+pub(crate) fn minimum_time_squared_into(
+    track: &Track,
+    limits: &Limits,
+    u: &mut Vec<f64>,
+) -> Result<()> {
     limits.validate()?;
-    let mut u = speed_limit_squared(track, limits);
+    speed_limit_squared_into(track, limits, u);
     let n = track.segment_count();
     let ds = track.step_m;
     let (up, down) = (
         2.0 * limits.max_accel_mps2 * ds,
         2.0 * limits.max_decel_mps2 * ds,
     );
+    let u = &mut u[..n + 1];
     u[0] = 0.0;
     u[n] = 0.0;
     for i in 0..n {
@@ -115,13 +156,7 @@ pub fn minimum_time(track: &Track, limits: &Limits) -> Result<Profile> {
     for i in (0..n).rev() {
         u[i] = min(u[i], u[i + 1] + down);
     }
-    // v² to v in place
-    for x in &mut u {
-        *x = x.sqrt();
-    }
-    let speed_mps = u;
-    let time_s = arrival_times(track, &speed_mps)?;
-    Ok(Profile { speed_mps, time_s })
+    Ok(())
 }
 
 /// The smaller of two numbers that are not NaN: a plain compare, which the
@@ -142,8 +177,8 @@ fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>> {
         if !(sum > 0.0) {
             return Err(Error::Standstill {
                 route: RouteId::from(track.route_id.as_str()),
-                s0_m: track.s_m[i],
-                s1_m: track.s_m[i + 1],
+                s0_m: track.s_at(i),
+                s1_m: track.s_at(i + 1),
             });
         }
         t += 2.0 * ds / sum;
