@@ -506,16 +506,52 @@ impl Prepared {
     }
 }
 
+/// The sampling grid: samples at even indices k (s = k ds / 2), segment
+/// middles at odd ones, the last sample exactly at the end.
+#[derive(Clone, Copy)]
+struct Grid {
+    half: f64,
+    n: usize,
+    length_m: f64,
+}
+
+impl Grid {
+    #[inline(always)]
+    fn s(self, k: usize) -> f64 {
+        if k == 2 * self.n {
+            self.length_m
+        } else {
+            k as f64 * self.half
+        }
+    }
+
+    /// The first grid index in `lo..hi` where `pred` holds, `hi` if none;
+    /// `pred` must be false and then true along the grid.
+    fn first(self, lo: usize, hi: usize, pred: impl Fn(f64) -> bool) -> usize {
+        let (mut lo, mut hi) = (lo, hi);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if pred(self.s(mid)) {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        lo
+    }
+}
+
+/// A sample whose curvature before it differs from the one after it (a
+/// joint with a jump): its index and |κ| on the side before.
+type JointSample = (usize, f64);
+
 /// The track being built from the points of [`sample_parts`], in grid order:
-/// samples (even grid indices) and segment middles (odd).
+/// samples (even grid indices) and segment middles (odd). The speed-limit
+/// column holds |κ| after each sample until [`finish_limits`] combines it
+/// with the joints' other sides.
 struct TrackBuilder {
     t: Track,
-    limit: Vec<f64>,
-    seg_max: Vec<f64>,
-    /// |κ| just after the last sample, and at the last middle.
-    prev_right: f64,
-    mid_abs: f64,
-    non_finite: Option<usize>,
+    joints: Vec<JointSample>,
     /// The grid index of the next point, and of the part's first.
     kk: usize,
     k_first: usize,
@@ -524,11 +560,9 @@ struct TrackBuilder {
     /// Added to the part's headings.
     offset: f64,
     positions: bool,
-    /// Per-sample curvature and grade, which only a trace needs.
+    /// Per-sample s, curvature and grade, which only a trace needs.
     trace_columns: bool,
-    half: f64,
-    n: usize,
-    length_m: f64,
+    grid: Grid,
 }
 
 impl Sink for TrackBuilder {
@@ -541,22 +575,14 @@ impl Sink for TrackBuilder {
         {
             q.left_curvature = left;
         }
-        if !q.curvature.is_finite() && self.non_finite.is_none() {
-            self.non_finite = Some(kk);
-        }
         let t = &mut self.t;
         if kk % 2 == 1 {
             t.segment_curvature_per_m.push(q.curvature);
-            self.mid_abs = q.curvature.abs();
             return;
         }
         if self.trace_columns {
             // the same value as `Track::s_at`
-            t.s_m.push(if kk == 2 * self.n {
-                self.length_m
-            } else {
-                kk as f64 * self.half
-            });
+            t.s_m.push(self.grid.s(kk));
         }
         if self.positions {
             t.x_m.push(q.x);
@@ -569,16 +595,10 @@ impl Sink for TrackBuilder {
             t.grade.push(q.grade);
         }
         let (right, left) = (q.curvature.abs(), q.left_curvature.abs());
-        self.limit.push(if left > right { left } else { right });
-        if kk > 0 {
-            let m = if self.mid_abs > self.prev_right {
-                self.mid_abs
-            } else {
-                self.prev_right
-            };
-            self.seg_max.push(if left > m { left } else { m });
+        t.limit_curvature_per_m.push(right);
+        if left != right {
+            self.joints.push((kk / 2, left));
         }
-        self.prev_right = right;
     }
 }
 
@@ -601,13 +621,10 @@ fn sample_parts(
     let length_m: f64 = lengths.iter().sum();
     let n = segment_count(route, length_m, step_m)?;
     t.reset(route, length_m, n, positions, trace_columns);
-    let half = t.step_m / 2.0;
-    let grid = |k: usize| {
-        if k == 2 * n {
-            length_m
-        } else {
-            k as f64 * half
-        }
+    let grid = Grid {
+        half: t.step_m / 2.0,
+        n,
+        length_m,
     };
     let joint_tol = 1e-9 * length_m.max(1.0);
     // The speed limit at a sample takes the larger |κ| of its two sides; a joint
@@ -617,37 +634,26 @@ fn sample_parts(
     // order in the step. Each segment's largest |κ| (ends, middle, joints
     // inside) is kept for the loss map's range check.
     let mut b = TrackBuilder {
-        limit: std::mem::take(&mut t.limit_curvature_per_m),
-        seg_max: std::mem::take(&mut t.segment_max_curvature_per_m),
         t,
-        prev_right: 0.0,
-        mid_abs: 0.0,
-        non_finite: None,
+        joints: Vec::new(),
         kk: 0,
         k_first: 0,
         joint_left: None,
         offset: 0.0,
         positions,
         trace_columns,
-        half,
-        n,
-        length_m,
+        grid,
     };
     let mut local = Vec::new();
     let (mut k, mut start) = (0usize, 0.0f64);
     for (p, (part, max_speed)) in parts.iter().enumerate() {
         let end = start + lengths[p];
-        let last = p + 1 == parts.len();
-        local.clear();
         let k_first = k;
-        let want = Want {
-            positions,
-            sample_parity: k % 2,
+        k = if p + 1 == parts.len() {
+            2 * n + 1
+        } else {
+            grid.first(k, 2 * n + 1, |s| s >= end - joint_tol)
         };
-        while k <= 2 * n && (last || grid(k) < end - joint_tol) {
-            local.push(within(grid(k) - start, lengths[p]));
-            k += 1;
-        }
         // continuous heading across the joint, and its other side's curvature
         b.joint_left = None;
         if p > 0 {
@@ -655,13 +661,32 @@ fn sample_parts(
             let raw = part.point_at(0.0).heading;
             // what makes this part's headings continue the previous part's (which had its own)
             b.offset = unwrap_angle(before.heading + b.offset, raw) - raw;
-            if local.first().is_some_and(|&u| u <= joint_tol) {
+            if k > k_first && within(grid.s(k_first) - start, lengths[p]) <= joint_tol {
                 b.joint_left = Some(before.curvature);
             }
         }
         b.k_first = k_first;
         b.kk = k_first;
-        part.eval(&local, want, &mut b);
+        match part {
+            Prepared::Alignment(a) if !positions && !trace_columns => {
+                let at = PartGrid {
+                    grid,
+                    ks: k_first..k,
+                    start_m: start,
+                    length_m: lengths[p],
+                };
+                a.fill_summary(&at, b.offset, b.joint_left, &mut b.t, &mut b.joints);
+            }
+            _ => {
+                local.clear();
+                local.extend((k_first..k).map(|k| within(grid.s(k) - start, lengths[p])));
+                let want = Want {
+                    positions,
+                    sample_parity: k_first % 2,
+                };
+                part.eval(&local, want, &mut b);
+            }
+        }
         if let Some(v) = max_speed {
             b.t.speed_zones.push(SpeedZone {
                 start_m: start,
@@ -671,42 +696,93 @@ fn sample_parts(
         }
         start = end;
     }
-    let TrackBuilder {
-        mut t,
-        mut limit,
-        mut seg_max,
-        non_finite,
-        ..
-    } = b;
+    let TrackBuilder { mut t, joints, .. } = b;
     debug_assert_eq!(t.z_m.len(), n + 1);
-    if let Some(k) = non_finite {
+    debug_assert_eq!(t.segment_curvature_per_m.len(), n);
+    if let Some(k) = first_non_finite(&t) {
         return Err(Error::NonFiniteCurvature {
             route: RouteId::from(route),
-            s_m: grid(k),
+            s_m: grid.s(k),
         });
     }
+    // joints between samples: both sides count at both samples around them
     let mut start = 0.0;
+    let mut between = Vec::new();
     for (p, (part, _)) in parts.iter().enumerate() {
-        let mut joints = part.joints();
+        let mut inside = part.joints();
         if p > 0 {
             let before = parts[p - 1].0.point_at(lengths[p - 1]).curvature.abs();
-            joints.push((0.0, before.max(part.point_at(0.0).curvature.abs())));
+            inside.push((0.0, before.max(part.point_at(0.0).curvature.abs())));
         }
-        for (s_local, k) in joints {
+        for (s_local, k) in inside {
             let f = (start + s_local) / t.step_m;
             if (f - f.round()).abs() * t.step_m <= joint_tol {
                 continue; // on a sample: its two sides are already there
             }
-            let i = (f.floor() as usize).min(n - 1);
-            seg_max[i] = seg_max[i].max(k);
-            limit[i] = limit[i].max(k);
-            limit[i + 1] = limit[i + 1].max(k);
+            between.push(((f.floor() as usize).min(n - 1), k));
         }
         start += lengths[p];
     }
-    t.limit_curvature_per_m = limit;
-    t.segment_max_curvature_per_m = seg_max;
+    finish_limits(&mut t, &joints, &between);
     Ok(t)
+}
+
+/// The first grid index whose curvature is not finite, if any.
+fn first_non_finite(t: &Track) -> Option<usize> {
+    let bad = |column: &[f64]| column.iter().position(|k| !k.is_finite());
+    let sample = bad(&t.limit_curvature_per_m).map(|i| 2 * i);
+    let middle = bad(&t.segment_curvature_per_m).map(|j| 2 * j + 1);
+    match (sample, middle) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Turns the speed-limit column from |κ| after each sample into the larger of
+/// its two sides, and builds each segment's sharpest |κ| (its ends, its
+/// middle, and the joints `between` samples, given as segment index and |κ|).
+fn finish_limits(t: &mut Track, joints: &[JointSample], between: &[(usize, f64)]) {
+    let limit = &mut t.limit_curvature_per_m;
+    let mids = &t.segment_curvature_per_m;
+    let seg = &mut t.segment_max_curvature_per_m;
+    let max = |a: f64, b: f64| if b > a { b } else { a };
+    seg.clear();
+    seg.extend(
+        limit
+            .windows(2)
+            .zip(mids)
+            .map(|(ends, mid)| max(max(ends[0], mid.abs()), ends[1])),
+    );
+    // a segment ending on a joint sees the curvature before it there
+    for &(i, left) in joints {
+        if i > 0 {
+            seg[i - 1] = max(max(limit[i - 1], mids[i - 1].abs()), left);
+        }
+    }
+    for &(i, left) in joints {
+        limit[i] = max(limit[i], left);
+    }
+    for &(i, k) in between {
+        seg[i] = max(seg[i], k);
+        limit[i] = max(limit[i], k);
+        limit[i + 1] = max(limit[i + 1], k);
+    }
+}
+
+/// Where a part lies on the sampling grid: its grid indices and its span of s.
+struct PartGrid {
+    grid: Grid,
+    ks: std::ops::Range<usize>,
+    start_m: f64,
+    length_m: f64,
+}
+
+impl PartGrid {
+    /// The part's own s at grid index k, as [`sample_parts`] gives it to `eval`.
+    #[inline(always)]
+    fn local_s(&self, k: usize) -> f64 {
+        within(self.grid.s(k) - self.start_m, self.length_m)
+    }
 }
 
 /// A centerline sampled at a uniform arc-length step.
@@ -1059,6 +1135,85 @@ impl Alignment {
                 left_curvature,
                 grade: el.grade,
             });
+        }
+    }
+}
+
+impl Alignment {
+    /// The summary's columns (elevation, heading, |κ|, the middles' κ) at the
+    /// grid points of `at`, appended to `t`: the values of [`Alignment::eval`],
+    /// computed element by element in loops over slices rather than point by
+    /// point through a sink.
+    fn fill_summary(
+        &self,
+        at: &PartGrid,
+        heading_offset: f64,
+        joint_left: Option<f64>,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
+        let joint_tol = 1e-9 * self.length_m.max(1.0);
+        let last = self.elements.len() - 1;
+        let mut k = at.ks.start;
+        for (e, el) in self.elements.iter().enumerate() {
+            if k == at.ks.end {
+                break;
+            }
+            // this element's points: up to the first that `eval` would give the next one
+            let k_end = if e == last {
+                at.ks.end
+            } else {
+                let end_m = el.end_m();
+                at.grid.first(k, at.ks.end, |s| {
+                    end_m <= within(s - at.start_m, at.length_m) + joint_tol
+                })
+            };
+            let u = |k: usize| within(at.local_s(k) - el.start_m, el.length_m);
+            // samples: the even grid indices in k..k_end
+            let (i0, i1) = (k.div_ceil(2), k_end.div_ceil(2));
+            let grow = |column: &mut Vec<f64>| {
+                let from = column.len();
+                column.resize(from + (i1 - i0), 0.0);
+                from
+            };
+            let from = grow(&mut t.z_m);
+            grow(&mut t.heading_rad);
+            grow(&mut t.limit_curvature_per_m);
+            for (((i, z), h), lim) in (i0..i1)
+                .zip(&mut t.z_m[from..])
+                .zip(&mut t.heading_rad[from..])
+                .zip(&mut t.limit_curvature_per_m[from..])
+            {
+                let u = u(2 * i);
+                *z = el.z0 + el.grade * u;
+                *h = el.heading(u) + heading_offset;
+                *lim = el.curvature(u).abs();
+            }
+            // the first sample on a joint: the curvature before it
+            if i0 < i1 {
+                let u0 = u(2 * i0);
+                let left = if 2 * i0 == at.ks.start && joint_left.is_some() {
+                    joint_left
+                } else if e > 0 && u0 <= joint_tol {
+                    let before = &self.elements[e - 1];
+                    Some(before.curvature(before.length_m))
+                } else {
+                    None
+                };
+                if let Some(left) = left.map(f64::abs)
+                    && left != t.limit_curvature_per_m[from]
+                {
+                    joints.push((i0, left));
+                }
+            }
+            // middles: the odd grid indices
+            let (j0, j1) = (k / 2, k_end / 2);
+            let from = t.segment_curvature_per_m.len();
+            t.segment_curvature_per_m.resize(from + (j1 - j0), 0.0);
+            for (j, c) in (j0..j1).zip(&mut t.segment_curvature_per_m[from..]) {
+                *c = el.curvature(u(2 * j + 1));
+            }
+            k = k_end;
         }
     }
 }
@@ -1722,5 +1877,57 @@ mod tests {
             err.starts_with("route \"i\": step_m = -0.1 must be finite and positive"),
             "{err}"
         );
+    }
+
+    /// The summary's element loops give the general sampler's columns bit
+    /// for bit: on synthesized element routes at several steps (joints on,
+    /// near and between samples) and on the network example's link chains.
+    #[test]
+    fn summary_columns_are_the_general_samplers() {
+        let mut routes = crate::synth::routes(
+            40,
+            5,
+            &crate::synth::SynthOptions {
+                min_length_m: 20.0,
+                max_length_m: 800.0,
+                waypoint_share: 0.0,
+            },
+        );
+        let network = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../data/examples/network.json"
+        );
+        let input = crate::network::Input::from_path(network, None).unwrap();
+        routes.extend(input.routes.into_iter().map(|r| r.unwrap()));
+        let mut scratch = Track::default();
+        for route in &routes {
+            for step in [0.1, 0.25, 1.0, 3.7] {
+                let full = route.sample_without_positions(step).unwrap();
+                route.sample_for_summary_into(step, &mut scratch).unwrap();
+                let id = format!("{} at {step} m", route.id);
+                assert_eq!(scratch.z_m, full.z_m, "{id}");
+                assert_eq!(scratch.heading_rad, full.heading_rad, "{id}");
+                assert_eq!(
+                    scratch.limit_curvature_per_m, full.limit_curvature_per_m,
+                    "{id}"
+                );
+                assert_eq!(
+                    scratch.segment_curvature_per_m, full.segment_curvature_per_m,
+                    "{id}"
+                );
+                assert_eq!(
+                    scratch.segment_max_curvature_per_m, full.segment_max_curvature_per_m,
+                    "{id}"
+                );
+                assert_eq!(scratch.speed_zones, full.speed_zones, "{id}");
+                assert_eq!(
+                    (scratch.length_m, scratch.step_m),
+                    (full.length_m, full.step_m)
+                );
+                for i in [0, full.segment_count() / 2, full.segment_count()] {
+                    assert_eq!(scratch.s_at(i), full.s_m[i], "{id}");
+                }
+            }
+        }
     }
 }
