@@ -482,6 +482,20 @@ impl Prepared {
         }
     }
 
+    fn fill_summary(
+        &self,
+        at: &PartGrid,
+        heading_offset: f64,
+        joint_left: Option<f64>,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
+        match self {
+            Prepared::Alignment(a) => a.fill_summary(at, heading_offset, joint_left, t, joints),
+            Prepared::Spline(sp) => sp.fill_summary(at, heading_offset, joint_left, t, joints),
+        }
+    }
+
     /// Element joints inside the part: local s and the larger |κ| of their two sides.
     fn joints(&self) -> Vec<(f64, f64)> {
         match self {
@@ -667,25 +681,22 @@ fn sample_parts(
         }
         b.k_first = k_first;
         b.kk = k_first;
-        match part {
-            Prepared::Alignment(a) if !positions && !trace_columns => {
-                let at = PartGrid {
-                    grid,
-                    ks: k_first..k,
-                    start_m: start,
-                    length_m: lengths[p],
-                };
-                a.fill_summary(&at, b.offset, b.joint_left, &mut b.t, &mut b.joints);
-            }
-            _ => {
-                local.clear();
-                local.extend((k_first..k).map(|k| within(grid.s(k) - start, lengths[p])));
-                let want = Want {
-                    positions,
-                    sample_parity: k_first % 2,
-                };
-                part.eval(&local, want, &mut b);
-            }
+        if !positions && !trace_columns {
+            let at = PartGrid {
+                grid,
+                ks: k_first..k,
+                start_m: start,
+                length_m: lengths[p],
+            };
+            part.fill_summary(&at, b.offset, b.joint_left, &mut b.t, &mut b.joints);
+        } else {
+            local.clear();
+            local.extend((k_first..k).map(|k| within(grid.s(k) - start, lengths[p])));
+            let want = Want {
+                positions,
+                sample_parity: k_first % 2,
+            };
+            part.eval(&local, want, &mut b);
         }
         if let Some(v) = max_speed {
             b.t.speed_zones.push(SpeedZone {
@@ -1345,9 +1356,10 @@ impl Spline {
                         coef[1][0] + u * (2.0 * coef[2][0] + 3.0 * u * coef[3][0]),
                         coef[1][1] + u * (2.0 * coef[2][1] + 3.0 * u * coef[3][1]),
                     ];
-                    d[0].hypot(d[1])
+                    d[0] * d[0] + d[1] * d[1]
                 })
-                .fold(f64::INFINITY, f64::min);
+                .fold(f64::INFINITY, f64::min)
+                .sqrt();
             if !(ratio >= MIN_PLAN_SPEED_RATIO) {
                 return Err(Error::WaypointCusp {
                     route: rid(),
@@ -1399,34 +1411,11 @@ impl Spline {
     /// Points at ascending arc lengths `s` along the spline; a segment
     /// middle (not a sample) gets only its curvature.
     fn eval(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
-        let length_m = self.length_m();
-        let last = self.spans.len() - 1;
-        let mut heading_prev: Option<f64> = None;
-        let (mut j, mut span_start, mut u, mut s_at_u) = (0usize, 0.0f64, 0.0f64, 0.0f64);
-        // ds/du and d²s/du² at u, once known there
-        let mut slope: Option<(f64, f64)> = None;
+        let mut walk = Walk::new(self);
+        let mut heading = Heading::default();
         for (idx, &target) in s.iter().enumerate() {
-            while j < last && span_start + self.lengths_m[j] <= target {
-                span_start += self.lengths_m[j];
-                j += 1;
-                u = 0.0;
-                s_at_u = span_start;
-                slope = None;
-            }
-            let width = self.widths[j];
-            u = if target >= length_m {
-                width
-            } else {
-                self.solve_arc_length(j, u, s_at_u, target, slope)
-            };
-            s_at_u = target;
-
-            let d1 = self.d1(j, u);
-            let d2 = self.d2(j, u);
-            let speed2 = d1[0] * d1[0] + d1[1] * d1[1];
-            let speed = speed2.sqrt();
-            slope = Some((speed, (d1[0] * d2[0] + d1[1] * d2[1]) / speed));
-            let curvature = (d1[0] * d2[1] - d1[1] * d2[0]) / (speed2 * speed);
+            let at = walk.to(target);
+            let curvature = at.curvature();
             if !want.is_sample(idx) {
                 emit.take(Point {
                     curvature,
@@ -1436,22 +1425,51 @@ impl Spline {
                 continue;
             }
             let p = if want.positions {
-                self.point(j, u)
+                self.point(at.j, at.u)
             } else {
-                [0.0, 0.0, self.z_at(j, u)]
+                [0.0, 0.0, self.z_at(at.j, at.u)]
             };
-            let raw = d1[1].atan2(d1[0]);
-            let heading = heading_prev.map_or(raw, |prev| unwrap_angle(prev, raw));
-            heading_prev = Some(heading);
             emit.take(Point {
                 x: p[0],
                 y: p[1],
                 z: p[2],
-                heading,
+                heading: heading.next([at.d1[0], at.d1[1]]),
                 curvature,
                 left_curvature: curvature,
-                grade: d1[2] / speed,
+                grade: at.d1[2] * at.inv_speed,
             });
+        }
+    }
+
+    /// The summary's columns at the grid points of `at` (as `eval` gives
+    /// them), appended to `t`.
+    fn fill_summary(
+        &self,
+        at: &PartGrid,
+        heading_offset: f64,
+        joint_left: Option<f64>,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
+        let mut walk = Walk::new(self);
+        let mut heading = Heading::default();
+        for k in at.ks.clone() {
+            let p = walk.to(at.local_s(k));
+            let curvature = p.curvature();
+            if k % 2 == 1 {
+                t.segment_curvature_per_m.push(curvature);
+                continue;
+            }
+            t.z_m.push(self.z_at(p.j, p.u));
+            t.heading_rad
+                .push(heading.next([p.d1[0], p.d1[1]]) + heading_offset);
+            t.limit_curvature_per_m.push(curvature.abs());
+            if k == at.ks.start
+                && let Some(left) = joint_left.map(f64::abs)
+                && left != curvature.abs()
+            {
+                joints.push((k / 2, left));
+            }
         }
     }
 
@@ -1463,34 +1481,34 @@ impl Spline {
     /// The parameter in span `j` at arc length `target`, from a known point
     /// (`u_ref`, `s_ref`) of the span a little before it: Newton on the arc
     /// length from a second-order guess. Short hops (the sampling grid's)
-    /// integrate with 3-point Gauss–Legendre, which is exact to ~1e-15 there;
-    /// long ones with the adaptive rule.
+    /// integrate with 2- or 3-point Gauss–Legendre, which is exact to ~1e-15
+    /// there; long ones with the adaptive rule.
     fn solve_arc_length(
         &self,
         j: usize,
         u_ref: f64,
         s_ref: f64,
         target: f64,
-        slope: Option<(f64, f64)>,
+        slope: Option<Slope>,
     ) -> f64 {
         let width = self.widths[j];
         let hop = target - s_ref;
-        let (speed, accel) = slope.unwrap_or_else(|| {
-            let d1 = self.d1(j, u_ref);
-            let d2 = self.d2(j, u_ref);
-            let speed = (d1[0] * d1[0] + d1[1] * d1[1]).sqrt().max(1e-300);
-            (speed, (d1[0] * d2[0] + d1[1] * d2[1]) / speed)
-        });
-        let inv_speed = 1.0 / speed.max(1e-300);
+        let Slope {
+            speed,
+            inv_speed,
+            accel,
+        } = slope.unwrap_or_else(|| Slope::at(self.d1(j, u_ref), self.d2(j, u_ref)));
         // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
         let first = hop * inv_speed;
         let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
         if hop.abs() <= 0.5 {
             // the sampling grid's hops: 2-point Gauss-Legendre (its error is ~h⁵ |s⁽⁵⁾| / 4320,
             // below 1e-14 m here) and one Newton step on the Taylor slope; quadratic
-            // convergence leaves an error of about |accel| step² / 2
+            // convergence leaves an error of about |accel| step² / 2. The slope's
+            // reciprocal does not wait for the integral, so the step is a product.
+            let inv_slope = 1.0 / (speed + accel * (uu - u_ref)).max(1e-300);
             let arc = gl2(|x| self.plan_speed(j, x), u_ref, uu);
-            let step = (s_ref + arc - target) / (speed + accel * (uu - u_ref)).max(1e-300);
+            let step = (s_ref + arc - target) * inv_slope;
             uu = (uu - step).clamp(0.0, width);
             if 0.5 * accel.abs().max(1.0) * step * step <= 1e-12 {
                 return uu;
@@ -1512,6 +1530,138 @@ impl Spline {
             }
         }
         uu
+    }
+}
+
+/// ds/du, its reciprocal and d²s/du² at a point of a span.
+#[derive(Clone, Copy)]
+struct Slope {
+    speed: f64,
+    inv_speed: f64,
+    accel: f64,
+}
+
+impl Slope {
+    #[inline(always)]
+    fn at(d1: [f64; 3], d2: [f64; 3]) -> Slope {
+        let speed = (d1[0] * d1[0] + d1[1] * d1[1]).sqrt().max(1e-300);
+        let inv_speed = 1.0 / speed;
+        Slope {
+            speed,
+            inv_speed,
+            accel: (d1[0] * d2[0] + d1[1] * d2[1]) * inv_speed,
+        }
+    }
+}
+
+/// A solved point of the spline: span, parameter and derivatives there.
+struct SplinePoint {
+    j: usize,
+    u: f64,
+    d1: [f64; 3],
+    d2: [f64; 3],
+    inv_speed: f64,
+}
+
+impl SplinePoint {
+    /// Signed plan curvature (d1 × d2) / |d1|³.
+    #[inline(always)]
+    fn curvature(&self) -> f64 {
+        let inv = self.inv_speed;
+        (self.d1[0] * self.d2[1] - self.d1[1] * self.d2[0]) * (inv * inv * inv)
+    }
+}
+
+/// Walks a spline to ascending arc lengths, each from the point before.
+struct Walk<'a> {
+    spline: &'a Spline,
+    length_m: f64,
+    j: usize,
+    span_start: f64,
+    u: f64,
+    s_at_u: f64,
+    /// At `u`, once known there.
+    slope: Option<Slope>,
+}
+
+impl<'a> Walk<'a> {
+    fn new(spline: &'a Spline) -> Walk<'a> {
+        Walk {
+            spline,
+            length_m: spline.length_m(),
+            j: 0,
+            span_start: 0.0,
+            u: 0.0,
+            s_at_u: 0.0,
+            slope: None,
+        }
+    }
+
+    #[inline(always)]
+    fn to(&mut self, target: f64) -> SplinePoint {
+        let sp = self.spline;
+        let last = sp.spans.len() - 1;
+        while self.j < last && self.span_start + sp.lengths_m[self.j] <= target {
+            self.span_start += sp.lengths_m[self.j];
+            self.j += 1;
+            self.u = 0.0;
+            self.s_at_u = self.span_start;
+            self.slope = None;
+        }
+        let j = self.j;
+        self.u = if target >= self.length_m {
+            sp.widths[j]
+        } else {
+            sp.solve_arc_length(j, self.u, self.s_at_u, target, self.slope)
+        };
+        self.s_at_u = target;
+        let (d1, d2) = (sp.d1(j, self.u), sp.d2(j, self.u));
+        let slope = Slope::at(d1, d2);
+        self.slope = Some(slope);
+        SplinePoint {
+            j,
+            u: self.u,
+            d1,
+            d2,
+            inv_speed: slope.inv_speed,
+        }
+    }
+}
+
+/// A continuous heading from tangents met in order: the first by atan2, each
+/// next one by the turn from the one before, which on the sampling grid is
+/// a small angle and needs no atan2.
+#[derive(Default)]
+struct Heading {
+    last: Option<(f64, [f64; 2])>,
+}
+
+impl Heading {
+    #[inline(always)]
+    fn next(&mut self, d: [f64; 2]) -> f64 {
+        let heading = match self.last {
+            None => d[1].atan2(d[0]),
+            Some((h, p)) => h + turn_angle(p, d),
+        };
+        self.last = Some((heading, d));
+        heading
+    }
+}
+
+/// The signed angle from direction `a` to direction `b`, in (-π, π].
+#[inline(always)]
+fn turn_angle(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let cross = a[0] * b[1] - a[1] * b[0];
+    let dot = a[0] * b[0] + a[1] * b[1];
+    let x = cross / dot;
+    if dot > 0.0 && x.abs() <= 0.03 {
+        // atan x by its series; the first term left out, x¹³/13, is below 1e-17 |x|
+        let x2 = x * x;
+        x * (1.0
+            - x2 * (1.0 / 3.0
+                - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0 - x2 * (1.0 / 11.0))))))
+    } else {
+        cross.atan2(dot)
     }
 }
 
