@@ -1397,11 +1397,37 @@ impl Spline {
     }
 
     /// |dp/du| in plan, from the span's quartic for |dp/du|².
+    #[inline(always)]
     fn plan_speed(&self, j: usize, u: f64) -> f64 {
         let q = &self.speed2[j];
-        (q[0] + u * (q[1] + u * (q[2] + u * (q[3] + u * q[4]))))
+        // Estrin's scheme: half the dependency depth of Horner's, and this is
+        // on the arc-length solve's critical path
+        let u2 = u * u;
+        ((q[0] + q[1] * u) + u2 * ((q[2] + q[3] * u) + u2 * q[4]))
             .max(0.0)
             .sqrt()
+    }
+
+    /// One Newton step on the arc length from `guess`, for a short hop from
+    /// (`u_ref`, `s_ref`) to `target`; `None` if the step leaves an error
+    /// above a picometre (`accel` is d²s/du² near there, for that estimate).
+    /// The slope at the guess is its own root, taken beside the integral's,
+    /// so the step waits for one root, not two and a division.
+    #[inline(always)]
+    fn newton_step(
+        &self,
+        j: usize,
+        (u_ref, s_ref): (f64, f64),
+        target: f64,
+        guess: f64,
+        accel: f64,
+    ) -> Option<f64> {
+        let width = self.widths[j];
+        let uu = guess.clamp(0.0, width);
+        let inv_slope = 1.0 / self.plan_speed(j, uu).max(1e-300);
+        let arc = gl2(|x| self.plan_speed(j, x), u_ref, uu);
+        let step = (s_ref + arc - target) * inv_slope;
+        (0.5 * accel.abs().max(1.0) * step * step <= 1e-12).then(|| (uu - step).clamp(0.0, width))
     }
 
     fn length_m(&self) -> f64 {
@@ -1582,6 +1608,9 @@ struct Walk<'a> {
     s_at_u: f64,
     /// At `u`, once known there.
     slope: Option<Slope>,
+    /// The last points solved in this span, newest first, and how many.
+    solved: [f64; 3],
+    count: usize,
 }
 
 impl<'a> Walk<'a> {
@@ -1594,6 +1623,8 @@ impl<'a> Walk<'a> {
             u: 0.0,
             s_at_u: 0.0,
             slope: None,
+            solved: [0.0; 3],
+            count: 0,
         }
     }
 
@@ -1607,13 +1638,30 @@ impl<'a> Walk<'a> {
             self.u = 0.0;
             self.s_at_u = self.span_start;
             self.slope = None;
+            self.count = 0;
         }
         let j = self.j;
         self.u = if target >= self.length_m {
             sp.widths[j]
         } else {
-            sp.solve_arc_length(j, self.u, self.s_at_u, target, self.slope)
+            // on the grid's even hops, the parabola through the last three points
+            // guesses to ~h³ |d³u/ds³|, and one Newton step lands well below a picometre
+            let [a, b, c] = self.solved;
+            let guessed = match self.slope {
+                Some(slope) if self.count == 3 && target - self.s_at_u <= 0.5 => sp.newton_step(
+                    j,
+                    (self.u, self.s_at_u),
+                    target,
+                    3.0 * (a - b) + c,
+                    slope.accel,
+                ),
+                _ => None,
+            };
+            guessed
+                .unwrap_or_else(|| sp.solve_arc_length(j, self.u, self.s_at_u, target, self.slope))
         };
+        self.solved = [self.u, self.solved[0], self.solved[1]];
+        self.count = (self.count + 1).min(3);
         self.s_at_u = target;
         let (d1, d2) = (sp.d1(j, self.u), sp.d2(j, self.u));
         let slope = Slope::at(d1, d2);
@@ -1876,6 +1924,46 @@ mod tests {
         }
         // 1e-7 of a step is 10 nm: the next terms of the chord series, not misplacement
         assert!(worst < 1e-7, "worst spacing error {worst}");
+    }
+
+    /// The walk's points lie at their arc lengths: the adaptive integral from
+    /// the span's start to each solved parameter gives back its target to a
+    /// nanometre, on the grid's hops (extrapolated guess and one Newton step)
+    /// and on a span's first hops (the Taylor guess), for tight and gentle
+    /// synthesized routes. (Rounding in s ~ 10² m over thousands of hops is
+    /// ~1e-10 m; before the extrapolated guess the worst here was 3.7e-10.)
+    #[test]
+    fn spline_walk_lands_at_true_arc_length() {
+        let routes = crate::synth::routes(
+            12,
+            21,
+            &crate::synth::SynthOptions {
+                min_length_m: 50.0,
+                max_length_m: 400.0,
+                waypoint_share: 1.0,
+            },
+        );
+        let mut worst = 0.0f64;
+        for route in &routes {
+            let Geometry::Waypoints(points) = &route.geometry else {
+                panic!("waypoints asked for")
+            };
+            let spline = Spline::new(&RouteId::from("w"), points).unwrap();
+            let mut walk = Walk::new(&spline);
+            let half = 0.05;
+            let n = (spline.length_m() / half) as usize;
+            let mut starts = vec![0.0];
+            for len in &spline.lengths_m {
+                starts.push(starts.last().unwrap() + len);
+            }
+            for k in 0..n {
+                let target = k as f64 * half;
+                let p = walk.to(target);
+                let s = starts[p.j] + integrate(|x| spline.plan_speed(p.j, x), 0.0, p.u);
+                worst = worst.max((s - target).abs());
+            }
+        }
+        assert!(worst < 1e-9, "worst arc-length error {worst} m");
     }
 
     #[test]
