@@ -497,6 +497,47 @@ fn json_lines_with_a_config_give_the_same_results_as_the_json_file() {
     assert!(out.contains("total: 4 routes, 2 ok, 2 failed"), "{out}");
 }
 
+/// An MCAP file has 16-bit channel ids: a JSON Lines batch of more routes
+/// than that is refused before any work, as a JSON one is, and not at the
+/// 65,536th route. Blank lines are not routes; a broken line is one.
+#[test]
+fn json_lines_beyond_the_mcap_channel_limit_are_refused_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = r#"{"id":"r","elements":[{"type":"line","length_m":10}]}"#;
+    let mut text = String::new();
+    for _ in 0..65_534 {
+        text.push_str(line);
+        text.push('\n');
+    }
+    text.push_str("\n  \n");
+    let fits = write(dir.path(), "fits.jsonl", &text);
+    text.push_str("not json\n");
+    let over = write(dir.path(), "over.jsonl", &text);
+    let (mcap, csv) = (dir.path().join("t.mcap"), dir.path().join("t.csv"));
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&over)
+        .arg("--mcap")
+        .arg(&mcap)
+        .arg("--csv")
+        .arg(&csv));
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--mcap holds at most 65534 routes (one channel each), this batch has 65535"),
+        "{err}"
+    );
+    assert!(!mcap.exists() && !csv.exists());
+    // one fewer (the blank lines do not count) is not refused at the count;
+    // a 1 m step keeps the run short
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&fits)
+        .args(["--step", "1", "-q", "--mcap"])
+        .arg(&mcap));
+    assert_eq!(code, 0, "{err}");
+    assert!(mcap.exists());
+}
+
 #[test]
 fn the_mcap_file_holds_every_sample_of_every_route() {
     let dir = tempfile::tempdir().unwrap();

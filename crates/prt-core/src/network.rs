@@ -1054,39 +1054,17 @@ impl LineRoutes {
         &mut self,
         max: usize,
     ) -> Result<Vec<std::result::Result<Route, (String, Error)>>> {
-        use std::io::{BufRead, Read};
         let mut out = Vec::with_capacity(max.min(65_536));
         while out.len() < max && self.pairs_next == 0 {
-            self.buf.clear();
-            let io = |e: std::io::Error, line: usize| Error::Io {
+            let line = next_line(&mut self.reader, &mut self.buf).map_err(|e| Error::Io {
                 path: self.path.clone(),
-                reason: format!("line {line}: {e}"),
-            };
-            // at most MAX_LINE_BYTES of one line in memory; the rest of a longer one is skipped
-            let read = (&mut self.reader)
-                .take(MAX_LINE_BYTES + 1)
-                .read_until(b'\n', &mut self.buf)
-                .map_err(|e| io(e, self.line_no + 1))?;
-            let too_long =
-                self.buf.len() as u64 > MAX_LINE_BYTES && self.buf.last() != Some(&b'\n');
-            if too_long {
-                let mut rest = Vec::new();
-                loop {
-                    rest.clear();
-                    let n = (&mut self.reader)
-                        .take(1 << 20)
-                        .read_until(b'\n', &mut rest)
-                        .map_err(|e| io(e, self.line_no + 1))?;
-                    if n == 0 || rest.last() == Some(&b'\n') {
-                        break;
-                    }
-                }
-            }
-            if read == 0 {
+                reason: format!("line {}: {e}", self.line_no + 1),
+            })?;
+            let Some(too_long) = line else {
                 // the lines are done; the station pairs of the config's network follow
                 self.pairs_next = 1;
                 break;
-            }
+            };
             self.line_no += 1;
             let index = self.index;
             let fail = |reason: String| {
@@ -1140,6 +1118,61 @@ impl LineRoutes {
         }
         Ok(out)
     }
+}
+
+impl LineRoutes {
+    /// How many routes the input holds: its lines that are not blank, and
+    /// the config's station pairs. Reads the file through once more (the
+    /// lines are not parsed), for outputs that must know the count up front.
+    pub fn count_routes(&self) -> Result<u64> {
+        let io = |e: std::io::Error| Error::Io {
+            path: self.path.clone(),
+            reason: e.to_string(),
+        };
+        let file = std::fs::File::open(&self.path).map_err(io)?;
+        let mut reader = std::io::BufReader::with_capacity(1 << 20, file);
+        let (mut buf, mut count) = (Vec::new(), 0u64);
+        while let Some(too_long) = next_line(&mut reader, &mut buf).map_err(io)? {
+            if too_long || !is_blank(&buf) {
+                count += 1;
+            }
+        }
+        Ok(count + self.pairs.as_ref().map_or(0, |p| p.len() as u64))
+    }
+}
+
+/// Reads the next line into `buf`, at most [`MAX_LINE_BYTES`] of it (the rest
+/// of a longer one is skipped): `None` at the end, else whether it was cut.
+fn next_line(
+    reader: &mut impl std::io::BufRead,
+    buf: &mut Vec<u8>,
+) -> std::io::Result<Option<bool>> {
+    use std::io::{BufRead, Read};
+    buf.clear();
+    let read = (&mut *reader)
+        .take(MAX_LINE_BYTES + 1)
+        .read_until(b'\n', buf)?;
+    if read == 0 {
+        return Ok(None);
+    }
+    let too_long = buf.len() as u64 > MAX_LINE_BYTES && buf.last() != Some(&b'\n');
+    if too_long {
+        let mut rest = Vec::new();
+        loop {
+            rest.clear();
+            let n = (&mut *reader).take(1 << 20).read_until(b'\n', &mut rest)?;
+            if n == 0 || rest.last() == Some(&b'\n') {
+                break;
+            }
+        }
+    }
+    Ok(Some(too_long))
+}
+
+/// Whether a line holds nothing but white space (text that is not UTF-8 is
+/// not blank): the lines `next_chunk` skips.
+fn is_blank(line: &[u8]) -> bool {
+    std::str::from_utf8(line).is_ok_and(|text| text.trim().is_empty())
 }
 
 /// One route object of the input, or the error that keeps it from running

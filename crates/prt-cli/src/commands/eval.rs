@@ -46,7 +46,14 @@ fn open(args: &EvalArgs) -> prt_core::Result<(Settings, Source, Option<u64>)> {
     if is_json_lines(&args.input) {
         let lines = LineRoutes::open(&args.input, args.config.as_deref())?;
         let settings = lines.settings.clone();
-        return Ok((settings, Source::Lines(Box::new(lines)), None));
+        // an MCAP file has room for a bounded number of routes: count them
+        // first rather than fail at the one past it (the count needs a read
+        // of the file, but no parsing)
+        let total = match args.mcap {
+            Some(_) => Some(lines.count_routes()?),
+            None => None,
+        };
+        return Ok((settings, Source::Lines(Box::new(lines)), total));
     }
     let input = Input::from_path(&args.input, args.config.as_deref())?;
     let total = input.routes.len() as u64;
@@ -308,8 +315,10 @@ fn check_outputs(args: &EvalArgs, total: Option<u64>) -> Result<(), String> {
     Ok(())
 }
 
-/// An MCAP file has 16-bit channel ids.
-const MCAP_MAX_ROUTES: u64 = 65_535;
+/// An MCAP file has 16-bit channel ids. The mcap crate (0.26) numbers them
+/// from 1 and steps past the one it hands out, which overflows after id
+/// 65,535 (a panic in a debug build): so one fewer.
+const MCAP_MAX_ROUTES: u64 = 65_534;
 
 fn write_traces(dir: &Path, used: &mut HashSet<String>, outcomes: &[Outcome]) -> Result<()> {
     for o in outcomes {
