@@ -1,6 +1,7 @@
 //! Evaluating routes under one set of settings.
 
 use std::cell::RefCell;
+use std::sync::{Condvar, Mutex};
 
 use crate::error::Result;
 use crate::geometry::{Route, Track};
@@ -71,14 +72,38 @@ pub fn evaluate_route(
     driving: &Driving,
     with_trace: bool,
 ) -> Result<Evaluation> {
+    evaluate_within(route, settings, driving, with_trace, None)
+}
+
+/// [`evaluate_route`], holding its working memory from `budget` while it runs.
+fn evaluate_within(
+    route: &Route,
+    settings: &Settings,
+    driving: &Driving,
+    with_trace: bool,
+    budget: Option<&MemoryBudget>,
+) -> Result<Evaluation> {
     settings.validate()?;
+    let prepared = route.prepare()?;
+    let _held = match budget {
+        Some(b) => {
+            let samples = prepared.sample_count(settings.step_m)? as u64;
+            let per_sample = if with_trace {
+                TRACED_BYTES_PER_SAMPLE
+            } else {
+                SUMMARY_BYTES_PER_SAMPLE
+            };
+            Some(b.take(samples.saturating_mul(per_sample)))
+        }
+        None => None,
+    };
     if !with_trace && *driving == Driving::MinimumTime {
         // the planning loop's case: the same numbers through reused buffers,
         // with only v² between the profile and the powers
         let summary = SCRATCH.with(|scratch| {
             let mut scratch = scratch.borrow_mut();
             let Scratch { track, v2 } = &mut *scratch;
-            let summary = route
+            let summary = prepared
                 .sample_for_summary_into(settings.step_m, track)
                 .and_then(|()| profile::minimum_time_squared_into(track, &settings.limits, v2))
                 .and_then(|()| {
@@ -101,7 +126,7 @@ pub fn evaluate_route(
             trace: None,
         });
     }
-    let track = route.sample_without_positions(settings.step_m)?;
+    let track = prepared.sample_without_positions(settings.step_m)?;
     let profile = match driving {
         Driving::MinimumTime => profile::minimum_time(&track, &settings.limits)?,
         Driving::Trace(trace) => profile::from_trace(&track, trace)?,
@@ -114,6 +139,64 @@ pub fn evaluate_route(
         settings.headwind_mps,
         with_trace,
     )
+}
+
+/// The most working memory the routes of one batch in flight hold together.
+/// Routes of ordinary length never come near it (a 10 km route takes ~5 MB
+/// for a summary); 1,000 km routes (~0.5 GB each, 1.7 GB with a trace) wait
+/// for each other instead of multiplying with the threads. A route larger
+/// than the whole runs alone.
+pub const WORKING_MEMORY_BYTES: u64 = 2 << 30;
+
+/// Working memory per sample for a summary: five track columns and v².
+const SUMMARY_BYTES_PER_SAMPLE: u64 = 6 * 8;
+/// With a trace: eight track columns, the profile's two and the trace's eleven.
+const TRACED_BYTES_PER_SAMPLE: u64 = 21 * 8;
+
+/// Bytes that routes take while they run and give back when done; a route
+/// waits until its share is free.
+struct MemoryBudget {
+    total: u64,
+    free: Mutex<u64>,
+    returned: Condvar,
+}
+
+impl MemoryBudget {
+    fn new(total: u64) -> MemoryBudget {
+        MemoryBudget {
+            total,
+            free: Mutex::new(total),
+            returned: Condvar::new(),
+        }
+    }
+
+    /// Waits for `bytes` (at most the whole budget) and holds them until the
+    /// guard drops. No holder waits for anything, so the wait ends.
+    fn take(&self, bytes: u64) -> Held<'_> {
+        let bytes = bytes.min(self.total);
+        let mut free = self.free.lock().unwrap_or_else(|e| e.into_inner());
+        while *free < bytes {
+            free = self.returned.wait(free).unwrap_or_else(|e| e.into_inner());
+        }
+        *free -= bytes;
+        Held {
+            budget: self,
+            bytes,
+        }
+    }
+}
+
+struct Held<'a> {
+    budget: &'a MemoryBudget,
+    bytes: u64,
+}
+
+impl Drop for Held<'_> {
+    fn drop(&mut self) {
+        let mut free = self.budget.free.lock().unwrap_or_else(|e| e.into_inner());
+        *free += self.bytes;
+        self.budget.returned.notify_all();
+    }
 }
 
 /// A thread's buffers for summary-only evaluation, kept from route to route.
@@ -163,13 +246,14 @@ pub fn evaluate_all_with_progress(
     use rayon::prelude::*;
     use std::sync::atomic::{AtomicBool, Ordering};
     let cancelled = AtomicBool::new(false);
+    let budget = MemoryBudget::new(WORKING_MEMORY_BYTES);
     routes
         .par_iter()
         .enumerate()
         .map(|(index, route)| {
             let result = match route {
                 _ if cancelled.load(Ordering::Relaxed) => Err(crate::Error::Cancelled),
-                Ok(route) => evaluate_guarded(route, settings, with_trace),
+                Ok(route) => evaluate_guarded(route, settings, with_trace, &budget),
                 Err((_, err)) => Err(err.clone()),
             };
             let route_id = match route {
@@ -207,9 +291,20 @@ pub fn thread_pool(threads: Option<usize>) -> std::result::Result<rayon::ThreadP
 
 /// [`evaluate_route`], with a panic (a bug) turned into this route's error,
 /// so that it cannot take the rest of a batch down with it.
-fn evaluate_guarded(route: &Route, settings: &Settings, with_trace: bool) -> Result<Evaluation> {
+fn evaluate_guarded(
+    route: &Route,
+    settings: &Settings,
+    with_trace: bool,
+    budget: &MemoryBudget,
+) -> Result<Evaluation> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        evaluate_route(route, settings, &Driving::MinimumTime, with_trace)
+        evaluate_within(
+            route,
+            settings,
+            &Driving::MinimumTime,
+            with_trace,
+            Some(budget),
+        )
     }))
     .unwrap_or_else(|payload| {
         let message = payload
@@ -225,6 +320,33 @@ fn evaluate_guarded(route: &Route, settings: &Settings, with_trace: bool) -> Res
 mod tests {
     use super::*;
     use crate::synth;
+
+    /// What is held is never more than the budget: a second taker waits for
+    /// the first to give back, and a taker of more than the whole gets the
+    /// whole (so it runs, alone) rather than waiting forever.
+    #[test]
+    fn the_memory_budget_holds_what_it_promises() {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        let budget = MemoryBudget::new(100);
+        let (held_now, held_most) = (AtomicU64::new(0), AtomicU64::new(0));
+        std::thread::scope(|scope| {
+            for k in 0..8u64 {
+                let (budget, held_now, held_most) = (&budget, &held_now, &held_most);
+                scope.spawn(move || {
+                    for round in 0..50u64 {
+                        let want = [30, 60, 250][((k + round) % 3) as usize];
+                        let held = budget.take(want);
+                        let now = held_now.fetch_add(held.bytes, Ordering::SeqCst) + held.bytes;
+                        held_most.fetch_max(now, Ordering::SeqCst);
+                        std::thread::yield_now();
+                        held_now.fetch_sub(held.bytes, Ordering::SeqCst);
+                    }
+                });
+            }
+        });
+        assert!(held_most.load(Ordering::SeqCst) <= 100);
+        assert_eq!(*budget.free.lock().unwrap(), 100);
+    }
 
     #[test]
     fn batch_keeps_order_and_matches_one_by_one() {

@@ -283,27 +283,20 @@ impl Route {
         self.sample_with(step_m, false)
     }
 
-    /// For a summary only: without positions, and without the per-sample
-    /// curvature and grade columns, which only a trace shows.
-    /// Also without `s_m` ([`Track::s_at`] gives it), and into the buffers
-    /// of `track`, which a batch reuses from route to route: a long route's
-    /// columns are megabytes, and fresh ones would page-fault on every route.
-    pub(crate) fn sample_for_summary_into(&self, step_m: f64, track: &mut Track) -> Result<()> {
-        *track = self.sample_columns(step_m, false, false, std::mem::take(track))?;
-        Ok(())
+    /// The centerline's length, m (for a spline, its arc length), which
+    /// needs the geometry prepared but not sampled.
+    pub fn length_m(&self) -> Result<f64> {
+        Ok(self.prepare()?.length_m)
     }
 
     fn sample_with(&self, step_m: f64, positions: bool) -> Result<Track> {
-        self.sample_columns(step_m, positions, true, Track::default())
+        self.prepare()?
+            .sample_columns(step_m, positions, true, Track::default())
     }
 
-    fn sample_columns(
-        &self,
-        step_m: f64,
-        positions: bool,
-        trace_columns: bool,
-        buffers: Track,
-    ) -> Result<Track> {
+    /// The geometry checked and ready to sample: every part prepared (a
+    /// spline's arc length integrated), the joints between links checked.
+    pub(crate) fn prepare(&self) -> Result<PreparedRoute<'_>> {
         let route = RouteId::from(self.id.as_str());
         if let Some(v) = self.max_speed_mps
             && !(v.is_finite() && v > 0.0)
@@ -332,8 +325,60 @@ impl Route {
             }
             geometry => vec![(Prepared::new(&route, geometry)?, None)],
         };
-        let mut track = sample_parts(&self.id, &parts, step_m, positions, trace_columns, buffers)?;
-        if let Some(v) = self.max_speed_mps {
+        let length_m = parts.iter().map(|(p, _)| p.length_m()).sum();
+        Ok(PreparedRoute {
+            route: self,
+            parts,
+            length_m,
+        })
+    }
+}
+
+/// A route whose geometry is prepared ([`Route::prepare`]).
+pub(crate) struct PreparedRoute<'a> {
+    route: &'a Route,
+    parts: Vec<(Prepared, Option<f64>)>,
+    pub length_m: f64,
+}
+
+impl PreparedRoute<'_> {
+    /// The number of samples at `step_m`, or the step's error.
+    pub fn sample_count(&self, step_m: f64) -> Result<usize> {
+        Ok(segment_count(&self.route.id, self.length_m, step_m)? + 1)
+    }
+
+    /// For a summary only: without positions, and without the per-sample
+    /// curvature and grade columns, which only a trace shows.
+    /// Also without `s_m` ([`Track::s_at`] gives it), and into the buffers
+    /// of `track`, which a batch reuses from route to route: a long route's
+    /// columns are megabytes, and fresh ones would page-fault on every route.
+    pub fn sample_for_summary_into(&self, step_m: f64, track: &mut Track) -> Result<()> {
+        *track = self.sample_columns(step_m, false, false, std::mem::take(track))?;
+        Ok(())
+    }
+
+    /// Samples without positions, with every trace column.
+    pub fn sample_without_positions(&self, step_m: f64) -> Result<Track> {
+        self.sample_columns(step_m, false, true, Track::default())
+    }
+
+    fn sample_columns(
+        &self,
+        step_m: f64,
+        positions: bool,
+        trace_columns: bool,
+        buffers: Track,
+    ) -> Result<Track> {
+        let route = self.route;
+        let mut track = sample_parts(
+            &route.id,
+            &self.parts,
+            step_m,
+            positions,
+            trace_columns,
+            buffers,
+        )?;
+        if let Some(v) = route.max_speed_mps {
             track.speed_zones.push(SpeedZone {
                 start_m: 0.0,
                 end_m: track.length_m,
@@ -2141,7 +2186,11 @@ mod tests {
         for route in &routes {
             for step in [0.1, 0.25, 1.0, 3.7] {
                 let full = route.sample_without_positions(step).unwrap();
-                route.sample_for_summary_into(step, &mut scratch).unwrap();
+                route
+                    .prepare()
+                    .unwrap()
+                    .sample_for_summary_into(step, &mut scratch)
+                    .unwrap();
                 let id = format!("{} at {step} m", route.id);
                 assert_eq!(scratch.z_m, full.z_m, "{id}");
                 assert_eq!(scratch.heading_rad, full.heading_rad, "{id}");

@@ -228,23 +228,27 @@ pub fn run(args: EvalArgs) -> Result<u8> {
             if chunk.is_empty() {
                 return Ok(());
             }
-            let mut outcomes = pool
-                .install(|| batch::evaluate_all_with_progress(&chunk, &settings, with_trace, tick));
-            if interrupted() {
-                return Ok(());
-            }
-            for o in &mut outcomes {
-                o.index += first_index;
-            }
-            first_index += chunk.len();
-            let records: Vec<Record> = outcomes.iter().map(Record::from_outcome).collect();
-            for (o, r) in outcomes.iter().zip(&records) {
-                if !r.ok() {
-                    eprintln!("{}", format::error_line(&o.route_id, o.index, &r.error));
+            for part in held_parts(&chunk, settings.step_m, with_trace) {
+                let part = &chunk[part];
+                let mut outcomes = pool.install(|| {
+                    batch::evaluate_all_with_progress(part, &settings, with_trace, tick)
+                });
+                if interrupted() {
+                    return Ok(());
                 }
-                stats.add(r);
+                for o in &mut outcomes {
+                    o.index += first_index;
+                }
+                first_index += part.len();
+                let records: Vec<Record> = outcomes.iter().map(Record::from_outcome).collect();
+                for (o, r) in outcomes.iter().zip(&records) {
+                    if !r.ok() {
+                        eprintln!("{}", format::error_line(&o.route_id, o.index, &r.error));
+                    }
+                    stats.add(r);
+                }
+                sinks.add(&outcomes, &records)?;
             }
-            sinks.add(&outcomes, &records)?;
         }
     })?;
     if interrupted() {
@@ -268,6 +272,36 @@ pub fn run(args: EvalArgs) -> Result<u8> {
         }
     }
     Ok(if stats.all_ok() { 0 } else { EXIT_ROUTE_FAILED })
+}
+
+/// Traces are held until their chunk is written; this many samples of them
+/// at most (~0.7 GB), unless one route alone has more.
+const HELD_TRACE_SAMPLES: u64 = 8_000_000;
+
+/// The chunk cut into runs of routes whose traces together stay within
+/// [`HELD_TRACE_SAMPLES`]; without traces, the chunk whole. A route whose
+/// length cannot be worked out counts as none: it fails when evaluated.
+fn held_parts(chunk: &[Parsed], step_m: f64, with_trace: bool) -> Vec<std::ops::Range<usize>> {
+    if !with_trace {
+        return std::iter::once(0..chunk.len()).collect();
+    }
+    let mut parts = Vec::new();
+    let (mut start, mut held) = (0, 0u64);
+    for (k, route) in chunk.iter().enumerate() {
+        let samples = match route {
+            Ok(r) => r.length_m().map_or(0, |len| (len / step_m) as u64 + 1),
+            Err(_) => 0,
+        };
+        if k > start && held + samples > HELD_TRACE_SAMPLES {
+            parts.push(start..k);
+            (start, held) = (k, 0);
+        }
+        held += samples;
+    }
+    if start < chunk.len() {
+        parts.push(start..chunk.len());
+    }
+    parts
 }
 
 /// Refuses outputs that would collide: two flags naming one file, two on
@@ -385,4 +419,36 @@ fn with_progress<T>(total: Option<u64>, work: impl FnOnce(&(dyn Fn() -> bool + S
     });
     bar.finish_and_clear();
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use prt_core::Element;
+
+    /// Traced chunks are cut so that the traces held stay within the bound;
+    /// a route over it goes alone; an unparsed route counts as none; the
+    /// parts cover the chunk in order.
+    #[test]
+    #[allow(clippy::result_large_err)] // a Parsed route, as the batch has them
+    fn traced_chunks_are_cut_by_samples_held() {
+        let long = |id: &str, km: f64| Ok(Route::from_elements(id, vec![Element::line(km * 1e3)]));
+        let chunk: Vec<Parsed> = vec![
+            long("a", 300.0),
+            long("b", 300.0),
+            long("c", 900.0),
+            Err((
+                "bad".into(),
+                prt_core::Error::NoElements {
+                    route: "bad".into(),
+                },
+            )),
+            long("d", 1.0),
+        ];
+        // at 0.1 m: 3 M, 3 M, 9 M, 0 and 10,001 samples against 8 M
+        assert_eq!(held_parts(&chunk, 0.1, true), vec![0..2, 2..3, 3..5]);
+        assert_eq!(held_parts(&chunk, 0.05, true), vec![0..1, 1..2, 2..3, 3..5]);
+        assert_eq!(held_parts(&chunk, 1.0, true), vec![0..5]);
+        assert_eq!(held_parts(&chunk, 0.1, false), vec![0..5]);
+    }
 }
