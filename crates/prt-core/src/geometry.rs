@@ -1454,10 +1454,12 @@ impl Spline {
     }
 
     /// One Newton step on the arc length from `guess`, for a short hop from
-    /// (`u_ref`, `s_ref`) to `target`; `None` if the step leaves an error
-    /// above a picometre (`accel` is d²s/du² near there, for that estimate).
-    /// The slope at the guess is its own root, taken beside the integral's,
-    /// so the step waits for one root, not two and a division.
+    /// (`u_ref`, `s_ref`) to `target`: `None` if it leaves an error that may
+    /// be above a picometre. After an exact Newton step the error is about
+    /// ½ σ' du² (σ = ds/du); σ' is taken at the guess, with a margin for its
+    /// change over the step. The slope at the guess is its own root, taken
+    /// beside the integral's, so the step waits for one root, not two and a
+    /// division.
     #[inline(always)]
     fn newton_step(
         &self,
@@ -1465,14 +1467,17 @@ impl Spline {
         (u_ref, s_ref): (f64, f64),
         target: f64,
         guess: f64,
-        accel: f64,
     ) -> Option<f64> {
         let width = self.widths[j];
         let uu = guess.clamp(0.0, width);
+        let q = &self.speed2[j];
+        let dq = q[1] + uu * (2.0 * q[2] + uu * (3.0 * q[3] + uu * 4.0 * q[4]));
         let inv_slope = 1.0 / self.plan_speed(j, uu).max(1e-300);
-        let arc = gl2(|x| self.plan_speed(j, x), u_ref, uu);
+        let arc = gl3(|x| self.plan_speed(j, x), u_ref, uu);
         let step = (s_ref + arc - target) * inv_slope;
-        (0.5 * accel.abs().max(1.0) * step * step <= 1e-12).then(|| (uu - step).clamp(0.0, width))
+        // σ' = q' / (2 σ), doubled
+        let bound = (dq * inv_slope).abs() + 1e-3;
+        (0.5 * bound * step * step <= 1e-12).then(|| (uu - step).clamp(0.0, width))
     }
 
     fn length_m(&self) -> f64 {
@@ -1481,11 +1486,20 @@ impl Spline {
 
     /// Points at ascending arc lengths `s` along the spline; a segment
     /// middle (not a sample) gets only its curvature.
+    ///
+    /// The samples and the middles are walked to by two walks, each from its
+    /// own previous point a whole step back: two dependency chains, which
+    /// the processor runs side by side, where one through every point was
+    /// twice as long.
     fn eval(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
-        let mut walk = Walk::new(self);
+        let (mut samples, mut middles) = (Walk::new(self), Walk::new(self));
         let mut heading = Heading::default();
         for (idx, &target) in s.iter().enumerate() {
-            let at = walk.to(target);
+            let at = if want.is_sample(idx) {
+                samples.to(target)
+            } else {
+                middles.to(target)
+            };
             let curvature = at.curvature();
             if !want.is_sample(idx) {
                 emit.take(Point {
@@ -1522,15 +1536,17 @@ impl Spline {
         t: &mut Track,
         joints: &mut Vec<JointSample>,
     ) {
-        let mut walk = Walk::new(self);
+        // two walks, as in `eval`
+        let (mut samples, mut middles) = (Walk::new(self), Walk::new(self));
         let mut heading = Heading::default();
         for k in at.ks.clone() {
-            let p = walk.to(at.local_s(k));
-            let curvature = p.curvature();
             if k % 2 == 1 {
-                t.segment_curvature_per_m.push(curvature);
+                let p = middles.to(at.local_s(k));
+                t.segment_curvature_per_m.push(p.curvature());
                 continue;
             }
+            let p = samples.to(at.local_s(k));
+            let curvature = p.curvature();
             t.z_m.push(self.z_at(p.j, p.u));
             t.heading_rad
                 .push(heading.next([p.d1[0], p.d1[1]]) + heading_offset);
@@ -1552,8 +1568,8 @@ impl Spline {
     /// The parameter in span `j` at arc length `target`, from a known point
     /// (`u_ref`, `s_ref`) of the span a little before it: Newton on the arc
     /// length from a second-order guess. Short hops (the sampling grid's)
-    /// integrate with 2- or 3-point Gauss–Legendre, which is exact to ~1e-15
-    /// there; long ones with the adaptive rule.
+    /// integrate with 3-point Gauss–Legendre, exact to ~1e-15 m there; long
+    /// ones with the adaptive rule.
     fn solve_arc_length(
         &self,
         j: usize,
@@ -1564,26 +1580,15 @@ impl Spline {
     ) -> f64 {
         let width = self.widths[j];
         let hop = target - s_ref;
-        let Slope {
-            speed,
-            inv_speed,
-            accel,
-        } = slope.unwrap_or_else(|| Slope::at(self.d1(j, u_ref), self.d2(j, u_ref)));
+        let Slope { inv_speed, accel } =
+            slope.unwrap_or_else(|| Slope::at(self.d1(j, u_ref), self.d2(j, u_ref)));
         // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
         let first = hop * inv_speed;
         let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
-        if hop.abs() <= 0.5 {
-            // the sampling grid's hops: 2-point Gauss-Legendre (its error is ~h⁵ |s⁽⁵⁾| / 4320,
-            // below 1e-14 m here) and one Newton step on the Taylor slope; quadratic
-            // convergence leaves an error of about |accel| step² / 2. The slope's
-            // reciprocal does not wait for the integral, so the step is a product.
-            let inv_slope = 1.0 / (speed + accel * (uu - u_ref)).max(1e-300);
-            let arc = gl2(|x| self.plan_speed(j, x), u_ref, uu);
-            let step = (s_ref + arc - target) * inv_slope;
-            uu = (uu - step).clamp(0.0, width);
-            if 0.5 * accel.abs().max(1.0) * step * step <= 1e-12 {
-                return uu;
-            }
+        if hop.abs() <= 0.5
+            && let Some(u) = self.newton_step(j, (u_ref, s_ref), target, uu)
+        {
+            return u;
         }
         let short = hop.abs() <= 1.0;
         for _ in 0..8 {
@@ -1604,10 +1609,9 @@ impl Spline {
     }
 }
 
-/// ds/du, its reciprocal and d²s/du² at a point of a span.
+/// The reciprocal of ds/du, and d²s/du², at a point of a span.
 #[derive(Clone, Copy)]
 struct Slope {
-    speed: f64,
     inv_speed: f64,
     accel: f64,
 }
@@ -1618,7 +1622,6 @@ impl Slope {
         let speed = (d1[0] * d1[0] + d1[1] * d1[1]).sqrt().max(1e-300);
         let inv_speed = 1.0 / speed;
         Slope {
-            speed,
             inv_speed,
             accel: (d1[0] * d2[0] + d1[1] * d2[1]) * inv_speed,
         }
@@ -1692,15 +1695,10 @@ impl<'a> Walk<'a> {
             // on the grid's even hops, the parabola through the last three points
             // guesses to ~h³ |d³u/ds³|, and one Newton step lands well below a picometre
             let [a, b, c] = self.solved;
-            let guessed = match self.slope {
-                Some(slope) if self.count == 3 && target - self.s_at_u <= 0.5 => sp.newton_step(
-                    j,
-                    (self.u, self.s_at_u),
-                    target,
-                    3.0 * (a - b) + c,
-                    slope.accel,
-                ),
-                _ => None,
+            let guessed = if self.count == 3 && target - self.s_at_u <= 0.5 {
+                sp.newton_step(j, (self.u, self.s_at_u), target, 3.0 * (a - b) + c)
+            } else {
+                None
             };
             guessed
                 .unwrap_or_else(|| sp.solve_arc_length(j, self.u, self.s_at_u, target, self.slope))
@@ -1770,13 +1768,6 @@ fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
         q[4] += 9.0 * d * d;
     }
     q
-}
-
-/// 2-point Gauss–Legendre over [a, b]: exact for degree 3.
-fn gl2(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    const X: f64 = 0.577_350_269_189_625_8; // 1/sqrt(3)
-    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-    half * (f(mid - half * X) + f(mid + half * X))
 }
 
 /// ∫ f from a to b, b may be below a.
@@ -1971,12 +1962,13 @@ mod tests {
         assert!(worst < 1e-7, "worst spacing error {worst}");
     }
 
-    /// The walk's points lie at their arc lengths: the adaptive integral from
-    /// the span's start to each solved parameter gives back its target to a
-    /// nanometre, on the grid's hops (extrapolated guess and one Newton step)
-    /// and on a span's first hops (the Taylor guess), for tight and gentle
-    /// synthesized routes. (Rounding in s ~ 10² m over thousands of hops is
-    /// ~1e-10 m; before the extrapolated guess the worst here was 3.7e-10.)
+    /// The walk's points lie at their arc lengths: from each span's start,
+    /// the adaptive integrals over the hops between the solved parameters add
+    /// up to every target within 1e-11 m. On the grid's hops (the samples'
+    /// and the middles' walks at 0.1 m, and 0.05 m) that is the parabola's
+    /// guess and one Newton step; on a span's first hops, the Taylor guess; on
+    /// 0.3 m hops, the same within the Newton check. Tight and gentle
+    /// synthesized routes.
     #[test]
     fn spline_walk_lands_at_true_arc_length() {
         let routes = crate::synth::routes(
@@ -1994,21 +1986,26 @@ mod tests {
                 panic!("waypoints asked for")
             };
             let spline = Spline::new(&RouteId::from("w"), points).unwrap();
-            let mut walk = Walk::new(&spline);
-            let half = 0.05;
-            let n = (spline.length_m() / half) as usize;
-            let mut starts = vec![0.0];
-            for len in &spline.lengths_m {
-                starts.push(starts.last().unwrap() + len);
-            }
-            for k in 0..n {
-                let target = k as f64 * half;
-                let p = walk.to(target);
-                let s = starts[p.j] + integrate(|x| spline.plan_speed(p.j, x), 0.0, p.u);
-                worst = worst.max((s - target).abs());
+            for (hop, offset) in [(0.1, 0.0), (0.1, 0.05), (0.05, 0.0), (0.3, 0.0)] {
+                let mut walk = Walk::new(&spline);
+                let n = ((spline.length_m() - offset) / hop) as usize;
+                // the true arc length at the last solved point, and where it is
+                let (mut span, mut u_last, mut s_true) = (0, 0.0, 0.0);
+                for k in 0..n {
+                    let target = offset + k as f64 * hop;
+                    let p = walk.to(target);
+                    while span < p.j {
+                        let rest =
+                            integrate(|x| spline.plan_speed(span, x), u_last, spline.widths[span]);
+                        (s_true, span, u_last) = (s_true + rest, span + 1, 0.0);
+                    }
+                    s_true += integrate(|x| spline.plan_speed(span, x), u_last, p.u);
+                    u_last = p.u;
+                    worst = worst.max((s_true - target).abs());
+                }
             }
         }
-        assert!(worst < 1e-9, "worst arc-length error {worst} m");
+        assert!(worst < 1e-11, "worst arc-length error {worst:e} m");
     }
 
     #[test]
