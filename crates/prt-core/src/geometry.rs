@@ -1009,6 +1009,7 @@ const GL5_W: [f64; 5] = [
 ];
 
 /// 3-point Gauss–Legendre over [a, b] (b may be below a): exact for degree 5.
+#[inline(always)]
 fn gl3(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     const X: f64 = 0.774_596_669_241_483_4; // sqrt(3/5)
     let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
@@ -1536,26 +1537,48 @@ impl Spline {
         t: &mut Track,
         joints: &mut Vec<JointSample>,
     ) {
-        // two walks, as in `eval`
+        // two walks, as in `eval`, stepped side by side: sample i, then the
+        // middle after it (the walks are independent, so the order between
+        // them changes nothing but how well they overlap)
         let (mut samples, mut middles) = (Walk::new(self), Walk::new(self));
         let mut heading = Heading::default();
-        for k in at.ks.clone() {
-            if k % 2 == 1 {
-                let p = middles.to(at.local_s(k));
-                t.segment_curvature_per_m.push(p.curvature());
-                continue;
-            }
+        let (i0, i1) = (at.ks.start.div_ceil(2), at.ks.end.div_ceil(2));
+        let (j0, j1) = (at.ks.start / 2, at.ks.end / 2);
+        let grow = |column: &mut Vec<f64>, count: usize| {
+            let from = column.len();
+            column.resize(from + count, 0.0);
+            from
+        };
+        let from = grow(&mut t.z_m, i1 - i0);
+        grow(&mut t.heading_rad, i1 - i0);
+        grow(&mut t.limit_curvature_per_m, i1 - i0);
+        let from_mid = grow(&mut t.segment_curvature_per_m, j1 - j0);
+        let (z, h, lim) = (
+            &mut t.z_m[from..],
+            &mut t.heading_rad[from..],
+            &mut t.limit_curvature_per_m[from..],
+        );
+        let mids = &mut t.segment_curvature_per_m[from_mid..];
+        // a part that starts on a middle has it first
+        let lead = usize::from(at.ks.start % 2 == 1);
+        if lead == 1 {
+            mids[0] = middles.to(at.local_s(at.ks.start)).curvature();
+        }
+        for m in 0..i1 - i0 {
+            let k = 2 * (i0 + m);
             let p = samples.to(at.local_s(k));
             let curvature = p.curvature();
-            t.z_m.push(self.z_at(p.j, p.u));
-            t.heading_rad
-                .push(heading.next([p.d1[0], p.d1[1]]) + heading_offset);
-            t.limit_curvature_per_m.push(curvature.abs());
+            z[m] = self.z_at(p.j, p.u);
+            h[m] = heading.next([p.d1[0], p.d1[1]]) + heading_offset;
+            lim[m] = curvature.abs();
             if k == at.ks.start
                 && let Some(left) = joint_left.map(f64::abs)
                 && left != curvature.abs()
             {
                 joints.push((k / 2, left));
+            }
+            if let Some(c) = mids.get_mut(m + lead) {
+                *c = middles.to(at.local_s(k + 1)).curvature();
             }
         }
     }
