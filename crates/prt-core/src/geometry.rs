@@ -289,6 +289,23 @@ impl Route {
         Ok(self.prepare()?.length_m)
     }
 
+    /// The length without preparing anything, m: exact for elements, the
+    /// plan polyline through the waypoints for a spline (which is a little
+    /// longer). Not checked: bad geometry gives what its numbers give.
+    pub fn approximate_length_m(&self) -> f64 {
+        fn of(geometry: &Geometry) -> f64 {
+            match geometry {
+                Geometry::Elements { elements, .. } => elements.iter().map(|e| e.length_m).sum(),
+                Geometry::Waypoints(points) => points
+                    .windows(2)
+                    .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                    .sum(),
+                Geometry::Chain(links) => links.iter().map(|l| of(&l.geometry)).sum(),
+            }
+        }
+        of(&self.geometry)
+    }
+
     fn sample_with(&self, step_m: f64, positions: bool) -> Result<Track> {
         self.prepare()?
             .sample_columns(step_m, positions, true, Track::default())
@@ -718,8 +735,17 @@ fn sample_parts(
         if p > 0 {
             let before = parts[p - 1].0.point_at(lengths[p - 1]);
             let raw = part.point_at(0.0).heading;
-            // what makes this part's headings continue the previous part's (which had its own)
-            b.offset = unwrap_angle(before.heading + b.offset, raw) - raw;
+            // the previous part's end heading as its samples have it: a spline's
+            // point_at gives atan2's value in (-π, π], which its summed turns
+            // may have left by whole turns
+            let mut end = before.heading + b.offset;
+            if let Some(&last) = b.t.heading_rad.last()
+                && (end - last).abs() > std::f64::consts::PI
+            {
+                end = unwrap_angle(last, end);
+            }
+            // what makes this part's headings continue the previous part's
+            b.offset = unwrap_angle(end, raw) - raw;
             if k > k_first && within(grid.s(k_first) - start, lengths[p]) <= joint_tol {
                 b.joint_left = Some(before.curvature);
             }
@@ -1455,12 +1481,13 @@ impl Spline {
     }
 
     /// One Newton step on the arc length from `guess`, for a short hop from
-    /// (`u_ref`, `s_ref`) to `target`: `None` if it leaves an error that may
-    /// be above a picometre. After an exact Newton step the error is about
-    /// ½ σ' du² (σ = ds/du); σ' is taken at the guess, with a margin for its
-    /// change over the step. The slope at the guess is its own root, taken
-    /// beside the integral's, so the step waits for one root, not two and a
-    /// division.
+    /// (`u_ref`, `s_ref`) to `target`: `None` if its estimated error is above
+    /// a picometre. After an exact Newton step the error is about ½ σ' du²
+    /// (σ = ds/du); σ' is taken at the guess, doubled, plus 1e-3 for its
+    /// change over the step (an estimate, not a bound: where σ' ≈ 0 and σ''
+    /// is large the rest, ~σ'' du³ / 6, is a few picometres at most). The
+    /// slope at the guess is its own root, taken beside the integral's, so
+    /// the step waits for one root, not two and a division.
     #[inline(always)]
     fn newton_step(
         &self,
@@ -1560,7 +1587,7 @@ impl Spline {
         );
         let mids = &mut t.segment_curvature_per_m[from_mid..];
         // a part that starts on a middle has it first
-        let lead = usize::from(at.ks.start % 2 == 1);
+        let lead = usize::from(at.ks.start % 2 == 1 && j1 > j0);
         if lead == 1 {
             mids[0] = middles.to(at.local_s(at.ks.start)).curvature();
         }
@@ -2236,5 +2263,259 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Chains of links laid end to end along a synthesized element route:
+    /// each link one or two of its elements, as those elements or as
+    /// waypoints on them every 0.5–2 m; some lines split around a piece of
+    /// 1–40 cm that is its own link (a 2-point spline or a line); some links
+    /// with their own top speed. Chains whose joints fail the kink check
+    /// (a natural spline's end tangent) are left out.
+    fn mixed_chains(count: usize, seed: u64) -> Vec<Route> {
+        let mut rng = crate::synth::Rng::new(seed);
+        let mut out = Vec::new();
+        for c in 0..count {
+            let target = rng.uniform(20.0, 150.0);
+            let elements = crate::synth::elements(&mut rng, target);
+            let whole = Route::from_elements("whole", elements.clone());
+            let track = whole.sample(0.005).unwrap();
+            let at = |s: f64| {
+                let i = ((s / track.step_m).round() as usize).min(track.segment_count());
+                (
+                    [track.x_m[i], track.y_m[i], track.z_m[i]],
+                    track.heading_rad[i],
+                )
+            };
+            let pose = |s: f64| {
+                let ([x_m, y_m, z_m], heading_rad) = at(s);
+                Pose {
+                    x_m,
+                    y_m,
+                    z_m,
+                    heading_rad,
+                }
+            };
+            let mut links = Vec::new();
+            let mut push = |geometry: Geometry, rng: &mut crate::synth::Rng| {
+                let max_speed_mps = (rng.unit() < 0.2).then_some(6.0);
+                links.push(Link {
+                    id: format!("l{}", links.len()),
+                    geometry,
+                    max_speed_mps,
+                });
+            };
+            let (mut e, mut s0) = (0, 0.0);
+            while e < elements.len() {
+                let el = &elements[e];
+                if el.kind == ElementKind::Line && el.length_m > 1.0 && rng.unit() < 0.4 {
+                    let (a, tiny) = (rng.uniform(0.2, el.length_m - 0.6), rng.uniform(0.01, 0.4));
+                    let rest = el.length_m - a - tiny;
+                    let line = |len: f64| Element::line(len).with_grade_permille(el.grade_permille);
+                    push(
+                        Geometry::Elements {
+                            start: pose(s0),
+                            elements: vec![line(a)],
+                        },
+                        &mut rng,
+                    );
+                    push(
+                        if rng.unit() < 0.5 {
+                            Geometry::Waypoints(vec![at(s0 + a).0, at(s0 + a + tiny).0])
+                        } else {
+                            Geometry::Elements {
+                                start: pose(s0 + a),
+                                elements: vec![line(tiny)],
+                            }
+                        },
+                        &mut rng,
+                    );
+                    push(
+                        Geometry::Elements {
+                            start: pose(s0 + a + tiny),
+                            elements: vec![line(rest)],
+                        },
+                        &mut rng,
+                    );
+                    s0 += el.length_m;
+                    e += 1;
+                    continue;
+                }
+                let g = if rng.unit() < 0.5 { 1 } else { 2 }.min(elements.len() - e);
+                let group = elements[e..e + g].to_vec();
+                let s1 = s0 + group.iter().map(|el| el.length_m).sum::<f64>();
+                if rng.unit() < 0.5 {
+                    push(
+                        Geometry::Elements {
+                            start: pose(s0),
+                            elements: group,
+                        },
+                        &mut rng,
+                    );
+                } else {
+                    let spacing = rng.uniform(0.5, 2.0);
+                    let n = ((s1 - s0) / spacing).ceil().max(1.0) as usize;
+                    let points = (0..=n)
+                        .map(|q| at(s0 + (s1 - s0) * q as f64 / n as f64).0)
+                        .collect();
+                    push(Geometry::Waypoints(points), &mut rng);
+                }
+                (e, s0) = (e + g, s1);
+            }
+            let route = Route {
+                id: format!("chain-{c}"),
+                geometry: Geometry::Chain(links),
+                max_speed_mps: None,
+            };
+            if route.prepare().is_ok() {
+                out.push(route);
+            }
+        }
+        out
+    }
+
+    /// The summary's loops (elements and spline) give the general sampler's
+    /// columns bit for bit on chains that mix curved splines and elements,
+    /// with links shorter than a step, at steps from 5 cm to 3.7 m.
+    #[test]
+    fn summary_columns_match_on_mixed_chains() {
+        let routes = mixed_chains(40, 77);
+        assert!(
+            routes.len() >= 20,
+            "only {} chains passed the joint check",
+            routes.len()
+        );
+        let mut scratch = Track::default();
+        for route in &routes {
+            for step in [0.05, 0.1, 0.37, 1.0, 3.7] {
+                let id = format!("{} at {step} m", route.id);
+                let full = route.sample_without_positions(step).unwrap();
+                let prepared = route.prepare().unwrap();
+                prepared
+                    .sample_for_summary_into(step, &mut scratch)
+                    .unwrap();
+                assert_eq!(scratch.z_m, full.z_m, "{id}");
+                assert_eq!(scratch.heading_rad, full.heading_rad, "{id}");
+                assert_eq!(
+                    scratch.limit_curvature_per_m, full.limit_curvature_per_m,
+                    "{id}"
+                );
+                assert_eq!(
+                    scratch.segment_curvature_per_m, full.segment_curvature_per_m,
+                    "{id}"
+                );
+                assert_eq!(
+                    scratch.segment_max_curvature_per_m, full.segment_max_curvature_per_m,
+                    "{id}"
+                );
+                assert_eq!(scratch.speed_zones, full.speed_zones, "{id}");
+            }
+        }
+    }
+
+    /// A spline link shorter than half a step between grid points (it holds
+    /// no grid point and starts on a middle) once made the summary panic.
+    #[test]
+    fn a_spline_link_between_grid_points_is_sampled() {
+        let line = |id: &str, x: f64, len: f64| Link {
+            id: id.into(),
+            geometry: Geometry::Elements {
+                start: Pose {
+                    x_m: x,
+                    ..Pose::default()
+                },
+                elements: vec![Element::line(len)],
+            },
+            max_speed_mps: None,
+        };
+        let route = Route {
+            id: "r".into(),
+            geometry: Geometry::Chain(vec![
+                line("a", 0.0, 2.25),
+                Link {
+                    id: "b".into(),
+                    geometry: Geometry::Waypoints(vec![[2.25, 0.0, 0.0], [2.35, 0.0, 0.0]]),
+                    max_speed_mps: None,
+                },
+                line("c", 2.35, 10.0),
+            ]),
+            max_speed_mps: None,
+        };
+        let full = route.sample_without_positions(1.0).unwrap();
+        let mut scratch = Track::default();
+        route
+            .prepare()
+            .unwrap()
+            .sample_for_summary_into(1.0, &mut scratch)
+            .unwrap();
+        assert_eq!(
+            scratch.segment_curvature_per_m,
+            full.segment_curvature_per_m
+        );
+        assert_eq!(scratch.heading_rad, full.heading_rad);
+    }
+
+    /// Headings stay continuous across the joint after a spline link whose
+    /// heading passes ±π (its end heading was taken as atan2 gives it, a
+    /// whole turn off the samples'), and the evaluation does not depend on
+    /// which way the layout points.
+    #[test]
+    fn headings_stay_continuous_past_pi_across_links() {
+        use crate::{Driving, Settings, evaluate_route};
+        let layout = |turn: f64| {
+            // a 30° left curve of R = 40 m starting at heading 170° + turn, then a line
+            let h0 = 170f64.to_radians() + turn;
+            let points: Vec<[f64; 3]> = (0..=10)
+                .map(|q| {
+                    let a = h0 + 30f64.to_radians() * q as f64 / 10.0;
+                    let (cx, cy) = (-40.0 * h0.sin(), 40.0 * h0.cos());
+                    [cx + 40.0 * a.sin(), cy - 40.0 * a.cos(), 0.0]
+                })
+                .collect();
+            let end = *points.last().unwrap();
+            let spline = Link {
+                id: "curve".into(),
+                geometry: Geometry::Waypoints(points),
+                max_speed_mps: None,
+            };
+            let prepared = Prepared::new(&RouteId::link("curve"), &spline.geometry).unwrap();
+            let p = prepared.point_at(prepared.length_m());
+            let line = Link {
+                id: "line".into(),
+                geometry: Geometry::Elements {
+                    start: Pose {
+                        x_m: end[0],
+                        y_m: end[1],
+                        z_m: 0.0,
+                        heading_rad: p.heading,
+                    },
+                    elements: vec![Element::line(50.0)],
+                },
+                max_speed_mps: None,
+            };
+            Route {
+                id: "r".into(),
+                geometry: Geometry::Chain(vec![spline, line]),
+                max_speed_mps: None,
+            }
+        };
+        let (across, turned) = (layout(0.0), layout(-1.0));
+        let track = across.sample(0.1).unwrap();
+        let jump = track
+            .heading_rad
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max);
+        assert!(jump < 0.01, "heading jumps by {jump} rad between samples");
+        let settings = Settings::default();
+        let a = evaluate_route(&across, &settings, &Driving::MinimumTime, false).unwrap();
+        let b = evaluate_route(&turned, &settings, &Driving::MinimumTime, false).unwrap();
+        let rel = (a.summary.energy_motoring_j - b.summary.energy_motoring_j).abs()
+            / b.summary.energy_motoring_j;
+        assert!(
+            rel < 1e-9,
+            "motoring {} vs {}",
+            a.summary.energy_motoring_j,
+            b.summary.energy_motoring_j
+        );
     }
 }
