@@ -141,11 +141,13 @@ fn evaluate_within(
     )
 }
 
-/// The most working memory the routes of one batch in flight hold together.
-/// Routes of ordinary length never come near it (a 10 km route takes ~5 MB
-/// for a summary); 1,000 km routes (~0.5 GB each, 1.7 GB with a trace) wait
-/// for each other instead of multiplying with the threads. A route larger
-/// than the whole runs alone.
+/// The most working memory the routes of one batch call in flight hold
+/// together. Routes of ordinary length never come near it (a 10 km route
+/// takes ~5 MB for a summary); 1,000 km routes (~0.5 GB each, 1.7 GB with a
+/// trace) wait for each other instead of multiplying with the threads. What
+/// it counts is the sampled columns; the prepared geometry (~150 B a
+/// waypoint), traces kept after their route is done, and each thread's
+/// reused buffers (at most 2^20 samples' worth) come on top.
 pub const WORKING_MEMORY_BYTES: u64 = 2 << 30;
 
 /// Working memory per sample for a summary: five track columns and v².
@@ -153,32 +155,50 @@ const SUMMARY_BYTES_PER_SAMPLE: u64 = 6 * 8;
 /// With a trace: eight track columns, the profile's two and the trace's eleven.
 const TRACED_BYTES_PER_SAMPLE: u64 = 21 * 8;
 
-/// Bytes that routes take while they run and give back when done; a route
-/// waits until its share is free.
+/// Bytes that routes take while they run and give back when done. Routes
+/// are let in first come, first served: one that waits for a large share
+/// is not overtaken by smaller ones behind it, so it cannot starve (it
+/// holds them up instead, which bounds the memory either way).
 struct MemoryBudget {
     total: u64,
-    free: Mutex<u64>,
-    returned: Condvar,
+    state: Mutex<BudgetState>,
+    changed: Condvar,
+}
+
+struct BudgetState {
+    free: u64,
+    /// The next ticket to hand out, and the one whose turn it is.
+    next: u64,
+    serving: u64,
 }
 
 impl MemoryBudget {
     fn new(total: u64) -> MemoryBudget {
         MemoryBudget {
             total,
-            free: Mutex::new(total),
-            returned: Condvar::new(),
+            state: Mutex::new(BudgetState {
+                free: total,
+                next: 0,
+                serving: 0,
+            }),
+            changed: Condvar::new(),
         }
     }
 
-    /// Waits for `bytes` (at most the whole budget) and holds them until the
-    /// guard drops. No holder waits for anything, so the wait ends.
+    /// Waits for its turn and for `bytes` (at most the whole budget, so a
+    /// route larger than it runs alone) and holds them until the guard
+    /// drops. No holder waits for anything, so every wait ends.
     fn take(&self, bytes: u64) -> Held<'_> {
         let bytes = bytes.min(self.total);
-        let mut free = self.free.lock().unwrap_or_else(|e| e.into_inner());
-        while *free < bytes {
-            free = self.returned.wait(free).unwrap_or_else(|e| e.into_inner());
+        let mut state = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        let ticket = state.next;
+        state.next += 1;
+        while state.serving != ticket || state.free < bytes {
+            state = self.changed.wait(state).unwrap_or_else(|e| e.into_inner());
         }
-        *free -= bytes;
+        state.free -= bytes;
+        state.serving += 1;
+        self.changed.notify_all();
         Held {
             budget: self,
             bytes,
@@ -193,9 +213,9 @@ struct Held<'a> {
 
 impl Drop for Held<'_> {
     fn drop(&mut self) {
-        let mut free = self.budget.free.lock().unwrap_or_else(|e| e.into_inner());
-        *free += self.bytes;
-        self.budget.returned.notify_all();
+        let mut state = self.budget.state.lock().unwrap_or_else(|e| e.into_inner());
+        state.free += self.bytes;
+        self.budget.changed.notify_all();
     }
 }
 
@@ -207,7 +227,7 @@ struct Scratch {
 }
 
 /// The most samples whose buffers a thread keeps for the next route (about
-/// 100 km at the default step, some 60 MB).
+/// 100 km at the default step, some 50 MB).
 const RETAINED_SAMPLES: usize = 1 << 20;
 
 thread_local! {
@@ -345,7 +365,38 @@ mod tests {
             }
         });
         assert!(held_most.load(Ordering::SeqCst) <= 100);
-        assert_eq!(*budget.free.lock().unwrap(), 100);
+        let state = budget.state.lock().unwrap();
+        assert_eq!((state.free, state.serving, state.next), (100, 400, 400));
+    }
+
+    /// First come, first served: a taker waiting for the whole budget is
+    /// served before smaller takers that came after it.
+    #[test]
+    fn a_large_share_is_not_overtaken() {
+        let budget = MemoryBudget::new(100);
+        let events = Mutex::new(Vec::new());
+        let first = budget.take(60);
+        std::thread::scope(|scope| {
+            scope.spawn(|| {
+                let _all = budget.take(100);
+                events.lock().unwrap().push("large");
+            });
+            // the large taker has its ticket before the small ones start
+            while budget.state.lock().unwrap().next < 2 {
+                std::thread::yield_now();
+            }
+            scope.spawn(|| {
+                for _ in 0..100 {
+                    let _some = budget.take(10);
+                    events.lock().unwrap().push("small");
+                }
+            });
+            std::thread::sleep(std::time::Duration::from_millis(20));
+            drop(first);
+        });
+        let events = events.into_inner().unwrap();
+        assert_eq!(events.len(), 101);
+        assert_eq!(events[0], "large", "{events:?}");
     }
 
     #[test]

@@ -1129,6 +1129,14 @@ impl LineRoutes {
             path: self.path.clone(),
             reason: e.to_string(),
         };
+        // a pipe read here would be empty for the run itself
+        if !std::fs::metadata(&self.path).map_err(io)?.is_file() {
+            return Err(Error::Io {
+                path: self.path.clone(),
+                reason: "is not a regular file, and its routes must be counted before the run"
+                    .into(),
+            });
+        }
         let file = std::fs::File::open(&self.path).map_err(io)?;
         let mut reader = std::io::BufReader::with_capacity(1 << 20, file);
         let (mut buf, mut count) = (Vec::new(), 0u64);

@@ -279,8 +279,9 @@ pub fn run(args: EvalArgs) -> Result<u8> {
 const HELD_TRACE_SAMPLES: u64 = 8_000_000;
 
 /// The chunk cut into runs of routes whose traces together stay within
-/// [`HELD_TRACE_SAMPLES`]; without traces, the chunk whole. A route whose
-/// length cannot be worked out counts as none: it fails when evaluated.
+/// [`HELD_TRACE_SAMPLES`] (by each route's approximate length, so nothing is
+/// prepared twice); without traces, the chunk whole. A route that did not
+/// parse counts as none.
 fn held_parts(chunk: &[Parsed], step_m: f64, with_trace: bool) -> Vec<std::ops::Range<usize>> {
     if !with_trace {
         return std::iter::once(0..chunk.len()).collect();
@@ -289,7 +290,14 @@ fn held_parts(chunk: &[Parsed], step_m: f64, with_trace: bool) -> Vec<std::ops::
     let (mut start, mut held) = (0, 0u64);
     for (k, route) in chunk.iter().enumerate() {
         let samples = match route {
-            Ok(r) => r.length_m().map_or(0, |len| (len / step_m) as u64 + 1),
+            Ok(r) => {
+                let samples = r.approximate_length_m() / step_m + 1.0;
+                if samples.is_finite() {
+                    samples as u64
+                } else {
+                    0
+                }
+            }
             Err(_) => 0,
         };
         if k > start && held + samples > HELD_TRACE_SAMPLES {
