@@ -13,6 +13,9 @@ python=${PYTHON:-python3}
 echo "== cargo test --workspace"
 cargo test --workspace --locked
 
+echo "== cargo doc (broken links in the docs are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
+
 echo "== Python: build the wheel into a fresh virtual environment"
 venv="$root/target/py-venv"
 rm -rf "$venv" "$root/target/wheels"

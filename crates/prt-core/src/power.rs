@@ -2,7 +2,7 @@
 //! its energies, and the same breakdown for one vehicle state.
 //!
 //! Per segment between samples i and i + 1, with mean speed
-//! vm = (v[i] + v[i+1]) / 2 and duration dt:
+//! `vm = (v[i] + v[i+1]) / 2` and duration dt:
 //! - kinetic P_K = ΔE / dt with E = m k_W v² / 2 + J_Y ω² / 2 (eq. 6 integrated,
 //!   so exact in energy), where the yaw rate ω = v · (θ(s + w/2) − θ(s − w/2)) / w
 //!   is the body's heading change across its wheelbase w (the window clipped
@@ -166,7 +166,7 @@ pub struct Summary {
 ///
 /// One row per sample. `accel_mps2` and the power columns hold the values of
 /// the segment that starts at the sample, held until the next one (as a
-/// simulator logs step by step), so Σ power[i] (t[i+1] − t[i]) is the
+/// simulator logs step by step), so `Σ power[i] (t[i+1] − t[i])` is the
 /// energy; the last row, the arrival, holds zeros there.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Trace {

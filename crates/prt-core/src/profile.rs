@@ -118,8 +118,8 @@ fn partition_samples(track: &Track, pred: impl Fn(f64) -> bool) -> usize {
 /// The minimum-time profile: standstill at both ends, and at every sample
 /// the speed limit, the acceleration limit (forward pass) and the braking
 /// limit (backward pass), each on v² so that a constant acceleration is exact:
-/// v²[i+1] = min(vlim²[i+1], v²[i] + 2 a ds), then
-/// v²[i] = min(v²[i], v²[i+1] + 2 d ds). Segment time 2 ds / (v[i] + v[i+1]).
+/// `v²[i+1] = min(vlim²[i+1], v²[i] + 2 a ds)`, then
+/// `v²[i] = min(v²[i], v²[i+1] + 2 d ds)`. Segment time `2 ds / (v[i] + v[i+1])`.
 pub fn minimum_time(track: &Track, limits: &Limits) -> Result<Profile> {
     let mut u = Vec::new();
     minimum_time_squared_into(track, limits, &mut u)?;
@@ -205,7 +205,7 @@ pub const TRACE_LENGTH_TOLERANCE: f64 = 0.01;
 /// The trace's distance axis (from its first point) must cover the route
 /// length to within 1 % and is stretched to it exactly; the speed at each
 /// sample is interpolated linearly in distance. Times come from the speeds
-/// (2 ds / (v[i] + v[i+1])), so standing time inside the trace is not part of
+/// (`2 ds / (v[i] + v[i+1])`), so standing time inside the trace is not part of
 /// `time_s`: at standstill there is no traction power in this model.
 pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
     let route = || RouteId::from(track.route_id.as_str());
