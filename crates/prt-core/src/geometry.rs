@@ -604,17 +604,30 @@ impl Grid {
     /// The first grid index in `lo..hi` where `pred` holds, `hi` if none;
     /// `pred` must be false and then true along the grid.
     fn first(self, lo: usize, hi: usize, pred: impl Fn(f64) -> bool) -> usize {
-        let (mut lo, mut hi) = (lo, hi);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if pred(self.s(mid)) {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-        }
-        lo
+        partition_index(lo, hi, |k| !pred(self.s(k)))
     }
+}
+
+/// `slice::partition_point` over the indices `lo..hi`: the first index
+/// where `pred` fails, `hi` if none; `pred` must hold and then fail.
+pub(crate) fn partition_index(lo: usize, hi: usize, pred: impl Fn(usize) -> bool) -> usize {
+    let (mut lo, mut hi) = (lo, hi);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if pred(mid) {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// Lengthens `column` by `count` zeros to be written in place; where they start.
+fn grow(column: &mut Vec<f64>, count: usize) -> usize {
+    let from = column.len();
+    column.resize(from + count, 0.0);
+    from
 }
 
 /// A sample whose curvature before it differs from the one after it (a
@@ -1254,14 +1267,9 @@ impl Alignment {
             let u = |k: usize| within(at.local_s(k) - el.start_m, el.length_m);
             // samples: the even grid indices in k..k_end
             let (i0, i1) = (k.div_ceil(2), k_end.div_ceil(2));
-            let grow = |column: &mut Vec<f64>| {
-                let from = column.len();
-                column.resize(from + (i1 - i0), 0.0);
-                from
-            };
-            let from = grow(&mut t.z_m);
-            grow(&mut t.heading_rad);
-            grow(&mut t.limit_curvature_per_m);
+            let from = grow(&mut t.z_m, i1 - i0);
+            grow(&mut t.heading_rad, i1 - i0);
+            grow(&mut t.limit_curvature_per_m, i1 - i0);
             for (((i, z), h), lim) in (i0..i1)
                 .zip(&mut t.z_m[from..])
                 .zip(&mut t.heading_rad[from..])
@@ -1291,8 +1299,7 @@ impl Alignment {
             }
             // middles: the odd grid indices
             let (j0, j1) = (k / 2, k_end / 2);
-            let from = t.segment_curvature_per_m.len();
-            t.segment_curvature_per_m.resize(from + (j1 - j0), 0.0);
+            let from = grow(&mut t.segment_curvature_per_m, j1 - j0);
             for (j, c) in (j0..j1).zip(&mut t.segment_curvature_per_m[from..]) {
                 *c = el.curvature(u(2 * j + 1));
             }
@@ -1571,11 +1578,6 @@ impl Spline {
         let mut heading = Heading::default();
         let (i0, i1) = (at.ks.start.div_ceil(2), at.ks.end.div_ceil(2));
         let (j0, j1) = (at.ks.start / 2, at.ks.end / 2);
-        let grow = |column: &mut Vec<f64>, count: usize| {
-            let from = column.len();
-            column.resize(from + count, 0.0);
-            from
-        };
         let from = grow(&mut t.z_m, i1 - i0);
         grow(&mut t.heading_rad, i1 - i0);
         grow(&mut t.limit_curvature_per_m, i1 - i0);
@@ -2209,6 +2211,43 @@ mod tests {
         );
     }
 
+    /// The summary sampler's columns are the general sampler's, bit for bit,
+    /// at every step in `steps`.
+    fn assert_summary_is_general(route: &Route, steps: &[f64]) {
+        let mut scratch = Track::default();
+        for &step in steps {
+            let full = route.sample_without_positions(step).unwrap();
+            route
+                .prepare()
+                .unwrap()
+                .sample_for_summary_into(step, &mut scratch)
+                .unwrap();
+            let id = format!("{} at {step} m", route.id);
+            assert_eq!(scratch.z_m, full.z_m, "{id}");
+            assert_eq!(scratch.heading_rad, full.heading_rad, "{id}");
+            assert_eq!(
+                scratch.limit_curvature_per_m, full.limit_curvature_per_m,
+                "{id}"
+            );
+            assert_eq!(
+                scratch.segment_curvature_per_m, full.segment_curvature_per_m,
+                "{id}"
+            );
+            assert_eq!(
+                scratch.segment_max_curvature_per_m, full.segment_max_curvature_per_m,
+                "{id}"
+            );
+            assert_eq!(scratch.speed_zones, full.speed_zones, "{id}");
+            assert_eq!(
+                (scratch.length_m, scratch.step_m),
+                (full.length_m, full.step_m)
+            );
+            for i in [0, full.segment_count() / 2, full.segment_count()] {
+                assert_eq!(scratch.s_at(i), full.s_m[i], "{id}");
+            }
+        }
+    }
+
     /// The summary's element loops give the general sampler's columns bit
     /// for bit: on synthesized element routes at several steps (joints on,
     /// near and between samples) and on the network example's link chains.
@@ -2229,39 +2268,8 @@ mod tests {
         );
         let input = crate::network::Input::from_path(network, None).unwrap();
         routes.extend(input.routes.into_iter().map(|r| r.unwrap()));
-        let mut scratch = Track::default();
         for route in &routes {
-            for step in [0.1, 0.25, 1.0, 3.7] {
-                let full = route.sample_without_positions(step).unwrap();
-                route
-                    .prepare()
-                    .unwrap()
-                    .sample_for_summary_into(step, &mut scratch)
-                    .unwrap();
-                let id = format!("{} at {step} m", route.id);
-                assert_eq!(scratch.z_m, full.z_m, "{id}");
-                assert_eq!(scratch.heading_rad, full.heading_rad, "{id}");
-                assert_eq!(
-                    scratch.limit_curvature_per_m, full.limit_curvature_per_m,
-                    "{id}"
-                );
-                assert_eq!(
-                    scratch.segment_curvature_per_m, full.segment_curvature_per_m,
-                    "{id}"
-                );
-                assert_eq!(
-                    scratch.segment_max_curvature_per_m, full.segment_max_curvature_per_m,
-                    "{id}"
-                );
-                assert_eq!(scratch.speed_zones, full.speed_zones, "{id}");
-                assert_eq!(
-                    (scratch.length_m, scratch.step_m),
-                    (full.length_m, full.step_m)
-                );
-                for i in [0, full.segment_count() / 2, full.segment_count()] {
-                    assert_eq!(scratch.s_at(i), full.s_m[i], "{id}");
-                }
-            }
+            assert_summary_is_general(route, &[0.1, 0.25, 1.0, 3.7]);
         }
     }
 
@@ -2384,31 +2392,8 @@ mod tests {
             "only {} chains passed the joint check",
             routes.len()
         );
-        let mut scratch = Track::default();
         for route in &routes {
-            for step in [0.05, 0.1, 0.37, 1.0, 3.7] {
-                let id = format!("{} at {step} m", route.id);
-                let full = route.sample_without_positions(step).unwrap();
-                let prepared = route.prepare().unwrap();
-                prepared
-                    .sample_for_summary_into(step, &mut scratch)
-                    .unwrap();
-                assert_eq!(scratch.z_m, full.z_m, "{id}");
-                assert_eq!(scratch.heading_rad, full.heading_rad, "{id}");
-                assert_eq!(
-                    scratch.limit_curvature_per_m, full.limit_curvature_per_m,
-                    "{id}"
-                );
-                assert_eq!(
-                    scratch.segment_curvature_per_m, full.segment_curvature_per_m,
-                    "{id}"
-                );
-                assert_eq!(
-                    scratch.segment_max_curvature_per_m, full.segment_max_curvature_per_m,
-                    "{id}"
-                );
-                assert_eq!(scratch.speed_zones, full.speed_zones, "{id}");
-            }
+            assert_summary_is_general(route, &[0.05, 0.1, 0.37, 1.0, 3.7]);
         }
     }
 
@@ -2440,18 +2425,7 @@ mod tests {
             ]),
             max_speed_mps: None,
         };
-        let full = route.sample_without_positions(1.0).unwrap();
-        let mut scratch = Track::default();
-        route
-            .prepare()
-            .unwrap()
-            .sample_for_summary_into(1.0, &mut scratch)
-            .unwrap();
-        assert_eq!(
-            scratch.segment_curvature_per_m,
-            full.segment_curvature_per_m
-        );
-        assert_eq!(scratch.heading_rad, full.heading_rad);
+        assert_summary_is_general(&route, &[1.0]);
     }
 
     /// Headings stay continuous across the joint after a spline link whose

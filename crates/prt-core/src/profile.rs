@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, RouteId};
-use crate::geometry::Track;
+use crate::geometry::{Track, partition_index};
 
 /// The driving limits.
 ///
@@ -103,16 +103,7 @@ fn speed_limit_squared_into(track: &Track, limits: &Limits, out: &mut Vec<f64>) 
 /// The index of the first sample whose s fails `pred`, which must hold for
 /// a prefix of them (as `slice::partition_point` on `s_m`).
 fn partition_samples(track: &Track, pred: impl Fn(f64) -> bool) -> usize {
-    let (mut lo, mut hi) = (0usize, track.sample_count());
-    while lo < hi {
-        let mid = lo + (hi - lo) / 2;
-        if pred(track.s_at(mid)) {
-            lo = mid + 1;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
+    partition_index(0, track.sample_count(), |i| pred(track.s_at(i)))
 }
 
 /// The minimum-time profile: standstill at both ends, and at every sample
