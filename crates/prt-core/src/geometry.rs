@@ -1314,14 +1314,19 @@ impl Alignment {
 /// A natural C2 cubic spline through the waypoints, parametrised by the
 /// plan chord length; each coordinate is a cubic per span.
 struct Spline {
-    /// Per span: coefficients [a, b, c, d] of p(u) = a + b u + c u² + d u³, each [x, y, z].
-    spans: Vec<[[f64; 3]; 4]>,
-    /// Per span: parameter length h.
-    widths: Vec<f64>,
-    /// Per span: horizontal arc length.
-    lengths_m: Vec<f64>,
-    /// Per span: |dp/du|² in plan as a quartic in u, lowest power first.
-    speed2: Vec<[f64; 5]>,
+    spans: Vec<Span>,
+}
+
+/// One cubic of a spline, with what the walk needs of it side by side.
+struct Span {
+    /// Coefficients [a, b, c, d] of p(u) = a + b u + c u² + d u³, each [x, y, z].
+    coef: [[f64; 3]; 4],
+    /// |dp/du|² in plan as a quartic in u, lowest power first.
+    speed2: [f64; 5],
+    /// Parameter length h.
+    width: f64,
+    /// Horizontal arc length.
+    length_m: f64,
 }
 
 impl Spline {
@@ -1447,76 +1452,25 @@ impl Spline {
                 });
             }
         }
-        let mut spline = Spline {
-            speed2: spans.iter().map(speed_squared_quartic).collect(),
-            spans,
-            widths: h,
-            lengths_m: Vec::with_capacity(n),
-        };
-        for j in 0..n {
-            let len = integrate(|u| spline.plan_speed(j, u), 0.0, spline.widths[j]);
-            spline.lengths_m.push(len);
-        }
-        Ok(spline)
-    }
-
-    fn point(&self, j: usize, u: f64) -> [f64; 3] {
-        let [a, b, c, d] = &self.spans[j];
-        std::array::from_fn(|k| a[k] + u * (b[k] + u * (c[k] + u * d[k])))
-    }
-
-    fn d1(&self, j: usize, u: f64) -> [f64; 3] {
-        let [_, b, c, d] = &self.spans[j];
-        std::array::from_fn(|k| b[k] + u * (2.0 * c[k] + 3.0 * u * d[k]))
-    }
-
-    fn d2(&self, j: usize, u: f64) -> [f64; 3] {
-        let [_, _, c, d] = &self.spans[j];
-        std::array::from_fn(|k| 2.0 * c[k] + 6.0 * u * d[k])
-    }
-
-    /// |dp/du| in plan, from the span's quartic for |dp/du|².
-    #[inline(always)]
-    fn plan_speed(&self, j: usize, u: f64) -> f64 {
-        let q = &self.speed2[j];
-        // Estrin's scheme: half the dependency depth of Horner's, and this is
-        // on the arc-length solve's critical path
-        let u2 = u * u;
-        ((q[0] + q[1] * u) + u2 * ((q[2] + q[3] * u) + u2 * q[4]))
-            .max(0.0)
-            .sqrt()
-    }
-
-    /// One Newton step on the arc length from `guess`, for a short hop from
-    /// (`u_ref`, `s_ref`) to `target`: `None` if its estimated error is above
-    /// a picometre. After an exact Newton step the error is about ½ σ' du²
-    /// (σ = ds/du); σ' is taken at the guess, doubled, plus 1e-3 for its
-    /// change over the step (an estimate, not a bound: where σ' ≈ 0 and σ''
-    /// is large the rest, ~σ'' du³ / 6, is a few picometres at most). The
-    /// slope at the guess is its own root, taken beside the integral's, so
-    /// the step waits for one root, not two and a division.
-    #[inline(always)]
-    fn newton_step(
-        &self,
-        j: usize,
-        (u_ref, s_ref): (f64, f64),
-        target: f64,
-        guess: f64,
-    ) -> Option<f64> {
-        let width = self.widths[j];
-        let uu = guess.clamp(0.0, width);
-        let q = &self.speed2[j];
-        let dq = q[1] + uu * (2.0 * q[2] + uu * (3.0 * q[3] + uu * 4.0 * q[4]));
-        let inv_slope = 1.0 / self.plan_speed(j, uu).max(1e-300);
-        let arc = gl3(|x| self.plan_speed(j, x), u_ref, uu);
-        let step = (s_ref + arc - target) * inv_slope;
-        // σ' = q' / (2 σ), doubled
-        let bound = (dq * inv_slope).abs() + 1e-3;
-        (0.5 * bound * step * step <= 1e-12).then(|| (uu - step).clamp(0.0, width))
+        let spans = spans
+            .iter()
+            .zip(h)
+            .map(|(coef, width)| {
+                let mut span = Span {
+                    coef: *coef,
+                    speed2: speed_squared_quartic(coef),
+                    width,
+                    length_m: 0.0,
+                };
+                span.length_m = integrate(|u| span.plan_speed(u), 0.0, width);
+                span
+            })
+            .collect();
+        Ok(Spline { spans })
     }
 
     fn length_m(&self) -> f64 {
-        self.lengths_m.iter().sum()
+        self.spans.iter().map(|span| span.length_m).sum()
     }
 
     /// Points at ascending arc lengths `s` along the spline; a segment
@@ -1545,9 +1499,9 @@ impl Spline {
                 continue;
             }
             let p = if want.positions {
-                self.point(at.j, at.u)
+                at.span.point(at.u)
             } else {
-                [0.0, 0.0, self.z_at(at.j, at.u)]
+                [0.0, 0.0, at.span.z_at(at.u)]
             };
             emit.take(Point {
                 x: p[0],
@@ -1597,7 +1551,7 @@ impl Spline {
             let k = 2 * (i0 + m);
             let p = samples.to(at.local_s(k));
             let curvature = p.curvature();
-            z[m] = self.z_at(p.j, p.u);
+            z[m] = p.span.z_at(p.u);
             h[m] = heading.next([p.d1[0], p.d1[1]]) + heading_offset;
             lim[m] = curvature.abs();
             if k == at.ks.start
@@ -1611,9 +1565,60 @@ impl Spline {
             }
         }
     }
+}
 
-    fn z_at(&self, j: usize, u: f64) -> f64 {
-        let [a, b, c, d] = &self.spans[j];
+impl Span {
+    fn point(&self, u: f64) -> [f64; 3] {
+        let [a, b, c, d] = &self.coef;
+        std::array::from_fn(|k| a[k] + u * (b[k] + u * (c[k] + u * d[k])))
+    }
+
+    fn d1(&self, u: f64) -> [f64; 3] {
+        let [_, b, c, d] = &self.coef;
+        std::array::from_fn(|k| b[k] + u * (2.0 * c[k] + 3.0 * u * d[k]))
+    }
+
+    fn d2(&self, u: f64) -> [f64; 3] {
+        let [_, _, c, d] = &self.coef;
+        std::array::from_fn(|k| 2.0 * c[k] + 6.0 * u * d[k])
+    }
+
+    /// |dp/du| in plan, from the span's quartic for |dp/du|².
+    #[inline(always)]
+    fn plan_speed(&self, u: f64) -> f64 {
+        let q = &self.speed2;
+        // Estrin's scheme: half the dependency depth of Horner's, and this is
+        // on the arc-length solve's critical path
+        let u2 = u * u;
+        ((q[0] + q[1] * u) + u2 * ((q[2] + q[3] * u) + u2 * q[4]))
+            .max(0.0)
+            .sqrt()
+    }
+
+    /// One Newton step on the arc length from `guess`, for a short hop from
+    /// (`u_ref`, `s_ref`) to `target`: `None` if its estimated error is above
+    /// a picometre. After an exact Newton step the error is about ½ σ' du²
+    /// (σ = ds/du); σ' is taken at the guess, doubled, plus 1e-3 for its
+    /// change over the step (an estimate, not a bound: where σ' ≈ 0 and σ''
+    /// is large the rest, ~σ'' du³ / 6, is a few picometres at most). The
+    /// slope at the guess is its own root, taken beside the integral's, so
+    /// the step waits for one root, not two and a division.
+    #[inline(always)]
+    fn newton_step(&self, (u_ref, s_ref): (f64, f64), target: f64, guess: f64) -> Option<f64> {
+        let width = self.width;
+        let uu = guess.clamp(0.0, width);
+        let q = &self.speed2;
+        let dq = q[1] + uu * (2.0 * q[2] + uu * (3.0 * q[3] + uu * 4.0 * q[4]));
+        let inv_slope = 1.0 / self.plan_speed(uu).max(1e-300);
+        let arc = gl3(|x| self.plan_speed(x), u_ref, uu);
+        let step = (s_ref + arc - target) * inv_slope;
+        // σ' = q' / (2 σ), doubled
+        let bound = (dq * inv_slope).abs() + 1e-3;
+        (0.5 * bound * step * step <= 1e-12).then(|| (uu - step).clamp(0.0, width))
+    }
+
+    fn z_at(&self, u: f64) -> f64 {
+        let [a, b, c, d] = &self.coef;
         a[2] + u * (b[2] + u * (c[2] + u * d[2]))
     }
 
@@ -1622,34 +1627,27 @@ impl Spline {
     /// length from a second-order guess. Short hops (the sampling grid's)
     /// integrate with 3-point Gauss–Legendre, exact to ~1e-15 m there; long
     /// ones with the adaptive rule.
-    fn solve_arc_length(
-        &self,
-        j: usize,
-        u_ref: f64,
-        s_ref: f64,
-        target: f64,
-        slope: Option<Slope>,
-    ) -> f64 {
-        let width = self.widths[j];
+    fn solve_arc_length(&self, u_ref: f64, s_ref: f64, target: f64, slope: Option<Slope>) -> f64 {
+        let width = self.width;
         let hop = target - s_ref;
         let Slope { inv_speed, accel } =
-            slope.unwrap_or_else(|| Slope::at(self.d1(j, u_ref), self.d2(j, u_ref)));
+            slope.unwrap_or_else(|| Slope::at(self.d1(u_ref), self.d2(u_ref)));
         // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
         let first = hop * inv_speed;
         let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
         if hop.abs() <= 0.5
-            && let Some(u) = self.newton_step(j, (u_ref, s_ref), target, uu)
+            && let Some(u) = self.newton_step((u_ref, s_ref), target, uu)
         {
             return u;
         }
         let short = hop.abs() <= 1.0;
         for _ in 0..8 {
             let arc = if short {
-                gl3(|x| self.plan_speed(j, x), u_ref, uu)
+                gl3(|x| self.plan_speed(x), u_ref, uu)
             } else {
-                integral_signed(|x| self.plan_speed(j, x), u_ref, uu)
+                integral_signed(|x| self.plan_speed(x), u_ref, uu)
             };
-            let step = (s_ref + arc - target) / self.plan_speed(j, uu).max(1e-300);
+            let step = (s_ref + arc - target) / self.plan_speed(uu).max(1e-300);
             uu = (uu - step).clamp(0.0, width);
             // Newton converges quadratically: after a step du the arc-length error
             // is about |accel| du² / 2; stop once that is below a picometre
@@ -1681,7 +1679,9 @@ impl Slope {
 }
 
 /// A solved point of the spline: span, parameter and derivatives there.
-struct SplinePoint {
+struct SplinePoint<'a> {
+    span: &'a Span,
+    #[cfg(test)]
     j: usize,
     u: f64,
     d1: [f64; 3],
@@ -1689,7 +1689,7 @@ struct SplinePoint {
     inv_speed: f64,
 }
 
-impl SplinePoint {
+impl SplinePoint<'_> {
     /// Signed plan curvature (d1 × d2) / |d1|³.
     #[inline(always)]
     fn curvature(&self) -> f64 {
@@ -1702,8 +1702,11 @@ impl SplinePoint {
 struct Walk<'a> {
     spline: &'a Spline,
     length_m: f64,
+    /// The span walked on, its index, and where it starts and ends.
+    span: &'a Span,
     j: usize,
     span_start: f64,
+    span_end: f64,
     u: f64,
     s_at_u: f64,
     /// At `u`, once known there.
@@ -1715,11 +1718,14 @@ struct Walk<'a> {
 
 impl<'a> Walk<'a> {
     fn new(spline: &'a Spline) -> Walk<'a> {
+        let span = &spline.spans[0];
         Walk {
             spline,
             length_m: spline.length_m(),
+            span,
             j: 0,
             span_start: 0.0,
+            span_end: span.length_m,
             u: 0.0,
             s_at_u: 0.0,
             slope: None,
@@ -1729,44 +1735,55 @@ impl<'a> Walk<'a> {
     }
 
     #[inline(always)]
-    fn to(&mut self, target: f64) -> SplinePoint {
-        let sp = self.spline;
-        let last = sp.spans.len() - 1;
-        while self.j < last && self.span_start + sp.lengths_m[self.j] <= target {
-            self.span_start += sp.lengths_m[self.j];
-            self.j += 1;
-            self.u = 0.0;
-            self.s_at_u = self.span_start;
-            self.slope = None;
-            self.count = 0;
+    fn to(&mut self, target: f64) -> SplinePoint<'a> {
+        if self.span_end <= target {
+            self.advance(target);
         }
-        let j = self.j;
+        let span = self.span;
         self.u = if target >= self.length_m {
-            sp.widths[j]
+            span.width
         } else {
             // on the grid's even hops, the parabola through the last three points
             // guesses to ~h³ |d³u/ds³|, and one Newton step lands well below a picometre
             let [a, b, c] = self.solved;
             let guessed = if self.count == 3 && target - self.s_at_u <= 0.5 {
-                sp.newton_step(j, (self.u, self.s_at_u), target, 3.0 * (a - b) + c)
+                span.newton_step((self.u, self.s_at_u), target, 3.0 * (a - b) + c)
             } else {
                 None
             };
             guessed
-                .unwrap_or_else(|| sp.solve_arc_length(j, self.u, self.s_at_u, target, self.slope))
+                .unwrap_or_else(|| span.solve_arc_length(self.u, self.s_at_u, target, self.slope))
         };
         self.solved = [self.u, self.solved[0], self.solved[1]];
         self.count = (self.count + 1).min(3);
         self.s_at_u = target;
-        let (d1, d2) = (sp.d1(j, self.u), sp.d2(j, self.u));
+        let (d1, d2) = (span.d1(self.u), span.d2(self.u));
         let slope = Slope::at(d1, d2);
         self.slope = Some(slope);
         SplinePoint {
-            j,
+            span,
+            #[cfg(test)]
+            j: self.j,
             u: self.u,
             d1,
             d2,
             inv_speed: slope.inv_speed,
+        }
+    }
+
+    /// On to the span that holds `target` (or the last).
+    #[cold]
+    fn advance(&mut self, target: f64) {
+        let last = self.spline.spans.len() - 1;
+        while self.j < last && self.span_end <= target {
+            self.j += 1;
+            self.span = &self.spline.spans[self.j];
+            self.span_start = self.span_end;
+            self.span_end = self.span_start + self.span.length_m;
+            self.u = 0.0;
+            self.s_at_u = self.span_start;
+            self.slope = None;
+            self.count = 0;
         }
     }
 }
@@ -2047,11 +2064,14 @@ mod tests {
                     let target = offset + k as f64 * hop;
                     let p = walk.to(target);
                     while span < p.j {
-                        let rest =
-                            integrate(|x| spline.plan_speed(span, x), u_last, spline.widths[span]);
+                        let rest = integrate(
+                            |x| spline.spans[span].plan_speed(x),
+                            u_last,
+                            spline.spans[span].width,
+                        );
                         (s_true, span, u_last) = (s_true + rest, span + 1, 0.0);
                     }
-                    s_true += integrate(|x| spline.plan_speed(span, x), u_last, p.u);
+                    s_true += integrate(|x| spline.spans[span].plan_speed(x), u_last, p.u);
                     u_last = p.u;
                     worst = worst.max((s_true - target).abs());
                 }
@@ -2101,15 +2121,16 @@ mod tests {
         ];
         let spline = Spline::new(&RouteId::from("w"), &pts).unwrap();
         for j in 0..3 {
-            let h = spline.widths[j];
+            let h = spline.spans[j].width;
             let m = 200_000;
             let dx = h / m as f64;
-            let mut simpson = spline.plan_speed(j, 0.0) + spline.plan_speed(j, h);
+            let mut simpson = spline.spans[j].plan_speed(0.0) + spline.spans[j].plan_speed(h);
             for k in 1..m {
-                simpson += if k % 2 == 1 { 4.0 } else { 2.0 } * spline.plan_speed(j, k as f64 * dx);
+                simpson +=
+                    if k % 2 == 1 { 4.0 } else { 2.0 } * spline.spans[j].plan_speed(k as f64 * dx);
             }
             simpson *= dx / 3.0;
-            assert_relative_eq!(spline.lengths_m[j], simpson, max_relative = 1e-10);
+            assert_relative_eq!(spline.spans[j].length_m, simpson, max_relative = 1e-10);
         }
     }
 
