@@ -1590,9 +1590,7 @@ impl Span {
         // Estrin's scheme: half the dependency depth of Horner's, and this is
         // on the arc-length solve's critical path
         let u2 = u * u;
-        ((q[0] + q[1] * u) + u2 * ((q[2] + q[3] * u) + u2 * q[4]))
-            .max(0.0)
-            .sqrt()
+        at_least((q[0] + q[1] * u) + u2 * ((q[2] + q[3] * u) + u2 * q[4]), 0.0).sqrt()
     }
 
     /// One Newton step on the arc length from `guess`, for a short hop from
@@ -1606,15 +1604,15 @@ impl Span {
     #[inline(always)]
     fn newton_step(&self, (u_ref, s_ref): (f64, f64), target: f64, guess: f64) -> Option<f64> {
         let width = self.width;
-        let uu = guess.clamp(0.0, width);
+        let uu = clamp_to(guess, width);
         let q = &self.speed2;
         let dq = q[1] + uu * (2.0 * q[2] + uu * (3.0 * q[3] + uu * 4.0 * q[4]));
-        let inv_slope = 1.0 / self.plan_speed(uu).max(1e-300);
+        let inv_slope = 1.0 / at_least(self.plan_speed(uu), 1e-300);
         let arc = gl3(|x| self.plan_speed(x), u_ref, uu);
         let step = (s_ref + arc - target) * inv_slope;
         // σ' = q' / (2 σ), doubled
         let bound = (dq * inv_slope).abs() + 1e-3;
-        (0.5 * bound * step * step <= 1e-12).then(|| (uu - step).clamp(0.0, width))
+        (0.5 * bound * step * step <= 1e-12).then(|| clamp_to(uu - step, width))
     }
 
     fn z_at(&self, u: f64) -> f64 {
@@ -1659,6 +1657,26 @@ impl Span {
     }
 }
 
+/// `x`, or `lo` where `x` is below it or NaN: `f64::max` without its
+/// NaN-aware sequence, for the sampling's hot loop.
+#[inline(always)]
+fn at_least(x: f64, lo: f64) -> f64 {
+    if x > lo { x } else { lo }
+}
+
+/// `x` held to [0, `hi`] (NaN stays NaN), as `f64::clamp` without its
+/// check that the bounds are ordered.
+#[inline(always)]
+fn clamp_to(x: f64, hi: f64) -> f64 {
+    if x < 0.0 {
+        0.0
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
 /// The reciprocal of ds/du, and d²s/du², at a point of a span.
 #[derive(Clone, Copy)]
 struct Slope {
@@ -1669,7 +1687,7 @@ struct Slope {
 impl Slope {
     #[inline(always)]
     fn at(d1: [f64; 3], d2: [f64; 3]) -> Slope {
-        let speed = (d1[0] * d1[0] + d1[1] * d1[1]).sqrt().max(1e-300);
+        let speed = at_least((d1[0] * d1[0] + d1[1] * d1[1]).sqrt(), 1e-300);
         let inv_speed = 1.0 / speed;
         Slope {
             inv_speed,
