@@ -1586,11 +1586,18 @@ impl Span {
     /// |dp/du| in plan, from the span's quartic for |dp/du|².
     #[inline(always)]
     fn plan_speed(&self, u: f64) -> f64 {
+        at_least(self.plan_speed_squared(u), 0.0).sqrt()
+    }
+
+    /// |dp/du|² in plan, which rounding may leave a little below zero where
+    /// the speed nearly vanishes.
+    #[inline(always)]
+    fn plan_speed_squared(&self, u: f64) -> f64 {
         let q = &self.speed2;
         // Estrin's scheme: half the dependency depth of Horner's, and this is
         // on the arc-length solve's critical path
         let u2 = u * u;
-        at_least((q[0] + q[1] * u) + u2 * ((q[2] + q[3] * u) + u2 * q[4]), 0.0).sqrt()
+        (q[0] + q[1] * u) + u2 * ((q[2] + q[3] * u) + u2 * q[4])
     }
 
     /// One Newton step on the arc length from `guess`, for a short hop from
@@ -1601,15 +1608,27 @@ impl Span {
     /// is large the rest, ~σ'' du³ / 6, is a few picometres at most). The
     /// slope at the guess is its own root, taken beside the integral's, so
     /// the step waits for one root, not two and a division.
+    ///
+    /// Consecutive points of a walk wait on each other, so the work from the
+    /// guess to the step is ordered for a short chain: the rule's nodes and
+    /// weights are scaled from the hop, whatever does not need the guess is
+    /// formed beside it, and the roots take no guard (a negative |dp/du|²
+    /// or a zero speed give a NaN or infinite step, which fails the check).
     #[inline(always)]
     fn newton_step(&self, (u_ref, s_ref): (f64, f64), target: f64, guess: f64) -> Option<f64> {
+        const X: f64 = 0.774_596_669_241_483_4; // sqrt(3/5), as in gl3
         let width = self.width;
         let uu = clamp_to(guess, width);
         let q = &self.speed2;
+        let speed = |u: f64| self.plan_speed_squared(u).sqrt();
         let dq = q[1] + uu * (2.0 * q[2] + uu * (3.0 * q[3] + uu * 4.0 * q[4]));
-        let inv_slope = 1.0 / at_least(self.plan_speed(uu), 1e-300);
-        let arc = gl3(|x| self.plan_speed(x), u_ref, uu);
-        let step = (s_ref + arc - target) * inv_slope;
+        let inv_slope = 1.0 / speed(uu);
+        // 3-point Gauss–Legendre over [u_ref, uu], as gl3 but in the hop d
+        let (d, behind) = (uu - u_ref, s_ref - target);
+        let (side, middle) = (0.5 * (1.0 - X), 0.5);
+        let ends = speed(u_ref + side * d) + speed(uu - side * d);
+        let arc = (d * (5.0 / 18.0)) * ends + (d * (4.0 / 9.0)) * speed(u_ref + middle * d);
+        let step = (behind + arc) * inv_slope;
         // σ' = q' / (2 σ), doubled
         let bound = (dq * inv_slope).abs() + 1e-3;
         (0.5 * bound * step * step <= 1e-12).then(|| clamp_to(uu - step, width))
@@ -1765,7 +1784,7 @@ impl<'a> Walk<'a> {
             // guesses to ~h³ |d³u/ds³|, and one Newton step lands well below a picometre
             let [a, b, c] = self.solved;
             let guessed = if self.count == 3 && target - self.s_at_u <= 0.5 {
-                span.newton_step((self.u, self.s_at_u), target, 3.0 * (a - b) + c)
+                span.newton_step((self.u, self.s_at_u), target, 3.0 * a + (c - 3.0 * b))
             } else {
                 None
             };
