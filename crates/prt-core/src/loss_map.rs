@@ -117,8 +117,17 @@ impl LossMap {
     /// A shipped map by name (see `data/loss_maps/`).
     pub fn preset(name: &str) -> Result<LossMap> {
         match name {
-            "eco-mobility" => Ok(LossMap::from_csv_str(ECO_MOBILITY_CSV, "eco-mobility")
-                .expect("the shipped loss map is well formed")),
+            "eco-mobility" => {
+                // parsed once: the parse is ~27 µs, more than the evaluation
+                // of a short route, and Settings::default() asks for it
+                static PARSED: std::sync::OnceLock<LossMap> = std::sync::OnceLock::new();
+                Ok(PARSED
+                    .get_or_init(|| {
+                        LossMap::from_csv_str(ECO_MOBILITY_CSV, "eco-mobility")
+                            .expect("the shipped loss map is well formed")
+                    })
+                    .clone())
+            }
             _ => Err(Error::UnknownPreset {
                 kind: "loss map",
                 name: name.to_owned(),
