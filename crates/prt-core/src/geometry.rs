@@ -1507,7 +1507,7 @@ impl Spline {
                 x: p[0],
                 y: p[1],
                 z: p[2],
-                heading: heading.next([at.d1[0], at.d1[1]]),
+                heading: heading.next([at.d1[0], at.d1[1]], at.inv_speed),
                 curvature,
                 left_curvature: curvature,
                 grade: at.d1[2] * at.inv_speed,
@@ -1552,7 +1552,7 @@ impl Spline {
             let p = samples.to(at.local_s(k));
             let curvature = p.curvature();
             z[m] = p.span.z_at(p.u);
-            h[m] = heading.next([p.d1[0], p.d1[1]]) + heading_offset;
+            h[m] = heading.next([p.d1[0], p.d1[1]], p.inv_speed) + heading_offset;
             lim[m] = curvature.abs();
             if k == at.ks.start
                 && let Some(left) = joint_left.map(f64::abs)
@@ -1615,7 +1615,12 @@ impl Span {
     /// formed beside it, and the roots take no guard (a negative |dp/du|²
     /// or a zero speed give a NaN or infinite step, which fails the check).
     #[inline(always)]
-    fn newton_step(&self, (u_ref, s_ref): (f64, f64), target: f64, guess: f64) -> Option<f64> {
+    fn newton_step(
+        &self,
+        (u_ref, s_ref): (f64, f64),
+        target: f64,
+        guess: f64,
+    ) -> Option<(f64, f64)> {
         const X: f64 = 0.774_596_669_241_483_4; // sqrt(3/5), as in gl3
         let width = self.width;
         let uu = clamp_to(guess, width);
@@ -1631,7 +1636,16 @@ impl Span {
         let step = (behind + arc) * inv_slope;
         // σ' = q' / (2 σ), doubled
         let bound = (dq * inv_slope).abs() + 1e-3;
-        (0.5 * bound * step * step <= 1e-12).then(|| clamp_to(uu - step, width))
+        // 1/σ at u = uu - step without a root or a division, to second order
+        // in the step: 1/σ(uu) (1 + a step + b step²), a = σ'/σ,
+        // b = (σ'/σ)² - σ''/(2σ); what is left is ~step³, below 1e-17
+        let ddq = 2.0 * q[2] + uu * (6.0 * q[3] + uu * 12.0 * q[4]);
+        let sigma1 = 0.5 * dq * inv_slope;
+        let sigma2 = (0.5 * ddq - sigma1 * sigma1) * inv_slope;
+        let a1 = sigma1 * inv_slope;
+        let b1 = a1 * a1 - 0.5 * sigma2 * inv_slope;
+        let inv_speed = inv_slope * (1.0 + step * (a1 + step * b1));
+        (0.5 * bound * step * step <= 1e-12).then(|| (clamp_to(uu - step, width), inv_speed))
     }
 
     fn z_at(&self, u: f64) -> f64 {
@@ -1653,7 +1667,7 @@ impl Span {
         let first = hop * inv_speed;
         let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
         if hop.abs() <= 0.5
-            && let Some(u) = self.newton_step((u_ref, s_ref), target, uu)
+            && let Some((u, _)) = self.newton_step((u_ref, s_ref), target, uu)
         {
             return u;
         }
@@ -1707,7 +1721,12 @@ impl Slope {
     #[inline(always)]
     fn at(d1: [f64; 3], d2: [f64; 3]) -> Slope {
         let speed = at_least((d1[0] * d1[0] + d1[1] * d1[1]).sqrt(), 1e-300);
-        let inv_speed = 1.0 / speed;
+        Slope::with(d1, d2, 1.0 / speed)
+    }
+
+    /// With 1/σ already known.
+    #[inline(always)]
+    fn with(d1: [f64; 3], d2: [f64; 3], inv_speed: f64) -> Slope {
         Slope {
             inv_speed,
             accel: (d1[0] * d2[0] + d1[1] * d2[1]) * inv_speed,
@@ -1777,6 +1796,7 @@ impl<'a> Walk<'a> {
             self.advance(target);
         }
         let span = self.span;
+        let mut known_inv = None;
         self.u = if target >= self.length_m {
             span.width
         } else {
@@ -1788,14 +1808,24 @@ impl<'a> Walk<'a> {
             } else {
                 None
             };
-            guessed
-                .unwrap_or_else(|| span.solve_arc_length(self.u, self.s_at_u, target, self.slope))
+            match guessed {
+                Some((u, inv)) => {
+                    known_inv = Some(inv);
+                    u
+                }
+                None => span.solve_arc_length(self.u, self.s_at_u, target, self.slope),
+            }
         };
         self.solved = [self.u, self.solved[0], self.solved[1]];
         self.count = (self.count + 1).min(3);
         self.s_at_u = target;
         let (d1, d2) = (span.d1(self.u), span.d2(self.u));
-        let slope = Slope::at(d1, d2);
+        // 1/σ from the Newton step where it took one: a root and a division
+        // at the end of every point held the processor's window up
+        let slope = match known_inv {
+            Some(inv) => Slope::with(d1, d2, inv),
+            None => Slope::at(d1, d2),
+        };
         self.slope = Some(slope);
         SplinePoint {
             span,
@@ -1830,33 +1860,38 @@ impl<'a> Walk<'a> {
 /// a small angle and needs no atan2.
 #[derive(Default)]
 struct Heading {
-    last: Option<(f64, [f64; 2])>,
+    last: Option<(f64, [f64; 2], f64)>,
 }
 
 impl Heading {
+    /// The heading of tangent `d`, whose length is 1 / `inv_length`.
     #[inline(always)]
-    fn next(&mut self, d: [f64; 2]) -> f64 {
+    fn next(&mut self, d: [f64; 2], inv_length: f64) -> f64 {
         let heading = match self.last {
             None => d[1].atan2(d[0]),
-            Some((h, p)) => h + turn_angle(p, d),
+            Some((h, p, inv_p)) => h + turn_angle(p, d, inv_p * inv_length),
         };
-        self.last = Some((heading, d));
+        self.last = Some((heading, d, inv_length));
         heading
     }
 }
 
-/// The signed angle from direction `a` to direction `b`, in (-π, π].
+/// The signed angle from direction `a` to direction `b`, in (-π, π], where
+/// `inv_lengths` is 1 / (|a| |b|): for a small turn, asin of the sine by
+/// its series (the tangent cross / dot would take a division, whose wait
+/// at the end of every sample held the processor up).
 #[inline(always)]
-fn turn_angle(a: [f64; 2], b: [f64; 2]) -> f64 {
+fn turn_angle(a: [f64; 2], b: [f64; 2], inv_lengths: f64) -> f64 {
     let cross = a[0] * b[1] - a[1] * b[0];
     let dot = a[0] * b[0] + a[1] * b[1];
-    let x = cross / dot;
-    if dot > 0.0 && x.abs() <= 0.03 {
-        // atan x by its series; the first term left out, x¹³/13, is below 1e-17 |x|
-        let x2 = x * x;
-        x * (1.0
-            - x2 * (1.0 / 3.0
-                - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0 - x2 * (1.0 / 11.0))))))
+    let sin = cross * inv_lengths;
+    if dot > 0.0 && sin.abs() <= 0.03 {
+        // the first term left out, 231/13312 x¹³, is below 1e-20 |x|
+        let x2 = sin * sin;
+        sin * (1.0
+            + x2 * (1.0 / 6.0
+                + x2 * (3.0 / 40.0
+                    + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))))
     } else {
         cross.atan2(dot)
     }
@@ -2073,6 +2108,47 @@ mod tests {
     /// up to every target within 1e-11 m. On the grid's hops (the samples'
     /// and the middles' walks at 0.1 m, and 0.05 m) that is the parabola's
     /// guess and one Newton step; on a span's first hops, the Taylor guess; on
+    /// The walk's 1/σ (from its Newton step's series, or a root where it
+    /// fell back) and its headings (summed small turns) against the direct
+    /// formulas at the same points: 1/|dp/du| and atan2 of the tangent.
+    #[test]
+    fn walked_slopes_and_headings_are_the_direct_ones() {
+        let routes = crate::synth::routes(
+            12,
+            22,
+            &crate::synth::SynthOptions {
+                min_length_m: 50.0,
+                max_length_m: 400.0,
+                waypoint_share: 1.0,
+            },
+        );
+        let (mut worst_inv, mut worst_heading) = (0.0f64, 0.0f64);
+        for route in &routes {
+            let Geometry::Waypoints(points) = &route.geometry else {
+                panic!("waypoints asked for")
+            };
+            let spline = Spline::new(&RouteId::from("w"), points).unwrap();
+            for hop in [0.05, 0.1, 0.3] {
+                let mut walk = Walk::new(&spline);
+                let mut heading = Heading::default();
+                let mut direct_last: Option<f64> = None;
+                let n = (spline.length_m() / hop) as usize;
+                for k in 0..n {
+                    let p = walk.to(k as f64 * hop);
+                    let speed = p.d1[0].hypot(p.d1[1]);
+                    worst_inv = worst_inv.max((p.inv_speed * speed - 1.0).abs());
+                    let walked = heading.next([p.d1[0], p.d1[1]], p.inv_speed);
+                    let raw = p.d1[1].atan2(p.d1[0]);
+                    let direct = direct_last.map_or(raw, |last| unwrap_angle(last, raw));
+                    direct_last = Some(direct);
+                    worst_heading = worst_heading.max((walked - direct).abs());
+                }
+            }
+        }
+        assert!(worst_inv < 1e-14, "worst relative 1/σ error {worst_inv:e}");
+        assert!(worst_heading < 1e-12, "worst heading error {worst_heading:e} rad");
+    }
+
     /// 0.3 m hops, the same within the Newton check. Tight and gentle
     /// synthesized routes.
     #[test]
