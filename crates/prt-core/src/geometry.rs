@@ -1323,6 +1323,12 @@ struct Span {
     coef: [[f64; 3]; 4],
     /// |dp/du|² in plan as a quartic in u, lowest power first.
     speed2: [f64; 5],
+    /// The same for dp/du, d²p/du² and the quartic's first two
+    /// derivatives, so that the walk multiplies no constants in.
+    d1: [[f64; 3]; 3],
+    d2: [[f64; 3]; 2],
+    speed2_d1: [f64; 4],
+    speed2_d2: [f64; 3],
     /// Parameter length h.
     width: f64,
     /// Horizontal arc length.
@@ -1456,9 +1462,15 @@ impl Spline {
             .iter()
             .zip(h)
             .map(|(coef, width)| {
+                let [_, b, c, d] = *coef;
+                let q = speed_squared_quartic(coef);
                 let mut span = Span {
                     coef: *coef,
-                    speed2: speed_squared_quartic(coef),
+                    speed2: q,
+                    d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
+                    d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
+                    speed2_d1: [q[1], 2.0 * q[2], 3.0 * q[3], 4.0 * q[4]],
+                    speed2_d2: [2.0 * q[2], 6.0 * q[3], 12.0 * q[4]],
                     width,
                     length_m: 0.0,
                 };
@@ -1574,13 +1586,13 @@ impl Span {
     }
 
     fn d1(&self, u: f64) -> [f64; 3] {
-        let [_, b, c, d] = &self.coef;
-        std::array::from_fn(|k| b[k] + u * (2.0 * c[k] + 3.0 * u * d[k]))
+        let [b, c2, d3] = &self.d1;
+        std::array::from_fn(|k| b[k] + u * (c2[k] + u * d3[k]))
     }
 
     fn d2(&self, u: f64) -> [f64; 3] {
-        let [_, _, c, d] = &self.coef;
-        std::array::from_fn(|k| 2.0 * c[k] + 6.0 * u * d[k])
+        let [c2, d6] = &self.d2;
+        std::array::from_fn(|k| c2[k] + u * d6[k])
     }
 
     /// |dp/du| in plan, from the span's quartic for |dp/du|².
@@ -1624,9 +1636,9 @@ impl Span {
         const X: f64 = 0.774_596_669_241_483_4; // sqrt(3/5), as in gl3
         let width = self.width;
         let uu = clamp_to(guess, width);
-        let q = &self.speed2;
         let speed = |u: f64| self.plan_speed_squared(u).sqrt();
-        let dq = q[1] + uu * (2.0 * q[2] + uu * (3.0 * q[3] + uu * 4.0 * q[4]));
+        let p = &self.speed2_d1;
+        let dq = p[0] + uu * (p[1] + uu * (p[2] + uu * p[3]));
         let inv_slope = 1.0 / speed(uu);
         // 3-point Gauss–Legendre over [u_ref, uu], as gl3 but in the hop d
         let (d, behind) = (uu - u_ref, s_ref - target);
@@ -1639,7 +1651,8 @@ impl Span {
         // 1/σ at u = uu - step without a root or a division, to second order
         // in the step: 1/σ(uu) (1 + a step + b step²), a = σ'/σ,
         // b = (σ'/σ)² - σ''/(2σ); what is left is ~step³, below 1e-17
-        let ddq = 2.0 * q[2] + uu * (6.0 * q[3] + uu * 12.0 * q[4]);
+        let p = &self.speed2_d2;
+        let ddq = p[0] + uu * (p[1] + uu * p[2]);
         let sigma1 = 0.5 * dq * inv_slope;
         let sigma2 = (0.5 * ddq - sigma1 * sigma1) * inv_slope;
         let a1 = sigma1 * inv_slope;
