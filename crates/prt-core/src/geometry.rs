@@ -13,6 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::arith::{self, Arith, Fused, Plain};
 use crate::error::{Error, Result, RouteId};
 
 /// Which way a curve turns, seen in the direction of travel.
@@ -1493,7 +1494,24 @@ impl Spline {
     /// the processor runs side by side, where one through every point was
     /// twice as long.
     fn eval(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
-        let (mut samples, mut middles) = (Walk::new(self), Walk::new(self));
+        #[cfg(target_arch = "x86_64")]
+        if arith::fused_available() {
+            // SAFETY: the processor has the features `eval_fused` is compiled for
+            return unsafe { self.eval_fused(s, want, emit) };
+        }
+        self.eval_with::<Plain>(s, want, emit)
+    }
+
+    /// [`Spline::eval`] compiled for AVX2 and FMA, with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn eval_fused(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
+        self.eval_with::<Fused>(s, want, emit)
+    }
+
+    #[inline(always)]
+    fn eval_with<A: Arith>(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
+        let (mut samples, mut middles) = (Walk::<A>::new(self), Walk::<A>::new(self));
         let mut heading = Heading::default();
         for (idx, &target) in s.iter().enumerate() {
             let at = if want.is_sample(idx) {
@@ -1537,10 +1555,41 @@ impl Spline {
         t: &mut Track,
         joints: &mut Vec<JointSample>,
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if arith::fused_available() {
+            // SAFETY: the processor has the features `fill_summary_fused` is compiled for
+            return unsafe { self.fill_summary_fused(at, heading_offset, joint_left, t, joints) };
+        }
+        self.fill_summary_with::<Plain>(at, heading_offset, joint_left, t, joints)
+    }
+
+    /// [`Spline::fill_summary`] compiled for AVX2 and FMA, with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn fill_summary_fused(
+        &self,
+        at: &PartGrid,
+        heading_offset: f64,
+        joint_left: Option<f64>,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
+        self.fill_summary_with::<Fused>(at, heading_offset, joint_left, t, joints)
+    }
+
+    #[inline(always)]
+    fn fill_summary_with<A: Arith>(
+        &self,
+        at: &PartGrid,
+        heading_offset: f64,
+        joint_left: Option<f64>,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
         // two walks, as in `eval`, stepped side by side: sample i, then the
         // middle after it (the walks are independent, so the order between
         // them changes nothing but how well they overlap)
-        let (mut samples, mut middles) = (Walk::new(self), Walk::new(self));
+        let (mut samples, mut middles) = (Walk::<A>::new(self), Walk::<A>::new(self));
         let mut heading = Heading::default();
         let (i0, i1) = (at.ks.start.div_ceil(2), at.ks.end.div_ceil(2));
         let (j0, j1) = (at.ks.start / 2, at.ks.end / 2);
@@ -1586,30 +1635,44 @@ impl Span {
     }
 
     fn d1(&self, u: f64) -> [f64; 3] {
-        let [b, c2, d3] = &self.d1;
-        std::array::from_fn(|k| b[k] + u * (c2[k] + u * d3[k]))
+        self.d1_with::<Plain>(u)
     }
 
     fn d2(&self, u: f64) -> [f64; 3] {
+        self.d2_with::<Plain>(u)
+    }
+
+    #[inline(always)]
+    fn d1_with<A: Arith>(&self, u: f64) -> [f64; 3] {
+        let [b, c2, d3] = &self.d1;
+        std::array::from_fn(|k| A::madd(u, A::madd(u, d3[k], c2[k]), b[k]))
+    }
+
+    #[inline(always)]
+    fn d2_with<A: Arith>(&self, u: f64) -> [f64; 3] {
         let [c2, d6] = &self.d2;
-        std::array::from_fn(|k| c2[k] + u * d6[k])
+        std::array::from_fn(|k| A::madd(u, d6[k], c2[k]))
     }
 
     /// |dp/du| in plan, from the span's quartic for |dp/du|².
     #[inline(always)]
     fn plan_speed(&self, u: f64) -> f64 {
-        at_least(self.plan_speed_squared(u), 0.0).sqrt()
+        at_least(self.plan_speed_squared::<Plain>(u), 0.0).sqrt()
     }
 
     /// |dp/du|² in plan, which rounding may leave a little below zero where
     /// the speed nearly vanishes.
     #[inline(always)]
-    fn plan_speed_squared(&self, u: f64) -> f64 {
+    fn plan_speed_squared<A: Arith>(&self, u: f64) -> f64 {
         let q = &self.speed2;
         // Estrin's scheme: half the dependency depth of Horner's, and this is
         // on the arc-length solve's critical path
         let u2 = u * u;
-        (q[0] + q[1] * u) + u2 * ((q[2] + q[3] * u) + u2 * q[4])
+        A::madd(
+            u2,
+            A::madd(u2, q[4], A::madd(q[3], u, q[2])),
+            A::madd(q[1], u, q[0]),
+        )
     }
 
     /// One Newton step on the arc length from `guess`, for a short hop from
@@ -1627,7 +1690,7 @@ impl Span {
     /// formed beside it, and the roots take no guard (a negative |dp/du|²
     /// or a zero speed give a NaN or infinite step, which fails the check).
     #[inline(always)]
-    fn newton_step(
+    fn newton_step<A: Arith>(
         &self,
         (u_ref, s_ref): (f64, f64),
         target: f64,
@@ -1636,15 +1699,19 @@ impl Span {
         const X: f64 = 0.774_596_669_241_483_4; // sqrt(3/5), as in gl3
         let width = self.width;
         let uu = clamp_to(guess, width);
-        let speed = |u: f64| self.plan_speed_squared(u).sqrt();
+        let speed = |u: f64| self.plan_speed_squared::<A>(u).sqrt();
         let p = &self.speed2_d1;
-        let dq = p[0] + uu * (p[1] + uu * (p[2] + uu * p[3]));
+        let dq = A::madd(uu, A::madd(uu, A::madd(uu, p[3], p[2]), p[1]), p[0]);
         let inv_slope = 1.0 / speed(uu);
         // 3-point Gauss–Legendre over [u_ref, uu], as gl3 but in the hop d
         let (d, behind) = (uu - u_ref, s_ref - target);
         let (side, middle) = (0.5 * (1.0 - X), 0.5);
-        let ends = speed(u_ref + side * d) + speed(uu - side * d);
-        let arc = (d * (5.0 / 18.0)) * ends + (d * (4.0 / 9.0)) * speed(u_ref + middle * d);
+        let ends = speed(A::madd(side, d, u_ref)) + speed(A::madd(-side, d, uu));
+        let arc = A::madd(
+            d * (5.0 / 18.0),
+            ends,
+            (d * (4.0 / 9.0)) * speed(A::madd(middle, d, u_ref)),
+        );
         let step = (behind + arc) * inv_slope;
         // σ' = q' / (2 σ), doubled
         let bound = (dq * inv_slope).abs() + 1e-3;
@@ -1652,7 +1719,7 @@ impl Span {
         // in the step: 1/σ(uu) (1 + a step + b step²), a = σ'/σ,
         // b = (σ'/σ)² - σ''/(2σ); what is left is ~step³, below 1e-17
         let p = &self.speed2_d2;
-        let ddq = p[0] + uu * (p[1] + uu * p[2]);
+        let ddq = A::madd(uu, A::madd(uu, p[2], p[1]), p[0]);
         let sigma1 = 0.5 * dq * inv_slope;
         let sigma2 = (0.5 * ddq - sigma1 * sigma1) * inv_slope;
         let a1 = sigma1 * inv_slope;
@@ -1680,7 +1747,7 @@ impl Span {
         let first = hop * inv_speed;
         let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
         if hop.abs() <= 0.5
-            && let Some((u, _)) = self.newton_step((u_ref, s_ref), target, uu)
+            && let Some((u, _)) = self.newton_step::<Plain>((u_ref, s_ref), target, uu)
         {
             return u;
         }
@@ -1768,7 +1835,8 @@ impl SplinePoint<'_> {
 }
 
 /// Walks a spline to ascending arc lengths, each from the point before.
-struct Walk<'a> {
+struct Walk<'a, A: Arith> {
+    arith: std::marker::PhantomData<A>,
     spline: &'a Spline,
     length_m: f64,
     /// The span walked on, its index, and where it starts and ends.
@@ -1785,10 +1853,12 @@ struct Walk<'a> {
     count: usize,
 }
 
-impl<'a> Walk<'a> {
-    fn new(spline: &'a Spline) -> Walk<'a> {
+impl<'a, A: Arith> Walk<'a, A> {
+    #[inline(always)]
+    fn new(spline: &'a Spline) -> Walk<'a, A> {
         let span = &spline.spans[0];
         Walk {
+            arith: std::marker::PhantomData,
             spline,
             length_m: spline.length_m(),
             span,
@@ -1817,7 +1887,7 @@ impl<'a> Walk<'a> {
             // guesses to ~h³ |d³u/ds³|, and one Newton step lands well below a picometre
             let [a, b, c] = self.solved;
             let guessed = if self.count == 3 && target - self.s_at_u <= 0.5 {
-                span.newton_step((self.u, self.s_at_u), target, 3.0 * a + (c - 3.0 * b))
+                span.newton_step::<A>((self.u, self.s_at_u), target, A::madd(3.0, a, c - 3.0 * b))
             } else {
                 None
             };
@@ -1832,7 +1902,7 @@ impl<'a> Walk<'a> {
         self.solved = [self.u, self.solved[0], self.solved[1]];
         self.count = (self.count + 1).min(3);
         self.s_at_u = target;
-        let (d1, d2) = (span.d1(self.u), span.d2(self.u));
+        let (d1, d2) = (span.d1_with::<A>(self.u), span.d2_with::<A>(self.u));
         // 1/σ from the Newton step where it took one: a root and a division
         // at the end of every point held the processor's window up
         let slope = match known_inv {
@@ -1938,6 +2008,30 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use std::f64::consts::PI;
+
+    /// A walk of either arithmetic (fused outside an FMA-compiled function
+    /// is the C library's `fma`: slow, and rounded the same).
+    enum Walks<'a> {
+        Plain(Walk<'a, Plain>),
+        Fused(Walk<'a, Fused>),
+    }
+
+    impl<'a> Walks<'a> {
+        fn new(spline: &'a Spline, fused: bool) -> Walks<'a> {
+            if fused {
+                Walks::Fused(Walk::new(spline))
+            } else {
+                Walks::Plain(Walk::new(spline))
+            }
+        }
+
+        fn to(&mut self, target: f64) -> SplinePoint<'a> {
+            match self {
+                Walks::Plain(w) => w.to(target),
+                Walks::Fused(w) => w.to(target),
+            }
+        }
+    }
 
     #[test]
     fn line_samples_round_so_the_end_is_a_sample() {
@@ -2116,11 +2210,6 @@ mod tests {
         assert!(worst < 1e-7, "worst spacing error {worst}");
     }
 
-    /// The walk's points lie at their arc lengths: from each span's start,
-    /// the adaptive integrals over the hops between the solved parameters add
-    /// up to every target within 1e-11 m. On the grid's hops (the samples'
-    /// and the middles' walks at 0.1 m, and 0.05 m) that is the parabola's
-    /// guess and one Newton step; on a span's first hops, the Taylor guess; on
     /// The walk's 1/σ (from its Newton step's series, or a root where it
     /// fell back) and its headings (summed small turns) against the direct
     /// formulas at the same points: 1/|dp/du| and atan2 of the tangent.
@@ -2136,13 +2225,13 @@ mod tests {
             },
         );
         let (mut worst_inv, mut worst_heading) = (0.0f64, 0.0f64);
-        for route in &routes {
+        for (route, fused) in routes.iter().flat_map(|r| [(r, false), (r, true)]) {
             let Geometry::Waypoints(points) = &route.geometry else {
                 panic!("waypoints asked for")
             };
             let spline = Spline::new(&RouteId::from("w"), points).unwrap();
             for hop in [0.05, 0.1, 0.3] {
-                let mut walk = Walk::new(&spline);
+                let mut walk = Walks::new(&spline, fused);
                 let mut heading = Heading::default();
                 let mut direct_last: Option<f64> = None;
                 let n = (spline.length_m() / hop) as usize;
@@ -2159,9 +2248,17 @@ mod tests {
             }
         }
         assert!(worst_inv < 1e-14, "worst relative 1/σ error {worst_inv:e}");
-        assert!(worst_heading < 1e-12, "worst heading error {worst_heading:e} rad");
+        assert!(
+            worst_heading < 1e-12,
+            "worst heading error {worst_heading:e} rad"
+        );
     }
 
+    /// The walk's points lie at their arc lengths: from each span's start,
+    /// the adaptive integrals over the hops between the solved parameters add
+    /// up to every target within 1e-11 m. On the grid's hops (the samples'
+    /// and the middles' walks at 0.1 m, and 0.05 m) that is the parabola's
+    /// guess and one Newton step; on a span's first hops, the Taylor guess; on
     /// 0.3 m hops, the same within the Newton check. Tight and gentle
     /// synthesized routes.
     #[test]
@@ -2176,13 +2273,13 @@ mod tests {
             },
         );
         let mut worst = 0.0f64;
-        for route in &routes {
+        for (route, fused) in routes.iter().flat_map(|r| [(r, false), (r, true)]) {
             let Geometry::Waypoints(points) = &route.geometry else {
                 panic!("waypoints asked for")
             };
             let spline = Spline::new(&RouteId::from("w"), points).unwrap();
             for (hop, offset) in [(0.1, 0.0), (0.1, 0.05), (0.05, 0.0), (0.3, 0.0)] {
-                let mut walk = Walk::new(&spline);
+                let mut walk = Walks::new(&spline, fused);
                 let n = ((spline.length_m() - offset) / hop) as usize;
                 // the true arc length at the last solved point, and where it is
                 let (mut span, mut u_last, mut s_true) = (0, 0.0, 0.0);
@@ -2418,6 +2515,53 @@ mod tests {
         for route in &routes {
             assert_summary_is_general(route, &[0.1, 0.25, 1.0, 3.7]);
         }
+    }
+
+    /// The FMA-compiled spline sampler (where this processor has FMA) and
+    /// the plain one differ by rounding only: here 1e-13 m in x, 9e-15 rad
+    /// in heading, 2e-16 1/m in curvature. Where it has no FMA, both runs
+    /// take the plain one and agree exactly.
+    #[test]
+    fn fused_and_plain_sampling_agree() {
+        let routes = crate::synth::routes(
+            30,
+            9,
+            &crate::synth::SynthOptions {
+                min_length_m: 20.0,
+                max_length_m: 2000.0,
+                waypoint_share: 1.0,
+            },
+        );
+        let mut worst = [0.0f64; 4];
+        for route in routes.iter().chain(&mixed_chains(20, 4)) {
+            for step in [0.1, 0.37] {
+                let fused = route.sample(step).unwrap();
+                let plain = arith::with_plain(|| route.sample(step).unwrap());
+                let columns = [
+                    (&fused.x_m, &plain.x_m),
+                    (&fused.heading_rad, &plain.heading_rad),
+                    (&fused.curvature_per_m, &plain.curvature_per_m),
+                    (
+                        &fused.segment_curvature_per_m,
+                        &plain.segment_curvature_per_m,
+                    ),
+                ];
+                for (w, (a, b)) in worst.iter_mut().zip(columns) {
+                    assert_eq!(a.len(), b.len());
+                    for (x, y) in a.iter().zip(b) {
+                        *w = w.max((x - y).abs());
+                    }
+                }
+            }
+        }
+        let [x, heading, curvature, middles] = worst;
+        assert!(x < 1e-10, "x differs by {x:e} m");
+        assert!(heading < 1e-12, "heading differs by {heading:e} rad");
+        assert!(curvature < 1e-14, "curvature differs by {curvature:e} 1/m");
+        assert!(
+            middles < 1e-14,
+            "segment curvature differs by {middles:e} 1/m"
+        );
     }
 
     /// Chains of links laid end to end along a synthesized element route:

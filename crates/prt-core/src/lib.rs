@@ -41,6 +41,7 @@
 // beside the parsed ones; errors carry their data, which makes the Err large
 #![allow(clippy::result_large_err)]
 
+mod arith;
 pub mod batch;
 pub mod error;
 pub mod geometry;

@@ -1,0 +1,70 @@
+//! Multiply-add for the sampling's hot loops: fused (one instruction, one
+//! rounding) where the processor has FMA, plain elsewhere. The choice is
+//! made at run time, per call, so that one binary or wheel runs on every
+//! x86-64 and is fast on the ones with FMA; the code that uses it is
+//! compiled twice, once with `avx2,fma` enabled.
+//!
+//! Fused and plain results differ by rounding only (~1e-16 relative per
+//! operation); on one machine the choice is always the same, so the
+//! traced and summary paths still agree bit for bit.
+
+/// How `a * b + c` is formed.
+pub(crate) trait Arith: Copy {
+    fn madd(a: f64, b: f64, c: f64) -> f64;
+}
+
+/// `a * b + c`, rounded twice.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Plain;
+
+/// `a.mul_add(b, c)`, rounded once. Only for code inlined into a function
+/// compiled with the `fma` target feature: anywhere else `mul_add` is a
+/// call into the C library.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Fused;
+
+impl Arith for Plain {
+    #[inline(always)]
+    fn madd(a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+}
+
+impl Arith for Fused {
+    #[inline(always)]
+    fn madd(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+}
+
+/// Whether the fused variants can run here: x86-64 with AVX2 and FMA
+/// (`std` caches the processor query), unless a test asked for plain.
+#[inline]
+pub(crate) fn fused_available() -> bool {
+    #[cfg(test)]
+    if FORCE_PLAIN.with(|f| f.get()) {
+        return false;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(test)]
+thread_local! {
+    static FORCE_PLAIN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f` with the plain variants on this thread, whatever the processor.
+#[cfg(test)]
+pub(crate) fn with_plain<T>(f: impl FnOnce() -> T) -> T {
+    FORCE_PLAIN.with(|p| p.set(true));
+    let out = f();
+    FORCE_PLAIN.with(|p| p.set(false));
+    out
+}
