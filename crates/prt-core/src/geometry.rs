@@ -1540,7 +1540,7 @@ impl Spline {
                 heading: heading.next([at.d1[0], at.d1[1]], at.inv_speed),
                 curvature,
                 left_curvature: curvature,
-                grade: at.d1[2] * at.inv_speed,
+                grade: at.span.dz(at.u) * at.inv_speed,
             });
         }
     }
@@ -1634,24 +1634,21 @@ impl Span {
         std::array::from_fn(|k| a[k] + u * (b[k] + u * (c[k] + u * d[k])))
     }
 
-    fn d1(&self, u: f64) -> [f64; 3] {
-        self.d1_with::<Plain>(u)
-    }
-
-    fn d2(&self, u: f64) -> [f64; 3] {
-        self.d2_with::<Plain>(u)
-    }
-
-    #[inline(always)]
-    fn d1_with<A: Arith>(&self, u: f64) -> [f64; 3] {
+    /// dz/du.
+    fn dz(&self, u: f64) -> f64 {
         let [b, c2, d3] = &self.d1;
-        std::array::from_fn(|k| A::madd(u, A::madd(u, d3[k], c2[k]), b[k]))
+        b[2] + u * (c2[2] + u * d3[2])
     }
 
+    /// dp/du and d²p/du² in plan only, which is all the walk needs.
     #[inline(always)]
-    fn d2_with<A: Arith>(&self, u: f64) -> [f64; 3] {
-        let [c2, d6] = &self.d2;
-        std::array::from_fn(|k| A::madd(u, d6[k], c2[k]))
+    fn plan_derivatives<A: Arith>(&self, u: f64) -> ([f64; 2], [f64; 2]) {
+        let [b, c2, d3] = &self.d1;
+        let [e2, d6] = &self.d2;
+        (
+            std::array::from_fn(|k| A::madd(u, A::madd(u, d3[k], c2[k]), b[k])),
+            std::array::from_fn(|k| A::madd(u, d6[k], e2[k])),
+        )
     }
 
     /// |dp/du| in plan, from the span's quartic for |dp/du|².
@@ -1741,8 +1738,10 @@ impl Span {
     fn solve_arc_length(&self, u_ref: f64, s_ref: f64, target: f64, slope: Option<Slope>) -> f64 {
         let width = self.width;
         let hop = target - s_ref;
-        let Slope { inv_speed, accel } =
-            slope.unwrap_or_else(|| Slope::at(self.d1(u_ref), self.d2(u_ref)));
+        let Slope { inv_speed, accel } = slope.unwrap_or_else(|| {
+            let (d1, d2) = self.plan_derivatives::<Plain>(u_ref);
+            Slope::at(d1, d2)
+        });
         // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
         let first = hop * inv_speed;
         let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
@@ -1799,14 +1798,14 @@ struct Slope {
 
 impl Slope {
     #[inline(always)]
-    fn at(d1: [f64; 3], d2: [f64; 3]) -> Slope {
+    fn at(d1: [f64; 2], d2: [f64; 2]) -> Slope {
         let speed = at_least((d1[0] * d1[0] + d1[1] * d1[1]).sqrt(), 1e-300);
         Slope::with(d1, d2, 1.0 / speed)
     }
 
     /// With 1/σ already known.
     #[inline(always)]
-    fn with(d1: [f64; 3], d2: [f64; 3], inv_speed: f64) -> Slope {
+    fn with(d1: [f64; 2], d2: [f64; 2], inv_speed: f64) -> Slope {
         Slope {
             inv_speed,
             accel: (d1[0] * d2[0] + d1[1] * d2[1]) * inv_speed,
@@ -1820,8 +1819,9 @@ struct SplinePoint<'a> {
     #[cfg(test)]
     j: usize,
     u: f64,
-    d1: [f64; 3],
-    d2: [f64; 3],
+    /// dp/du and d²p/du² in plan.
+    d1: [f64; 2],
+    d2: [f64; 2],
     inv_speed: f64,
 }
 
@@ -1902,7 +1902,7 @@ impl<'a, A: Arith> Walk<'a, A> {
         self.solved = [self.u, self.solved[0], self.solved[1]];
         self.count = (self.count + 1).min(3);
         self.s_at_u = target;
-        let (d1, d2) = (span.d1_with::<A>(self.u), span.d2_with::<A>(self.u));
+        let (d1, d2) = span.plan_derivatives::<A>(self.u);
         // 1/σ from the Newton step where it took one: a root and a division
         // at the end of every point held the processor's window up
         let slope = match known_inv {
