@@ -1,12 +1,14 @@
-//! Multiply-add for the sampling's hot loops: fused (one instruction, one
-//! rounding) where the processor has FMA, plain elsewhere. The choice is
-//! made at run time, per call, so that one binary or wheel runs on every
-//! x86-64 and is fast on the ones with FMA; the code that uses it is
-//! compiled twice, once with `avx2,fma` enabled.
+//! What the sampling's hot loops may use of the processor, chosen at run
+//! time, per call, so that one binary or wheel runs on every x86-64 and is
+//! fast on the newer ones:
 //!
-//! Fused and plain results differ by rounding only (~1e-16 relative per
-//! operation); on one machine the choice is always the same, so the
-//! traced and summary paths still agree bit for bit.
+//! - multiply-add, fused (one instruction, one rounding) where it has FMA,
+//!   plain elsewhere: the spline walk is compiled twice, once with
+//!   `avx2,fma`. Fused and plain results differ by rounding only (~1e-16
+//!   relative per operation); on one machine the choice is always the
+//!   same, so the traced and summary paths still agree bit for bit.
+//! - AVX-512 for the alignment elements' slice loops: the same operations
+//!   eight at a time, the same results bit for bit.
 
 /// How `a * b + c` is formed.
 pub(crate) trait Arith: Copy {
@@ -48,6 +50,24 @@ pub(crate) fn fused_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Whether the AVX-512 variants can run here (x86-64 with AVX-512F),
+/// unless a test asked for plain.
+#[inline]
+pub(crate) fn wide_vectors_available() -> bool {
+    #[cfg(test)]
+    if FORCE_PLAIN.with(|f| f.get()) {
+        return false;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx512f")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

@@ -1249,6 +1249,39 @@ impl Alignment {
         t: &mut Track,
         joints: &mut Vec<JointSample>,
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if arith::wide_vectors_available() {
+            // SAFETY: the processor has the features `fill_summary_wide` is compiled for
+            return unsafe { self.fill_summary_wide(at, heading_offset, joint_left, t, joints) };
+        }
+        self.fill_summary_with(at, heading_offset, joint_left, t, joints)
+    }
+
+    /// [`Alignment::fill_summary`] compiled for AVX-512, whose slice loops
+    /// then run eight samples at a time. The same operations in the same
+    /// order (nothing is fused), so the same results bit for bit.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn fill_summary_wide(
+        &self,
+        at: &PartGrid,
+        heading_offset: f64,
+        joint_left: Option<f64>,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
+        self.fill_summary_with(at, heading_offset, joint_left, t, joints)
+    }
+
+    #[inline(always)]
+    fn fill_summary_with(
+        &self,
+        at: &PartGrid,
+        heading_offset: f64,
+        joint_left: Option<f64>,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
         let joint_tol = 1e-9 * self.length_m.max(1.0);
         let last = self.elements.len() - 1;
         let mut k = at.ks.start;
