@@ -2490,7 +2490,14 @@ mod tests {
 
     /// The summary sampler's columns are the general sampler's, bit for bit,
     /// at every step in `steps`.
+    /// Both ways: with the processor's wide and fused variants where it has
+    /// them, and with the plain code throughout.
     fn assert_summary_is_general(route: &Route, steps: &[f64]) {
+        assert_summary_is_general_here(route, steps);
+        arith::with_plain(|| assert_summary_is_general_here(route, steps));
+    }
+
+    fn assert_summary_is_general_here(route: &Route, steps: &[f64]) {
         let mut scratch = Track::default();
         for &step in steps {
             let full = route.sample_without_positions(step).unwrap();
