@@ -450,7 +450,7 @@ impl LossMap {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn interpolate(&self, sb: Bracket, cb: Bracket) -> f64 {
         let w = self.curvatures_per_m.len();
         let row = sb.index * w + cb.index;
@@ -475,7 +475,7 @@ pub struct Cursor<'a> {
 }
 
 /// [`bracket`], trying the cell of the last lookup first.
-#[inline]
+#[inline(always)]
 fn bracket_near(axis: &[f64], x: f64, policy: OutOfRange, hint: &mut usize) -> Option<Bracket> {
     let i = *hint;
     if axis[i] <= x && x < axis[i + 1] {
@@ -491,7 +491,7 @@ fn bracket_near(axis: &[f64], x: f64, policy: OutOfRange, hint: &mut usize) -> O
 
 impl Cursor<'_> {
     /// As [`LossMap::power_loss_w`].
-    #[inline]
+    #[inline(always)]
     pub fn power_loss_w(&mut self, speed_mps: f64, curvature_per_m: f64) -> Result<f64, Axis> {
         let m = self.map;
         let sb = bracket_near(

@@ -242,7 +242,7 @@ impl<'a> YawWindow<'a> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn curvature_per_m(&self, i: usize) -> f64 {
         let t = self.track;
         let (m, f) = (self.whole, self.frac);
