@@ -141,13 +141,65 @@ pub(crate) fn minimum_time_squared_into(
     let u = &mut u[..n + 1];
     u[0] = 0.0;
     u[n] = 0.0;
-    for i in 0..n {
-        u[i + 1] = min(u[i + 1], u[i] + up);
-    }
-    for i in (0..n).rev() {
-        u[i] = min(u[i], u[i + 1] + down);
-    }
+    limit_pass::<false>(u, up);
+    limit_pass::<true>(u, down);
     Ok(())
+}
+
+/// One pass of the profile: `u[i+1] = min(u[i+1], u[i] + step)` in order
+/// (from the end when `BACKWARD`), each result the same bit for bit as a
+/// plain loop gives.
+///
+/// The plain loop is one dependency chain, an addition and a compare a
+/// sample. Here the samples are cut into `CHAINS` runs that go side by
+/// side, each but the first started from its own first limit as if that
+/// bound there: an upper bound of the true value, since the recursion is
+/// monotone. Then each run in turn is corrected from the true value
+/// before it, `true[j] = min(run[j], true[j-1] + step)` (the run's value
+/// stands for the limit: where it is the limit that is the formula, and
+/// where it is not the sum is the smaller), until a value comes out equal
+/// to the run's: from there on the run was exact. A limit that binds ends
+/// the correction, and on a route the top speed or a curve binds every few
+/// hundred samples; at worst the correction walks the whole run again.
+fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
+    const CHAINS: usize = 4;
+    let len = u.len();
+    // position k along the pass is index at(k)
+    let at = |k: usize| if BACKWARD { len - 1 - k } else { k };
+    let next = |u: &mut [f64], k: usize| {
+        let (i, j) = (at(k), at(k + 1));
+        u[j] = min(u[j], u[i] + step);
+    };
+    if len < 256 * CHAINS {
+        for k in 0..len - 1 {
+            next(u, k);
+        }
+        return;
+    }
+    // runs [start(c), start(c + 1)); each computes its own positions after
+    // its first, whose value the correction sets
+    let run = len / CHAINS;
+    let start = |c: usize| c * run;
+    for k in 0..run - 1 {
+        for c in 0..CHAINS {
+            next(u, start(c) + k);
+        }
+    }
+    // the last run's positions beyond the common length
+    for k in start(CHAINS) - 1..len - 1 {
+        next(u, k);
+    }
+    for c in 1..CHAINS {
+        let end = if c + 1 == CHAINS { len } else { start(c + 1) };
+        for k in start(c)..end {
+            let (i, j) = (at(k - 1), at(k));
+            let exact = min(u[j], u[i] + step);
+            if exact == u[j] {
+                break;
+            }
+            u[j] = exact;
+        }
+    }
 }
 
 /// The smaller of two numbers that are not NaN: a plain compare, which the
@@ -282,6 +334,67 @@ pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The plain pass that `limit_pass` must equal bit for bit.
+    fn plain_pass(u: &mut [f64], step: f64, backward: bool) {
+        let n = u.len() - 1;
+        if backward {
+            for i in (0..n).rev() {
+                u[i] = min(u[i], u[i + 1] + step);
+            }
+        } else {
+            for i in 0..n {
+                u[i + 1] = min(u[i + 1], u[i] + step);
+            }
+        }
+    }
+
+    /// The chained passes against the plain loop, bit for bit: limits that
+    /// bind often, rarely (long rises, where a run's correction walks far)
+    /// and never (a rising ramp: every correction walks its whole run), at
+    /// lengths around the chained threshold and its run boundaries.
+    #[test]
+    fn chained_passes_are_the_plain_loop() {
+        let mut rng = crate::synth::Rng::new(11);
+        let mut cases: Vec<Vec<f64>> = Vec::new();
+        for len in [2, 3, 1023, 1024, 1025, 1027, 4096, 4099, 100_003] {
+            cases.push((0..len).map(|_| rng.uniform(0.0, 100.0)).collect());
+            cases.push((0..len).map(|i| i as f64 * 0.37).collect());
+            cases.push((0..len).map(|i| (len - i) as f64 * 0.37).collect());
+            cases.push(
+                (0..len)
+                    .map(|_| {
+                        if rng.uniform(0.0, 1.0) < 0.002 {
+                            3.0
+                        } else {
+                            1e9
+                        }
+                    })
+                    .collect(),
+            );
+            cases.push(vec![25.0; len]);
+        }
+        for (case, limits) in cases.iter().enumerate() {
+            for (step, backward) in [(0.2, false), (0.2, true), (1e-3, false), (1e-3, true)] {
+                let (mut chained, mut plain) = (limits.clone(), limits.clone());
+                if backward {
+                    limit_pass::<true>(&mut chained, step);
+                } else {
+                    limit_pass::<false>(&mut chained, step);
+                }
+                plain_pass(&mut plain, step, backward);
+                let same = chained
+                    .iter()
+                    .zip(&plain)
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+                assert!(
+                    same,
+                    "case {case} (len {}), step {step}, backward {backward}",
+                    limits.len()
+                );
+            }
+        }
+    }
     use crate::geometry::{Direction, Element, Route};
     use approx::assert_relative_eq;
 
