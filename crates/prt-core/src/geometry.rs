@@ -1357,12 +1357,10 @@ struct Span {
     coef: [[f64; 3]; 4],
     /// |dp/du|² in plan as a quartic in u, lowest power first.
     speed2: [f64; 5],
-    /// The same for dp/du, d²p/du² and the quartic's first two
-    /// derivatives, so that the walk multiplies no constants in.
+    /// The same for dp/du and d²p/du² (and so 6 d = d³p/du³), so that the
+    /// walk multiplies no constants in.
     d1: [[f64; 3]; 3],
     d2: [[f64; 3]; 2],
-    speed2_d1: [f64; 4],
-    speed2_d2: [f64; 3],
     /// Parameter length h.
     width: f64,
     /// Horizontal arc length.
@@ -1503,8 +1501,6 @@ impl Spline {
                     speed2: q,
                     d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
                     d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
-                    speed2_d1: [q[1], 2.0 * q[2], 3.0 * q[3], 4.0 * q[4]],
-                    speed2_d2: [2.0 * q[2], 6.0 * q[3], 12.0 * q[4]],
                     width,
                     length_m: 0.0,
                 };
@@ -1730,9 +1726,13 @@ impl Span {
         let width = self.width;
         let uu = clamp_to(guess, width);
         let speed = |u: f64| self.plan_speed_squared::<A>(u).sqrt();
-        let p = &self.speed2_d1;
-        let dq = A::madd(uu, A::madd(uu, A::madd(uu, p[3], p[2]), p[1]), p[0]);
-        let inv_slope = 1.0 / speed(uu);
+        // the slope and its derivatives at the guess from p' and p'' (sums of
+        // squares and products), not from the speed quartic, whose terms
+        // cancel where the plan speed dips on a sharp turn
+        let (g1, g2) = self.plan_derivatives::<A>(uu);
+        let g3 = self.d2[1]; // p''' = 6 d
+        let dot = |a: [f64; 2], b: [f64; 2]| A::madd(a[0], b[0], a[1] * b[1]);
+        let inv_slope = 1.0 / dot(g1, g1).sqrt();
         // 3-point Gauss–Legendre over [u_ref, uu], as gl3 but in the hop d
         let (d, behind) = (uu - u_ref, s_ref - target);
         let (side, middle) = (0.5 * (1.0 - X), 0.5);
@@ -1743,19 +1743,24 @@ impl Span {
             (d * (4.0 / 9.0)) * speed(A::madd(middle, d, u_ref)),
         );
         let step = (behind + arc) * inv_slope;
-        // σ' = q' / (2 σ), doubled
-        let bound = (dq * inv_slope).abs() + 1e-3;
+        // σ' = p'·p'' / σ, doubled, for the error estimate
+        let sigma1 = dot(g1, g2) * inv_slope;
+        let bound = 2.0 * sigma1.abs() + 1e-3;
+        // a root beyond the span's ends is left to the fallback, which
+        // takes the slope at the clamped point itself
+        let u = uu - step;
+        if !(0.5 * bound * step * step <= 1e-12 && u >= 0.0 && u <= width) {
+            return None;
+        }
         // 1/σ at u = uu - step without a root or a division, to second order
         // in the step: 1/σ(uu) (1 + a step + b step²), a = σ'/σ,
-        // b = (σ'/σ)² - σ''/(2σ); what is left is ~step³, below 1e-17
-        let p = &self.speed2_d2;
-        let ddq = A::madd(uu, A::madd(uu, p[2], p[1]), p[0]);
-        let sigma1 = 0.5 * dq * inv_slope;
-        let sigma2 = (0.5 * ddq - sigma1 * sigma1) * inv_slope;
+        // b = (σ'/σ)² - σ''/(2σ), σ'' = (|p''|² + p'·p''' - σ'²) / σ; what is
+        // left is ~step³
+        let sigma2 = (dot(g2, g2) + dot(g1, [g3[0], g3[1]]) - sigma1 * sigma1) * inv_slope;
         let a1 = sigma1 * inv_slope;
         let b1 = a1 * a1 - 0.5 * sigma2 * inv_slope;
         let inv_speed = inv_slope * (1.0 + step * (a1 + step * b1));
-        (0.5 * bound * step * step <= 1e-12).then(|| (clamp_to(uu - step, width), inv_speed))
+        Some((u, inv_speed))
     }
 
     fn z_at(&self, u: f64) -> f64 {
@@ -2245,7 +2250,11 @@ mod tests {
 
     /// The walk's 1/σ (from its Newton step's series, or a root where it
     /// fell back) and its headings (summed small turns) against the direct
-    /// formulas at the same points: 1/|dp/du| and atan2 of the tangent.
+    /// formulas at the same points: 1/|dp/du| and atan2 of the tangent. On
+    /// synthesized routes, and on three-point splines that turn back by
+    /// 150–178°, where the plan speed dips and a slope taken from the speed
+    /// quartic lost up to 1e-13 to cancellation (1.4e-14 on these: the
+    /// test failed; 1.6e-15 from p').
     #[test]
     fn walked_slopes_and_headings_are_the_direct_ones() {
         let routes = crate::synth::routes(
@@ -2257,13 +2266,30 @@ mod tests {
                 waypoint_share: 1.0,
             },
         );
+        let mut splines: Vec<Vec<[f64; 3]>> = routes
+            .iter()
+            .map(|r| match &r.geometry {
+                Geometry::Waypoints(points) => points.clone(),
+                _ => panic!("waypoints asked for"),
+            })
+            .collect();
+        let mut rng = crate::synth::Rng::new(3);
+        while splines.len() < 12 + 200 {
+            let (a, b) = (rng.uniform(0.5, 30.0), rng.uniform(0.5, 30.0));
+            let turn = rng.uniform(2.6, 3.1);
+            let points = vec![
+                [0.0, 0.0, 0.0],
+                [a, 0.0, 0.0],
+                [a + b * turn.cos(), b * turn.sin(), 1.0],
+            ];
+            if Spline::new(&RouteId::from("sharp"), &points).is_ok() {
+                splines.push(points);
+            }
+        }
         let (mut worst_inv, mut worst_heading) = (0.0f64, 0.0f64);
-        for (route, fused) in routes.iter().flat_map(|r| [(r, false), (r, true)]) {
-            let Geometry::Waypoints(points) = &route.geometry else {
-                panic!("waypoints asked for")
-            };
+        for (points, fused) in splines.iter().flat_map(|p| [(p, false), (p, true)]) {
             let spline = Spline::new(&RouteId::from("w"), points).unwrap();
-            for hop in [0.05, 0.1, 0.3] {
+            for hop in [0.01, 0.05, 0.1, 0.3] {
                 let mut walk = Walks::new(&spline, fused);
                 let mut heading = Heading::default();
                 let mut direct_last: Option<f64> = None;
@@ -2595,6 +2621,12 @@ mod tests {
             }
         }
         let [x, heading, curvature, middles] = worst;
+        // where the fused build runs, it must be what ran
+        assert_eq!(
+            worst.iter().any(|&w| w > 0.0),
+            arith::fused_available(),
+            "fused and plain runs differ exactly where the fused build runs: {worst:?}"
+        );
         assert!(x < 1e-10, "x differs by {x:e} m");
         assert!(heading < 1e-12, "heading differs by {heading:e} rad");
         assert!(curvature < 1e-14, "curvature differs by {curvature:e} 1/m");

@@ -423,7 +423,7 @@ mod tests {
             let p = minimum_time(&track, &Limits::default()).unwrap();
             let peak = p.speed_mps.iter().cloned().fold(0.0, f64::max);
             // an even segment count has a sample at the peak; an odd one cuts the corner by half a step
-            if track.segment_count() % 2 == 0 {
+            if track.segment_count().is_multiple_of(2) {
                 assert_relative_eq!(peak, len.sqrt(), max_relative = 1e-12);
                 assert_relative_eq!(p.total_time_s(), 2.0 * len.sqrt(), max_relative = 1e-12);
             } else {
