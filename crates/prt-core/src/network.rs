@@ -541,7 +541,7 @@ impl TryFrom<Value> for StationPairs {
 
 /// A whole input file. Every key is optional but `routes` or `links`; a
 /// `--config` file has the same keys without `routes`.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InputSpec {
     /// Free text for people; not read.
@@ -558,7 +558,9 @@ pub struct InputSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step_m: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub routes: Option<Vec<Value>>,
+    /// Each route's JSON text, parsed into a route on its own (in parallel,
+    /// and so that one bad route is that route's error).
+    pub routes: Option<Vec<Box<serde_json::value::RawValue>>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nodes: Option<Vec<NodeSpec>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -957,9 +959,33 @@ impl Input {
         }
         let settings = spec.settings().resolve(base_dir)?;
         let network = spec.network()?;
-        let mut routes: Vec<std::result::Result<Route, (String, Error)>> = Vec::new();
-        for (index, value) in spec.routes.into_iter().flatten().enumerate() {
-            routes.push(parse_route(value, index, network.as_ref()));
+        // on the current rayon pool: a big batch's routes parse side by side
+        use rayon::prelude::*;
+        let parsed: Vec<_> = spec
+            .routes
+            .unwrap_or_default()
+            .par_iter()
+            .enumerate()
+            .map(|(index, raw)| {
+                // the text is valid JSON, but only here does its nesting meet
+                // serde_json's recursion limit: that refuses the whole input,
+                // as a parse of the whole file at once did
+                serde_json::from_str::<Value>(raw.get())
+                    .map(|value| parse_route(value, index, network.as_ref()))
+                    .map_err(|e| (index, e))
+            })
+            .collect();
+        let mut routes = Vec::with_capacity(parsed.len());
+        for route in parsed {
+            match route {
+                Ok(route) => routes.push(route),
+                Err((index, e)) => {
+                    return Err(Error::InvalidInput {
+                        source_name: source_name.to_owned(),
+                        reason: format!("routes[{index}]: {e} (of that route's text)"),
+                    });
+                }
+            }
         }
         if let (Some(net), Some(pairs)) = (&network, &spec.station_pairs) {
             let pairs = net
@@ -975,7 +1001,8 @@ impl Input {
 }
 
 /// The largest JSON (not JSON Lines) input read, bytes: it is read whole,
-/// and its parsed form takes several times its size.
+/// and its routes, parsed, take a few times its size (a 17 MB batch of
+/// 10,000 routes peaks at 59 MB).
 pub const MAX_JSON_BYTES: u64 = 256_000_000;
 
 /// The longest JSON Lines line read, bytes (a route of about a million waypoints).

@@ -183,7 +183,13 @@ impl Sinks {
 }
 
 pub fn run(args: EvalArgs) -> Result<u8> {
-    let (mut settings, mut source, total) = match open(&args) {
+    let pool = batch::thread_pool(args.threads);
+    // a JSON file's routes parse on the pool too
+    let opened = match &pool {
+        Ok(pool) => pool.install(|| open(&args)),
+        Err(_) => open(&args),
+    };
+    let (mut settings, mut source, total) = match opened {
         Ok(opened) => opened,
         Err(e) => {
             eprintln!("error: {e}");
@@ -203,7 +209,7 @@ pub fn run(args: EvalArgs) -> Result<u8> {
         eprintln!("error: {e}");
         return Ok(EXIT_UNUSABLE);
     }
-    let pool = match batch::thread_pool(args.threads) {
+    let pool = match pool {
         Ok(pool) => pool,
         Err(e) => {
             eprintln!("error: --threads: {e}");
