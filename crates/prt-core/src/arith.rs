@@ -41,38 +41,28 @@ impl Arith for Fused {
 
 /// Whether the fused variants can run here: x86-64 with AVX2 and FMA
 /// (`std` caches the processor query), unless a test asked for plain.
+#[cfg(target_arch = "x86_64")]
 #[inline]
 pub(crate) fn fused_available() -> bool {
-    #[cfg(test)]
-    if FORCE_PLAIN.with(|f| f.get()) {
-        return false;
-    }
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    !plain_forced() && std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
 }
 
 /// Whether the AVX-512 variants can run here (x86-64 with AVX-512F),
 /// unless a test asked for plain.
+#[cfg(target_arch = "x86_64")]
 #[inline]
 pub(crate) fn wide_vectors_available() -> bool {
+    !plain_forced() && std::is_x86_feature_detected!("avx512f")
+}
+
+/// Whether a test has asked this thread for the plain variants.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn plain_forced() -> bool {
     #[cfg(test)]
-    if FORCE_PLAIN.with(|f| f.get()) {
-        return false;
-    }
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("avx512f")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    return FORCE_PLAIN.with(std::cell::Cell::get);
+    #[cfg(not(test))]
+    false
 }
 
 #[cfg(test)]

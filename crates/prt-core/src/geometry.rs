@@ -545,17 +545,10 @@ impl Prepared {
         }
     }
 
-    fn fill_summary(
-        &self,
-        at: &PartGrid,
-        heading_offset: f64,
-        joint_left: Option<f64>,
-        t: &mut Track,
-        joints: &mut Vec<JointSample>,
-    ) {
+    fn fill_summary(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
         match self {
-            Prepared::Alignment(a) => a.fill_summary(at, heading_offset, joint_left, t, joints),
-            Prepared::Spline(sp) => sp.fill_summary(at, heading_offset, joint_left, t, joints),
+            Prepared::Alignment(a) => a.fill_summary(at, t, joints),
+            Prepared::Spline(sp) => sp.fill_summary(at, t, joints),
         }
     }
 
@@ -772,8 +765,10 @@ fn sample_parts(
                 ks: k_first..k,
                 start_m: start,
                 length_m: lengths[p],
+                heading_offset: b.offset,
+                joint_left: b.joint_left,
             };
-            part.fill_summary(&at, b.offset, b.joint_left, &mut b.t, &mut b.joints);
+            part.fill_summary(&at, &mut b.t, &mut b.joints);
         } else {
             local.clear();
             local.extend((k_first..k).map(|k| within(grid.s(k) - start, lengths[p])));
@@ -865,12 +860,18 @@ fn finish_limits(t: &mut Track, joints: &[JointSample], between: &[(usize, f64)]
     }
 }
 
-/// Where a part lies on the sampling grid: its grid indices and its span of s.
+/// Where a part lies on the sampling grid (its grid indices and its span
+/// of s), and what it continues from the part before it.
 struct PartGrid {
     grid: Grid,
     ks: std::ops::Range<usize>,
     start_m: f64,
     length_m: f64,
+    /// Added to the part's own headings so that they continue the last one's.
+    heading_offset: f64,
+    /// The curvature on the other side of a joint at the part's first grid
+    /// point, if there is one there.
+    joint_left: Option<f64>,
 }
 
 impl PartGrid {
@@ -1241,20 +1242,13 @@ impl Alignment {
     /// grid points of `at`, appended to `t`: the values of [`Alignment::eval`],
     /// computed element by element in loops over slices rather than point by
     /// point through a sink.
-    fn fill_summary(
-        &self,
-        at: &PartGrid,
-        heading_offset: f64,
-        joint_left: Option<f64>,
-        t: &mut Track,
-        joints: &mut Vec<JointSample>,
-    ) {
+    fn fill_summary(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
         #[cfg(target_arch = "x86_64")]
         if arith::wide_vectors_available() {
             // SAFETY: the processor has the features `fill_summary_wide` is compiled for
-            return unsafe { self.fill_summary_wide(at, heading_offset, joint_left, t, joints) };
+            return unsafe { self.fill_summary_wide(at, t, joints) };
         }
-        self.fill_summary_with(at, heading_offset, joint_left, t, joints)
+        self.fill_summary_with(at, t, joints)
     }
 
     /// [`Alignment::fill_summary`] compiled for AVX-512, whose slice loops
@@ -1262,26 +1256,12 @@ impl Alignment {
     /// order (nothing is fused), so the same results bit for bit.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    fn fill_summary_wide(
-        &self,
-        at: &PartGrid,
-        heading_offset: f64,
-        joint_left: Option<f64>,
-        t: &mut Track,
-        joints: &mut Vec<JointSample>,
-    ) {
-        self.fill_summary_with(at, heading_offset, joint_left, t, joints)
+    fn fill_summary_wide(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
+        self.fill_summary_with(at, t, joints)
     }
 
     #[inline(always)]
-    fn fill_summary_with(
-        &self,
-        at: &PartGrid,
-        heading_offset: f64,
-        joint_left: Option<f64>,
-        t: &mut Track,
-        joints: &mut Vec<JointSample>,
-    ) {
+    fn fill_summary_with(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
         let joint_tol = 1e-9 * self.length_m.max(1.0);
         let last = self.elements.len() - 1;
         let mut k = at.ks.start;
@@ -1311,14 +1291,14 @@ impl Alignment {
             {
                 let u = u(2 * i);
                 *z = el.z0 + el.grade * u;
-                *h = el.heading(u) + heading_offset;
+                *h = el.heading(u) + at.heading_offset;
                 *lim = el.curvature(u).abs();
             }
             // the first sample on a joint: the curvature before it
             if i0 < i1 {
                 let u0 = u(2 * i0);
-                let left = if 2 * i0 == at.ks.start && joint_left.is_some() {
-                    joint_left
+                let left = if 2 * i0 == at.ks.start && at.joint_left.is_some() {
+                    at.joint_left
                 } else if e > 0 && u0 <= joint_tol {
                     let before = &self.elements[e - 1];
                     Some(before.curvature(before.length_m))
@@ -1576,42 +1556,26 @@ impl Spline {
 
     /// The summary's columns at the grid points of `at` (as `eval` gives
     /// them), appended to `t`.
-    fn fill_summary(
-        &self,
-        at: &PartGrid,
-        heading_offset: f64,
-        joint_left: Option<f64>,
-        t: &mut Track,
-        joints: &mut Vec<JointSample>,
-    ) {
+    fn fill_summary(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
         #[cfg(target_arch = "x86_64")]
         if arith::fused_available() {
             // SAFETY: the processor has the features `fill_summary_fused` is compiled for
-            return unsafe { self.fill_summary_fused(at, heading_offset, joint_left, t, joints) };
+            return unsafe { self.fill_summary_fused(at, t, joints) };
         }
-        self.fill_summary_with::<Plain>(at, heading_offset, joint_left, t, joints)
+        self.fill_summary_with::<Plain>(at, t, joints)
     }
 
     /// [`Spline::fill_summary`] compiled for AVX2 and FMA, with fused multiply-adds.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn fill_summary_fused(
-        &self,
-        at: &PartGrid,
-        heading_offset: f64,
-        joint_left: Option<f64>,
-        t: &mut Track,
-        joints: &mut Vec<JointSample>,
-    ) {
-        self.fill_summary_with::<Fused>(at, heading_offset, joint_left, t, joints)
+    fn fill_summary_fused(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
+        self.fill_summary_with::<Fused>(at, t, joints)
     }
 
     #[inline(always)]
     fn fill_summary_with<A: Arith>(
         &self,
         at: &PartGrid,
-        heading_offset: f64,
-        joint_left: Option<f64>,
         t: &mut Track,
         joints: &mut Vec<JointSample>,
     ) {
@@ -1642,10 +1606,10 @@ impl Spline {
             let p = samples.to(at.local_s(k));
             let curvature = p.curvature();
             z[m] = p.span.z_at(p.u);
-            h[m] = heading.next([p.d1[0], p.d1[1]], p.inv_speed) + heading_offset;
+            h[m] = heading.next([p.d1[0], p.d1[1]], p.inv_speed) + at.heading_offset;
             lim[m] = curvature.abs();
             if k == at.ks.start
-                && let Some(left) = joint_left.map(f64::abs)
+                && let Some(left) = at.joint_left.map(f64::abs)
                 && left != curvature.abs()
             {
                 joints.push((k / 2, left));
@@ -2622,9 +2586,13 @@ mod tests {
         }
         let [x, heading, curvature, middles] = worst;
         // where the fused build runs, it must be what ran
+        #[cfg(target_arch = "x86_64")]
+        let fused_ran = arith::fused_available();
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused_ran = false;
         assert_eq!(
             worst.iter().any(|&w| w > 0.0),
-            arith::fused_available(),
+            fused_ran,
             "fused and plain runs differ exactly where the fused build runs: {worst:?}"
         );
         assert!(x < 1e-10, "x differs by {x:e} m");
