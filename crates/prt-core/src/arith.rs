@@ -39,6 +39,20 @@ impl Arith for Fused {
     }
 }
 
+/// The larger of `a` and `b` by a plain compare, `a` where `b` is NaN:
+/// `f64::max` without its NaN-aware sequence, for the hot loops, whose
+/// dependency chains it shortens.
+#[inline(always)]
+pub(crate) fn fmax(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
+/// The smaller of `a` and `b` by a plain compare, `a` where `b` is NaN.
+#[inline(always)]
+pub(crate) fn fmin(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
 /// Whether the fused variants can run here: x86-64 with AVX2 and FMA
 /// (`std` caches the processor query), unless a test asked for plain.
 #[cfg(target_arch = "x86_64")]

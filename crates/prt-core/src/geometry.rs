@@ -13,7 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::arith::{self, Arith, Fused, Plain};
+use crate::arith::{self, Arith, Fused, Plain, fmax};
 use crate::error::{Error, Result, RouteId};
 
 /// Which way a curve turns, seen in the direction of travel.
@@ -836,27 +836,26 @@ fn finish_limits(t: &mut Track, joints: &[JointSample], between: &[(usize, f64)]
     let limit = &mut t.limit_curvature_per_m;
     let mids = &t.segment_curvature_per_m;
     let seg = &mut t.segment_max_curvature_per_m;
-    let max = |a: f64, b: f64| if b > a { b } else { a };
     seg.clear();
     seg.extend(
         limit
             .windows(2)
             .zip(mids)
-            .map(|(ends, mid)| max(max(ends[0], mid.abs()), ends[1])),
+            .map(|(ends, mid)| fmax(fmax(ends[0], mid.abs()), ends[1])),
     );
     // a segment ending on a joint sees the curvature before it there
     for &(i, left) in joints {
         if i > 0 {
-            seg[i - 1] = max(max(limit[i - 1], mids[i - 1].abs()), left);
+            seg[i - 1] = fmax(fmax(limit[i - 1], mids[i - 1].abs()), left);
         }
     }
     for &(i, left) in joints {
-        limit[i] = max(limit[i], left);
+        limit[i] = fmax(limit[i], left);
     }
     for &(i, k) in between {
-        seg[i] = max(seg[i], k);
-        limit[i] = max(limit[i], k);
-        limit[i + 1] = max(limit[i + 1], k);
+        seg[i] = fmax(seg[i], k);
+        limit[i] = fmax(limit[i], k);
+        limit[i + 1] = fmax(limit[i + 1], k);
     }
 }
 
@@ -1647,7 +1646,8 @@ impl Span {
     /// |dp/du| in plan, from the span's quartic for |dp/du|².
     #[inline(always)]
     fn plan_speed(&self, u: f64) -> f64 {
-        at_least(self.plan_speed_squared::<Plain>(u), 0.0).sqrt()
+        // 0 where rounding leaves it below zero (or NaN)
+        fmax(0.0, self.plan_speed_squared::<Plain>(u)).sqrt()
     }
 
     /// |dp/du|² in plan, which rounding may leave a little below zero where
@@ -1771,13 +1771,6 @@ impl Span {
     }
 }
 
-/// `x`, or `lo` where `x` is below it or NaN: `f64::max` without its
-/// NaN-aware sequence, for the sampling's hot loop.
-#[inline(always)]
-fn at_least(x: f64, lo: f64) -> f64 {
-    if x > lo { x } else { lo }
-}
-
 /// `x` held to [0, `hi`] (NaN stays NaN), as `f64::clamp` without its
 /// check that the bounds are ordered.
 #[inline(always)]
@@ -1801,7 +1794,7 @@ struct Slope {
 impl Slope {
     #[inline(always)]
     fn at(d1: [f64; 2], d2: [f64; 2]) -> Slope {
-        let speed = at_least((d1[0] * d1[0] + d1[1] * d1[1]).sqrt(), 1e-300);
+        let speed = fmax(1e-300, (d1[0] * d1[0] + d1[1] * d1[1]).sqrt());
         Slope::with(d1, d2, 1.0 / speed)
     }
 

@@ -16,6 +16,7 @@
 
 use serde::Serialize;
 
+use crate::arith::fmax;
 use crate::error::{Axis, Error, Result, RouteId};
 use crate::geometry::Track;
 use crate::loss_map::LossMap;
@@ -258,13 +259,6 @@ impl<'a> YawWindow<'a> {
         let hi = (s + self.half_m).min(t.length_m);
         (t.heading_at(hi) - t.heading_at(lo)) / (hi - lo)
     }
-}
-
-/// The larger of two numbers that are not NaN (the loop's values are checked
-/// finite first): a plain compare, cheaper than the NaN-aware `f64::max`.
-#[inline(always)]
-fn fmax(a: f64, b: f64) -> f64 {
-    if b > a { b } else { a }
 }
 
 /// Powers and energies of a track driven with a profile.

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::arith::fmin;
 use crate::error::{Error, Result, RouteId};
 use crate::geometry::{Track, partition_index};
 
@@ -87,7 +88,7 @@ fn speed_limit_squared_into(track: &Track, limits: &Limits, out: &mut Vec<f64>) 
         track
             .limit_curvature_per_m
             .iter()
-            .map(|&k| if k > 0.0 { min(top2, a_lat / k) } else { top2 }),
+            .map(|&k| if k > 0.0 { fmin(top2, a_lat / k) } else { top2 }),
     );
     // each zone caps the samples with start <= s <= end (s is sorted)
     for z in &track.speed_zones {
@@ -95,7 +96,7 @@ fn speed_limit_squared_into(track: &Track, limits: &Limits, out: &mut Vec<f64>) 
         let end = partition_samples(track, |s| s <= z.end_m);
         let cap2 = z.max_speed_mps * z.max_speed_mps;
         for u in &mut out[first..end.max(first)] {
-            *u = min(*u, cap2);
+            *u = fmin(*u, cap2);
         }
     }
 }
@@ -168,7 +169,7 @@ fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
     let at = |k: usize| if BACKWARD { len - 1 - k } else { k };
     let next = |u: &mut [f64], k: usize| {
         let (i, j) = (at(k), at(k + 1));
-        u[j] = min(u[j], u[i] + step);
+        u[j] = fmin(u[j], u[i] + step);
     };
     if len < 256 * CHAINS {
         for k in 0..len - 1 {
@@ -193,20 +194,13 @@ fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
         let end = if c + 1 == CHAINS { len } else { start(c + 1) };
         for k in start(c)..end {
             let (i, j) = (at(k - 1), at(k));
-            let exact = min(u[j], u[i] + step);
+            let exact = fmin(u[j], u[i] + step);
             if exact == u[j] {
                 break;
             }
             u[j] = exact;
         }
     }
-}
-
-/// The smaller of two numbers that are not NaN: a plain compare, which the
-/// passes' dependency chains run faster than the NaN-aware `f64::min`.
-#[inline(always)]
-fn min(a: f64, b: f64) -> f64 {
-    if b < a { b } else { a }
 }
 
 /// Cumulative times for speeds at the samples: 2 ds / (v[i] + v[i+1]) per segment.
@@ -340,11 +334,11 @@ mod tests {
         let n = u.len() - 1;
         if backward {
             for i in (0..n).rev() {
-                u[i] = min(u[i], u[i + 1] + step);
+                u[i] = fmin(u[i], u[i + 1] + step);
             }
         } else {
             for i in 0..n {
-                u[i + 1] = min(u[i + 1], u[i] + step);
+                u[i + 1] = fmin(u[i + 1], u[i] + step);
             }
         }
     }
