@@ -357,8 +357,8 @@ fn outside_the_loss_map_names_route_position_and_value() {
         "route \"r17\": radius 2.1 m at s = 34.2 m is below the loss map's smallest radius 3 m"
     );
     assert!(matches!(
-        err,
-        prt_core::Error::CurvatureOutsideLossMap { .. }
+        err.kind(),
+        prt_core::ErrorKind::CurvatureOutsideLossMap { .. }
     ));
 
     let fast = Settings {
@@ -442,7 +442,7 @@ fn short_sharp_elements_between_samples_are_seen() {
     let err =
         evaluate_route(&tight, &Settings::default(), &Driving::MinimumTime, false).unwrap_err();
     assert!(
-        matches!(err, prt_core::Error::CurvatureOutsideLossMap { radius_m, .. } if radius_m == 2.0),
+        matches!(err.kind(), prt_core::ErrorKind::CurvatureOutsideLossMap { radius_m, .. } if *radius_m == 2.0),
         "{err}"
     );
 }

@@ -42,13 +42,14 @@ impl Settings {
     /// A batch checks this once, so a bad setting is one error, not one per route.
     pub fn validate(&self) -> Result<()> {
         if !(self.step_m.is_finite() && self.step_m > 0.0) {
-            return Err(crate::Error::InvalidSettingsStep { value: self.step_m });
+            return Err(crate::ErrorKind::InvalidSettingsStep { value: self.step_m }.into());
         }
         if !self.headwind_mps.is_finite() {
-            return Err(crate::Error::InvalidParameter {
+            return Err(crate::ErrorKind::InvalidParameter {
                 field: "headwind_mps",
                 value: self.headwind_mps,
-            });
+            }
+            .into());
         }
         self.limits.validate()?;
         self.vehicle.validate()
@@ -256,7 +257,7 @@ pub fn evaluate_all(
 
 /// [`evaluate_all`], calling `on_done` (from any worker thread) as each route
 /// finishes. When it returns false the batch is being cancelled: the routes
-/// not yet started are skipped, as [`Error::Cancelled`](crate::Error::Cancelled).
+/// not yet started are skipped, as [`Error::from(ErrorKind::Cancelled)`](Error::from(crate::ErrorKind::Cancelled)).
 pub fn evaluate_all_with_progress(
     routes: &[std::result::Result<Route, (String, crate::Error)>],
     settings: &Settings,
@@ -272,7 +273,7 @@ pub fn evaluate_all_with_progress(
         .enumerate()
         .map(|(index, route)| {
             let result = match route {
-                _ if cancelled.load(Ordering::Relaxed) => Err(crate::Error::Cancelled),
+                _ if cancelled.load(Ordering::Relaxed) => Err(crate::ErrorKind::Cancelled.into()),
                 Ok(route) => evaluate_guarded(route, settings, with_trace, &budget),
                 Err((_, err)) => Err(err.clone()),
             };
@@ -332,7 +333,7 @@ fn evaluate_guarded(
             .map(|s| s.to_string())
             .or_else(|| payload.downcast_ref::<String>().cloned())
             .unwrap_or_else(|| "no message".into());
-        Err(crate::Error::Panicked { message })
+        Err(crate::ErrorKind::Panicked { message }.into())
     })
 }
 
@@ -408,9 +409,9 @@ mod tests {
             .collect();
         routes[7] = Err((
             "bad".to_owned(),
-            crate::Error::NoElements {
+            crate::Error::from(crate::ErrorKind::NoElements {
                 route: "bad".into(),
-            },
+            }),
         ));
         let out = evaluate_all(&routes, &settings, false);
         assert_eq!(out.len(), 40);

@@ -73,10 +73,48 @@ fn at_index(index: Option<usize>) -> String {
     index.map_or_else(String::new, |i| format!(" (#{i})"))
 }
 
-/// Everything that can go wrong in prt-core.
+/// Everything that can go wrong in prt-core: a [`ErrorKind`] behind one
+/// pointer, so that a `Result` stays two words wide on the hot paths and in
+/// the batch's `(id, Error)` values.
+#[derive(Clone, PartialEq)]
+pub struct Error(Box<ErrorKind>);
+
+impl Error {
+    /// What went wrong, with its data.
+    pub fn kind(&self) -> &ErrorKind {
+        &self.0
+    }
+
+    /// The kind by value, to take its data apart.
+    pub fn into_kind(self) -> ErrorKind {
+        *self.0
+    }
+}
+
+impl From<ErrorKind> for Error {
+    fn from(kind: ErrorKind) -> Error {
+        Error(Box::new(kind))
+    }
+}
+
+impl fmt::Debug for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// The kinds of [`Error`], each with the data a user needs to fix the input.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
-pub enum Error {
+pub enum ErrorKind {
     #[error("{route}: {count} waypoint(s) given, at least 2 are needed")]
     TooFewWaypoints { route: RouteId, count: usize },
 

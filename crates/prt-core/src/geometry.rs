@@ -14,7 +14,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::arith::{self, Arith, Fused, Plain, fmax};
-use crate::error::{Error, Result, RouteId};
+use crate::error::{Error, ErrorKind, Result, RouteId};
 
 /// Which way a curve turns, seen in the direction of travel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -111,13 +111,15 @@ impl Element {
 
     fn validate(&self, route: &RouteId, index: usize) -> Result<()> {
         let kind = self.kind_name();
-        let bad = |field: &'static str, value: f64, reason: &'static str| Error::InvalidElement {
-            route: route.clone(),
-            index,
-            kind,
-            field,
-            value,
-            reason,
+        let bad = |field: &'static str, value: f64, reason: &'static str| {
+            Error::from(ErrorKind::InvalidElement {
+                route: route.clone(),
+                index,
+                kind,
+                field,
+                value,
+                reason,
+            })
         };
         if !(self.length_m.is_finite() && self.length_m > 0.0) {
             return Err(bad(
@@ -319,7 +321,7 @@ impl Route {
         if let Some(v) = self.max_speed_mps
             && !(v.is_finite() && v > 0.0)
         {
-            return Err(Error::InvalidRouteSpeed { route, value: v });
+            return Err(ErrorKind::InvalidRouteSpeed { route, value: v }.into());
         }
         let parts: Vec<(Prepared, Option<f64>)> = match &self.geometry {
             Geometry::Chain(links) => {
@@ -328,10 +330,11 @@ impl Route {
                     if let Some(v) = link.max_speed_mps
                         && !(v.is_finite() && v > 0.0)
                     {
-                        return Err(Error::InvalidRouteSpeed {
+                        return Err(ErrorKind::InvalidRouteSpeed {
                             route: RouteId::link(&link.id),
                             value: v,
-                        });
+                        }
+                        .into());
                     }
                     parts.push((
                         Prepared::new(&RouteId::link(&link.id), &link.geometry)?,
@@ -443,13 +446,14 @@ fn check_joints(route: &RouteId, links: &[Link], parts: &[(Prepared, Option<f64>
             .abs()
             .to_degrees();
         if gap_m > JOINT_GAP_TOLERANCE_M || kink_deg > JOINT_KINK_TOLERANCE_DEG {
-            return Err(Error::LinkJoint {
+            return Err(ErrorKind::LinkJoint {
                 route: route.clone(),
                 from_link: links[k - 1].id.clone(),
                 to_link: links[k].id.clone(),
                 gap_m,
                 kink_deg,
-            });
+            }
+            .into());
         }
     }
     Ok(())
@@ -522,11 +526,12 @@ impl Prepared {
                 Prepared::Alignment(Alignment::new(id, *start, elements)?)
             }
             Geometry::Chain(_) => {
-                return Err(Error::InvalidRoute {
+                return Err(ErrorKind::InvalidRoute {
                     route: id.clone(),
                     index: None,
                     reason: "a link cannot be a chain of links".into(),
-                });
+                }
+                .into());
             }
         })
     }
@@ -791,10 +796,11 @@ fn sample_parts(
     debug_assert_eq!(t.z_m.len(), n + 1);
     debug_assert_eq!(t.segment_curvature_per_m.len(), n);
     if let Some(k) = first_non_finite(&t) {
-        return Err(Error::NonFiniteCurvature {
+        return Err(ErrorKind::NonFiniteCurvature {
             route: RouteId::from(route),
             s_m: grid.s(k),
-        });
+        }
+        .into());
     }
     // joints between samples: both sides count at both samples around them
     let mut start = 0.0;
@@ -979,21 +985,24 @@ impl Track {
 
 /// The number of segments for a route of `length_m` at `step_m`.
 fn segment_count(route: &str, length_m: f64, step_m: f64) -> Result<usize> {
-    let bad = |reason| Error::InvalidStep {
-        route: RouteId::from(route),
-        step_m,
-        length_m,
-        reason,
+    let bad = |reason| {
+        Error::from(ErrorKind::InvalidStep {
+            route: RouteId::from(route),
+            step_m,
+            length_m,
+            reason,
+        })
     };
     if !(step_m.is_finite() && step_m > 0.0) {
         return Err(bad("must be finite and positive"));
     }
     if !(length_m.is_finite() && length_m <= MAX_LENGTH_M) {
-        return Err(Error::RouteTooLong {
+        return Err(ErrorKind::RouteTooLong {
             route: RouteId::from(route),
             length_m,
             max_length_m: MAX_LENGTH_M,
-        });
+        }
+        .into());
     }
     let n = (length_m / step_m).round();
     if n < 2.0 {
@@ -1155,9 +1164,10 @@ struct Alignment {
 impl Alignment {
     fn new(route: &RouteId, start: Pose, elements: &[Element]) -> Result<Alignment> {
         if elements.is_empty() {
-            return Err(Error::NoElements {
+            return Err(ErrorKind::NoElements {
                 route: route.clone(),
-            });
+            }
+            .into());
         }
         let mut prepared = Vec::with_capacity(elements.len());
         let (mut s, mut heading, mut z) = (0.0, start.heading_rad, start.z_m);
@@ -1350,36 +1360,40 @@ impl Spline {
     fn new(route: &RouteId, points: &[[f64; 3]]) -> Result<Spline> {
         let rid = || route.clone();
         if points.len() < 2 {
-            return Err(Error::TooFewWaypoints {
+            return Err(ErrorKind::TooFewWaypoints {
                 route: rid(),
                 count: points.len(),
-            });
+            }
+            .into());
         }
         if points.len() > MAX_WAYPOINTS {
-            return Err(Error::TooManyWaypoints {
+            return Err(ErrorKind::TooManyWaypoints {
                 route: rid(),
                 count: points.len(),
                 max: MAX_WAYPOINTS,
-            });
+            }
+            .into());
         }
         for (index, p) in points.iter().enumerate() {
             for (axis, &value) in ['x', 'y', 'z'].iter().zip(p) {
                 if !value.is_finite() {
-                    return Err(Error::NonFiniteWaypoint {
+                    return Err(ErrorKind::NonFiniteWaypoint {
                         route: rid(),
                         index,
                         axis: *axis,
                         value,
-                    });
+                    }
+                    .into());
                 }
                 if value.abs() > MAX_COORDINATE_M {
-                    return Err(Error::WaypointTooFar {
+                    return Err(ErrorKind::WaypointTooFar {
                         route: rid(),
                         index,
                         axis: *axis,
                         value,
                         max_m: MAX_COORDINATE_M,
-                    });
+                    }
+                    .into());
                 }
             }
         }
@@ -1390,14 +1404,15 @@ impl Spline {
             let d = (b[0] - a[0]).hypot(b[1] - a[1]);
             let scale = a[0].abs().max(a[1].abs()).max(1.0);
             if !(d > 1e-9 * scale) {
-                return Err(Error::DuplicateWaypoint {
+                return Err(ErrorKind::DuplicateWaypoint {
                     route: rid(),
                     index: j + 1,
                     prev: j,
                     x: b[0],
                     y: b[1],
                     distance_m: d,
-                });
+                }
+                .into());
             }
             h.push(d);
         }
@@ -1462,11 +1477,12 @@ impl Spline {
                 .fold(f64::INFINITY, f64::min)
                 .sqrt();
             if !(ratio >= MIN_PLAN_SPEED_RATIO) {
-                return Err(Error::WaypointCusp {
+                return Err(ErrorKind::WaypointCusp {
                     route: rid(),
                     index: j,
                     ratio,
-                });
+                }
+                .into());
             }
         }
         let spans = spans
@@ -2342,7 +2358,7 @@ mod tests {
                 .sample(0.1)
                 .unwrap_err();
             assert!(
-                matches!(err, Error::WaypointCusp { index, .. } if index + 1 < pts.len()),
+                matches!(err.kind(), ErrorKind::WaypointCusp { index, .. } if index + 1 < pts.len()),
                 "{err}"
             );
             assert!(err.to_string().contains("turns back on itself"), "{err}");

@@ -39,7 +39,6 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 // a route that fails to parse travels through a batch as an (id, Error) value
 // beside the parsed ones; errors carry their data, which makes the Err large
-#![allow(clippy::result_large_err)]
 
 mod arith;
 pub mod batch;
@@ -53,7 +52,7 @@ pub mod synth;
 pub mod vehicle;
 
 pub use batch::{DEFAULT_STEP_M, Driving, Settings, evaluate_route};
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};
 pub use geometry::{Direction, Element, ElementKind, Geometry, Pose, Route, SpeedZone, Track};
 pub use loss_map::{LossMap, OutOfRange};
 pub use power::{

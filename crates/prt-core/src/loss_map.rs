@@ -40,7 +40,7 @@
 
 use std::path::Path;
 
-use crate::error::{Axis, Error, Result};
+use crate::error::{Axis, Error, ErrorKind, Result};
 
 const ECO_MOBILITY_CSV: &str = include_str!("../../../data/loss_maps/eco-mobility.csv");
 
@@ -128,11 +128,12 @@ impl LossMap {
                     })
                     .clone())
             }
-            _ => Err(Error::UnknownPreset {
+            _ => Err(ErrorKind::UnknownPreset {
                 kind: "loss map",
                 name: name.to_owned(),
                 known: LOSS_MAP_PRESETS,
-            }),
+            }
+            .into()),
         }
     }
 
@@ -144,26 +145,31 @@ impl LossMap {
     /// Reads a map from a CSV file of the form described in the module docs.
     pub fn from_csv_path(path: impl AsRef<Path>) -> Result<LossMap> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.to_owned(),
-            reason: e.to_string(),
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::from(ErrorKind::Io {
+                path: path.to_owned(),
+                reason: e.to_string(),
+            })
         })?;
         LossMap::from_csv_str(&text, &path.display().to_string())
     }
 
     /// Parses a map from CSV text; `source_name` names it in errors.
     pub fn from_csv_str(text: &str, source_name: &str) -> Result<LossMap> {
-        let format_err =
-            |line: u64, column: usize, value: &str, reason: String| Error::LossMapFormat {
+        let format_err = |line: u64, column: usize, value: &str, reason: String| {
+            Error::from(ErrorKind::LossMapFormat {
                 source_name: source_name.to_owned(),
                 line,
                 column,
                 value: value.to_owned(),
                 reason,
-            };
-        let shape_err = |reason: String| Error::LossMapShape {
-            source_name: source_name.to_owned(),
-            reason,
+            })
+        };
+        let shape_err = |reason: String| {
+            Error::from(ErrorKind::LossMapShape {
+                source_name: source_name.to_owned(),
+                reason,
+            })
         };
 
         let mut reader = csv::ReaderBuilder::new()

@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::batch::{DEFAULT_STEP_M, Settings};
-use crate::error::{Error, Result, RouteId};
+use crate::error::{Error, ErrorKind, Result, RouteId};
 use crate::geometry::{
     Direction, Element, ElementKind, Geometry, JOINT_GAP_TOLERANCE_M, Link, Pose, Route, link_ends,
 };
@@ -180,10 +180,12 @@ impl ElementSpec {
     }
 
     fn to_element(&self, who: &RouteId, index: usize) -> Result<Element> {
-        let bad = |reason: String| Error::InvalidRoute {
-            route: who.clone(),
-            index: None,
-            reason: format!("element {index}: {reason}"),
+        let bad = |reason: String| {
+            Error::from(ErrorKind::InvalidRoute {
+                route: who.clone(),
+                index: None,
+                reason: format!("element {index}: {reason}"),
+            })
         };
         let kind = self.kind.as_str();
         let length_m = self
@@ -289,10 +291,12 @@ impl RouteSpec {
     /// The route, or an error naming it and its index in the input; routes
     /// that follow links look them up in `network`.
     pub fn to_route(&self, index: usize, network: Option<&Network>) -> Result<Route> {
-        let bad = |reason: String| Error::InvalidRoute {
-            route: RouteId::from(self.id.as_str()),
-            index: Some(index),
-            reason,
+        let bad = |reason: String| {
+            Error::from(ErrorKind::InvalidRoute {
+                route: RouteId::from(self.id.as_str()),
+                index: Some(index),
+                reason,
+            })
         };
         if let Some(ids) = &self.links {
             if self.waypoints.is_some() || self.elements.is_some() || self.start.is_some() {
@@ -314,13 +318,13 @@ impl RouteSpec {
             self.start,
             None,
         )
-        .map_err(|e| match e {
-            Error::InvalidRoute { route, reason, .. } => Error::InvalidRoute {
+        .map_err(|e| match e.into_kind() {
+            ErrorKind::InvalidRoute { route, reason, .. } => Error::from(ErrorKind::InvalidRoute {
                 route,
                 index: Some(index),
                 reason,
-            },
-            other => other,
+            }),
+            other => other.into(),
         })?;
         Ok(Route {
             id: self.id.clone(),
@@ -332,10 +336,12 @@ impl RouteSpec {
     /// Reads one route object, naming the route (if its id is readable) and index on error.
     pub fn from_value(value: Value, index: usize) -> Result<RouteSpec> {
         let id = value.get("id").and_then(Value::as_str).map(str::to_owned);
-        serde_json::from_value(value).map_err(|e| Error::InvalidRoute {
-            route: RouteId::route(id.unwrap_or_else(|| format!("#{index}"))),
-            index: Some(index),
-            reason: e.to_string(),
+        serde_json::from_value(value).map_err(|e| {
+            Error::from(ErrorKind::InvalidRoute {
+                route: RouteId::route(id.unwrap_or_else(|| format!("#{index}"))),
+                index: Some(index),
+                reason: e.to_string(),
+            })
         })
     }
 }
@@ -349,10 +355,12 @@ fn geometry_of(
     start: Option<StartSpec>,
     origin: Option<[f64; 3]>,
 ) -> Result<Geometry> {
-    let bad = |reason: String| Error::InvalidRoute {
-        route: who.clone(),
-        index: None,
-        reason,
+    let bad = |reason: String| {
+        Error::from(ErrorKind::InvalidRoute {
+            route: who.clone(),
+            index: None,
+            reason,
+        })
     };
     match (waypoints, elements) {
         (Some(_), Some(_)) => Err(bad("has both waypoints and elements; give one".into())),
@@ -365,12 +373,13 @@ fn geometry_of(
             let mut out = Vec::with_capacity(points.len());
             for (k, p) in points.iter().enumerate() {
                 if !(p.len() == 2 || p.len() == 3) || p.len() != dim {
-                    return Err(Error::WaypointDimension {
+                    return Err(ErrorKind::WaypointDimension {
                         route: who.clone(),
                         index: k,
                         found: p.len(),
                         expected: if k == 0 { 2 } else { dim },
-                    });
+                    }
+                    .into());
                 }
                 out.push([p[0], p[1], p.get(2).copied().unwrap_or(0.0)]);
             }
@@ -439,10 +448,11 @@ impl SettingsSpec {
         }
         if let Some(w) = self.headwind_mps {
             if !w.is_finite() {
-                return Err(Error::InvalidParameter {
+                return Err(ErrorKind::InvalidParameter {
                     field: "headwind_mps",
                     value: w,
-                });
+                }
+                .into());
             }
             settings.headwind_mps = w;
         }
@@ -636,26 +646,29 @@ impl Network {
         for (k, n) in nodes.iter().enumerate() {
             for (axis, v) in [("x_m", n.x_m), ("y_m", n.y_m), ("z_m", n.z_m)] {
                 if !v.is_finite() {
-                    return Err(Error::InvalidNetwork {
+                    return Err(ErrorKind::InvalidNetwork {
                         reason: format!("node {:?} (#{k}): {axis} = {v} must be finite", n.id),
-                    });
+                    }
+                    .into());
                 }
             }
             if node_at
                 .insert(n.id.as_str(), [n.x_m, n.y_m, n.z_m])
                 .is_some()
             {
-                return Err(Error::InvalidNetwork {
+                return Err(ErrorKind::InvalidNetwork {
                     reason: format!("node id {:?} is used twice", n.id),
-                });
+                }
+                .into());
             }
         }
         let mut net = Network::default();
         for l in links {
             if net.links.contains_key(&l.id) {
-                return Err(Error::InvalidNetwork {
+                return Err(ErrorKind::InvalidNetwork {
                     reason: format!("link id {:?} is used twice", l.id),
-                });
+                }
+                .into());
             }
             let resolved = resolve_link(l, &node_at);
             net.link_from.insert(l.id.clone(), l.from.clone());
@@ -677,9 +690,10 @@ impl Network {
                 ))
             };
             if net.stations.iter().any(|(id, _)| *id == st.id) {
-                return Err(Error::InvalidNetwork {
+                return Err(ErrorKind::InvalidNetwork {
                     reason: format!("station id {:?} is used twice", st.id),
-                });
+                }
+                .into());
             }
             net.stations.push((st.id.clone(), node));
         }
@@ -835,7 +849,7 @@ fn resolve_link(
     if let Some(v) = l.max_speed_mps
         && !(v.is_finite() && v > 0.0)
     {
-        return Err(Error::InvalidRouteSpeed {
+        return Err(ErrorKind::InvalidRouteSpeed {
             route: who,
             value: v,
         }
@@ -952,10 +966,11 @@ impl Input {
     /// Builds settings, the network and the routes from a parsed input.
     pub fn from_spec(spec: InputSpec, source_name: &str, base_dir: &Path) -> Result<Input> {
         if spec.routes.is_none() && spec.links.is_none() {
-            return Err(Error::InvalidInput {
+            return Err(ErrorKind::InvalidInput {
                 source_name: source_name.to_owned(),
                 reason: "needs \"routes\", or a network with \"links\"".into(),
-            });
+            }
+            .into());
         }
         let settings = spec.settings().resolve(base_dir)?;
         let network = spec.network()?;
@@ -980,17 +995,18 @@ impl Input {
             match route {
                 Ok(route) => routes.push(route),
                 Err((index, e)) => {
-                    return Err(Error::InvalidInput {
+                    return Err(ErrorKind::InvalidInput {
                         source_name: source_name.to_owned(),
                         reason: format!("routes[{index}]: {e} (of that route's text)"),
-                    });
+                    }
+                    .into());
                 }
             }
         }
         if let (Some(net), Some(pairs)) = (&network, &spec.station_pairs) {
             let pairs = net
                 .pairs(pairs)
-                .map_err(|reason| Error::InvalidNetwork { reason })?;
+                .map_err(|reason| Error::from(ErrorKind::InvalidNetwork { reason }))?;
             for (a, b) in pairs {
                 let index = routes.len();
                 routes.push(pair_route(net, &a, &b, index));
@@ -1041,23 +1057,26 @@ impl LineRoutes {
     }
 
     fn from_spec(path: &Path, spec: InputSpec, base_dir: &Path) -> Result<LineRoutes> {
-        let io = |e: std::io::Error| Error::Io {
-            path: path.to_owned(),
-            reason: e.to_string(),
+        let io = |e: std::io::Error| {
+            Error::from(ErrorKind::Io {
+                path: path.to_owned(),
+                reason: e.to_string(),
+            })
         };
         let meta = std::fs::metadata(path).map_err(io)?;
         if meta.is_dir() {
-            return Err(Error::Io {
+            return Err(ErrorKind::Io {
                 path: path.to_owned(),
                 reason: "is a directory, not a file".into(),
-            });
+            }
+            .into());
         }
         let settings = spec.settings().resolve(base_dir)?;
         let network = spec.network()?;
         let pairs = match (&network, &spec.station_pairs) {
             (Some(net), Some(p)) => Some(
                 net.pairs(p)
-                    .map_err(|reason| Error::InvalidNetwork { reason })?,
+                    .map_err(|reason| Error::from(ErrorKind::InvalidNetwork { reason }))?,
             ),
             _ => None,
         };
@@ -1083,9 +1102,11 @@ impl LineRoutes {
     ) -> Result<Vec<std::result::Result<Route, (String, Error)>>> {
         let mut out = Vec::with_capacity(max.min(65_536));
         while out.len() < max && self.pairs_next == 0 {
-            let line = next_line(&mut self.reader, &mut self.buf).map_err(|e| Error::Io {
-                path: self.path.clone(),
-                reason: format!("line {}: {e}", self.line_no + 1),
+            let line = next_line(&mut self.reader, &mut self.buf).map_err(|e| {
+                Error::from(ErrorKind::Io {
+                    path: self.path.clone(),
+                    reason: format!("line {}: {e}", self.line_no + 1),
+                })
             })?;
             let Some(too_long) = line else {
                 // the lines are done; the station pairs of the config's network follow
@@ -1098,11 +1119,11 @@ impl LineRoutes {
                 let id = format!("#{index}");
                 Err((
                     id.clone(),
-                    Error::InvalidRoute {
+                    Error::from(ErrorKind::InvalidRoute {
                         route: RouteId::route(id),
                         index: Some(index),
                         reason,
-                    },
+                    }),
                 ))
             };
             if too_long {
@@ -1152,17 +1173,20 @@ impl LineRoutes {
     /// the config's station pairs. Reads the file through once more (the
     /// lines are not parsed), for outputs that must know the count up front.
     pub fn count_routes(&self) -> Result<u64> {
-        let io = |e: std::io::Error| Error::Io {
-            path: self.path.clone(),
-            reason: e.to_string(),
+        let io = |e: std::io::Error| {
+            Error::from(ErrorKind::Io {
+                path: self.path.clone(),
+                reason: e.to_string(),
+            })
         };
         // a pipe read here would be empty for the run itself
         if !std::fs::metadata(&self.path).map_err(io)?.is_file() {
-            return Err(Error::Io {
+            return Err(ErrorKind::Io {
                 path: self.path.clone(),
                 reason: "is not a regular file, and its routes must be counted before the run"
                     .into(),
-            });
+            }
+            .into());
         }
         let file = std::fs::File::open(&self.path).map_err(io)?;
         let mut reader = std::io::BufReader::with_capacity(1 << 20, file);
@@ -1231,10 +1255,11 @@ fn parse_route(
 fn read_config(cfg: &Path) -> Result<(InputSpec, PathBuf)> {
     let spec = parse_spec(&read_text(cfg)?, &cfg.display().to_string())?;
     if spec.routes.is_some() {
-        return Err(Error::InvalidInput {
+        return Err(ErrorKind::InvalidInput {
             source_name: cfg.display().to_string(),
             reason: "a config file holds settings and a network, not routes".into(),
-        });
+        }
+        .into());
     }
     let base = cfg
         .parent()
@@ -1261,60 +1286,69 @@ fn pair_route(
         .map_err(|reason| {
             (
                 id.clone(),
-                Error::InvalidRoute {
+                Error::from(ErrorKind::InvalidRoute {
                     route: RouteId::route(&id),
                     index: Some(index),
                     reason,
-                },
+                }),
             )
         })
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::Io {
-        path: path.to_owned(),
-        reason: e.to_string(),
+    let meta = std::fs::metadata(path).map_err(|e| {
+        Error::from(ErrorKind::Io {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })
     })?;
     if meta.is_dir() {
-        return Err(Error::Io {
+        return Err(ErrorKind::Io {
             path: path.to_owned(),
             reason: "is a directory, not a file".into(),
-        });
+        }
+        .into());
     }
     if meta.len() > MAX_JSON_BYTES {
-        return Err(Error::Io {
+        return Err(ErrorKind::Io {
             path: path.to_owned(),
             reason: format!(
                 "is {} MB; a JSON input is read whole, so above {} MB give JSON Lines (.jsonl, one route per line), which is streamed",
                 meta.len() / 1_000_000,
                 MAX_JSON_BYTES / 1_000_000
             ),
-        });
+        }.into());
     }
-    std::fs::read_to_string(path).map_err(|e| Error::Io {
-        path: path.to_owned(),
-        reason: e.to_string(),
+    std::fs::read_to_string(path).map_err(|e| {
+        Error::from(ErrorKind::Io {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })
     })
 }
 
 fn parse_spec(text: &str, source_name: &str) -> Result<InputSpec> {
     if text.trim().is_empty() {
-        return Err(Error::InvalidInput {
+        return Err(ErrorKind::InvalidInput {
             source_name: source_name.to_owned(),
             reason: "is empty".into(),
-        });
+        }
+        .into());
     }
     if !text.trim_start().starts_with('{') {
-        return Err(Error::InvalidInput {
+        return Err(ErrorKind::InvalidInput {
             source_name: source_name.to_owned(),
             reason:
                 "must hold one JSON object {...} (for one route per line, name the file .jsonl)"
                     .into(),
-        });
+        }
+        .into());
     }
-    serde_json::from_str(text).map_err(|e| Error::InvalidInput {
-        source_name: source_name.to_owned(),
-        reason: e.to_string(),
+    serde_json::from_str(text).map_err(|e| {
+        Error::from(ErrorKind::InvalidInput {
+            source_name: source_name.to_owned(),
+            reason: e.to_string(),
+        })
     })
 }
 

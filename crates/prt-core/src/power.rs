@@ -17,7 +17,7 @@
 use serde::Serialize;
 
 use crate::arith::fmax;
-use crate::error::{Axis, Error, Result, RouteId};
+use crate::error::{Axis, Error, ErrorKind, Result, RouteId};
 use crate::geometry::Track;
 use crate::loss_map::LossMap;
 use crate::profile::Profile;
@@ -90,11 +90,11 @@ pub fn power_breakdown(
         ("headwind_mps", headwind_mps),
     ] {
         if !value.is_finite() {
-            return Err(Error::InvalidParameter { field, value });
+            return Err(ErrorKind::InvalidParameter { field, value }.into());
         }
     }
     if v < 0.0 {
-        return Err(Error::InvalidStateSpeed { value: v });
+        return Err(ErrorKind::InvalidStateSpeed { value: v }.into());
     }
     vehicle.validate()?;
     let omega = v * k;
@@ -103,12 +103,12 @@ pub fn power_breakdown(
         vehicle.effective_mass_kg() * v * a + vehicle.yaw_inertia_kgm2 * omega * epsilon;
     let power_aero_w = aero_power_w(vehicle, v, headwind_mps);
     let power_loss_w = loss_map.power_loss_w(v, k).map_err(|axis| match axis {
-        Axis::Speed => Error::StateOutsideLossMap {
+        Axis::Speed => Error::from(ErrorKind::StateOutsideLossMap {
             field: "speed_mps",
             value: v,
             bound: format!("largest speed is {} m/s", loss_map.max_speed_mps()),
-        },
-        Axis::Curvature => Error::StateOutsideLossMap {
+        }),
+        Axis::Curvature => Error::from(ErrorKind::StateOutsideLossMap {
             field: "curvature_per_m",
             value: k,
             bound: format!(
@@ -116,7 +116,7 @@ pub fn power_breakdown(
                 loss_map.max_curvature_per_m(),
                 loss_map.min_radius_m()
             ),
-        },
+        }),
     })?;
     let power_grade_w = grade_power_w(vehicle, grade, v);
     Ok(PowerBreakdown {
@@ -273,7 +273,7 @@ pub fn evaluate(
     let n = track.segment_count();
     let (v, t) = (&profile.speed_mps, &profile.time_s);
     if v.len() != n + 1 || t.len() != n + 1 {
-        return Err(Error::InvalidTrace {
+        return Err(ErrorKind::InvalidTrace {
             route: RouteId::from(track.route_id.as_str()),
             reason: format!(
                 "the profile has {} speeds and {} times for a track of {} samples",
@@ -281,7 +281,8 @@ pub fn evaluate(
                 t.len(),
                 n + 1
             ),
-        });
+        }
+        .into());
     }
     let mut trace = with_trace.then(|| Trace::with_capacity(n + 1));
     let summary = evaluate_driven(
@@ -347,7 +348,7 @@ impl Driven for Given<'_> {
         let t = self.time_s;
         let dt = t[i + 1] - t[i];
         if !(dt > 0.0) {
-            return Err(Error::InvalidTrace {
+            return Err(ErrorKind::InvalidTrace {
                 route: RouteId::from(track.route_id.as_str()),
                 reason: format!(
                     "time_s[{}] = {} does not increase from {}",
@@ -355,7 +356,8 @@ impl Driven for Given<'_> {
                     t[i + 1],
                     t[i]
                 ),
-            });
+            }
+            .into());
         }
         Ok(dt)
     }
@@ -382,11 +384,12 @@ impl Driven for Squared<'_> {
     fn segment_time_s(&self, track: &Track, i: usize, v0: f64, v1: f64) -> Result<f64> {
         let sum = v0 + v1;
         if !(sum > 0.0) {
-            return Err(Error::Standstill {
+            return Err(ErrorKind::Standstill {
                 route: RouteId::from(track.route_id.as_str()),
                 s0_m: track.s_at(i),
                 s1_m: track.s_at(i + 1),
-            });
+            }
+            .into());
         }
         Ok(self.twice_ds / sum)
     }
@@ -409,17 +412,20 @@ fn evaluate_driven(
 ) -> Result<Summary> {
     vehicle.validate()?;
     if !headwind_mps.is_finite() {
-        return Err(Error::InvalidParameter {
+        return Err(ErrorKind::InvalidParameter {
             field: "headwind_mps",
             value: headwind_mps,
-        });
+        }
+        .into());
     }
     let route = || RouteId::from(track.route_id.as_str());
     let n = track.segment_count();
-    let bad_speed = |i: usize, speed_mps: f64| Error::InvalidSpeed {
-        route: route(),
-        s_m: track.s_at(i),
-        speed_mps,
+    let bad_speed = |i: usize, speed_mps: f64| {
+        Error::from(ErrorKind::InvalidSpeed {
+            route: route(),
+            s_m: track.s_at(i),
+            speed_mps,
+        })
     };
     let ds = track.step_m;
     // (½ m k_W) v² + (½ J_Y) ω², in that order of operations
@@ -473,21 +479,23 @@ fn evaluate_driven(
         let curvature = seg_curvature[i];
         // the map must cover the sharpest point of the segment, not only its middle
         let sharpest = seg_sharpest[i];
-        let outside_curvature = || Error::CurvatureOutsideLossMap {
-            route: route(),
-            s_m: s_mid(),
-            radius_m: 1.0 / sharpest,
-            min_radius_m: loss_map.min_radius_m(),
+        let outside_curvature = || {
+            Error::from(ErrorKind::CurvatureOutsideLossMap {
+                route: route(),
+                s_m: s_mid(),
+                radius_m: 1.0 / sharpest,
+                min_radius_m: loss_map.min_radius_m(),
+            })
         };
         let p_loss = lookup
             .power_loss_w(vm, curvature)
             .map_err(|axis| match axis {
-                Axis::Speed => Error::SpeedOutsideLossMap {
+                Axis::Speed => Error::from(ErrorKind::SpeedOutsideLossMap {
                     route: route(),
                     s_m: s_mid(),
                     speed_mps: vm,
                     max_speed_mps: loss_map.max_speed_mps(),
-                },
+                }),
                 Axis::Curvature => outside_curvature(),
             })?;
         if !loss_map.covers_curvature(sharpest) {
@@ -556,11 +564,12 @@ fn evaluate_driven(
         ("mean_power_w", summary.mean_power_w),
     ] {
         if !value.is_finite() {
-            return Err(Error::NonFiniteResult {
+            return Err(ErrorKind::NonFiniteResult {
                 route: route(),
                 field,
                 value,
-            });
+            }
+            .into());
         }
     }
     Ok(summary)

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::arith::fmin;
-use crate::error::{Error, Result, RouteId};
+use crate::error::{Error, ErrorKind, Result, RouteId};
 use crate::geometry::{Track, partition_index};
 
 /// The driving limits.
@@ -49,7 +49,7 @@ impl Limits {
             ("max_decel_mps2", self.max_decel_mps2),
         ] {
             if !(value.is_finite() && value > 0.0) {
-                return Err(Error::InvalidLimit { field, value });
+                return Err(ErrorKind::InvalidLimit { field, value }.into());
             }
         }
         Ok(())
@@ -212,11 +212,12 @@ fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>> {
     for i in 0..speed_mps.len() - 1 {
         let sum = speed_mps[i] + speed_mps[i + 1];
         if !(sum > 0.0) {
-            return Err(Error::Standstill {
+            return Err(ErrorKind::Standstill {
                 route: RouteId::from(track.route_id.as_str()),
                 s0_m: track.s_at(i),
                 s1_m: track.s_at(i + 1),
-            });
+            }
+            .into());
         }
         t += 2.0 * ds / sum;
         time_s.push(t);
@@ -246,9 +247,11 @@ pub const TRACE_LENGTH_TOLERANCE: f64 = 0.01;
 /// `time_s`: at standstill there is no traction power in this model.
 pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
     let route = || RouteId::from(track.route_id.as_str());
-    let bad = |reason: String| Error::InvalidTrace {
-        route: route(),
-        reason,
+    let bad = |reason: String| {
+        Error::from(ErrorKind::InvalidTrace {
+            route: route(),
+            reason,
+        })
     };
     let (axis_name, axis, speed) = match trace {
         SpeedTrace::Distance { s_m, speed_mps } => ("s_m", s_m, speed_mps),

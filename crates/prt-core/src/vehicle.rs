@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{ErrorKind, Result};
 
 /// Standard gravity, m/s².
 pub const GRAVITY_MPS2: f64 = 9.80665;
@@ -64,11 +64,12 @@ impl Vehicle {
                     .expect("the shipped vehicle preset is valid JSON");
                 Ok(file.vehicle)
             }
-            _ => Err(Error::UnknownPreset {
+            _ => Err(ErrorKind::UnknownPreset {
                 kind: "vehicle",
                 name: name.to_owned(),
                 known: VEHICLE_PRESETS,
-            }),
+            }
+            .into()),
         }
     }
 
@@ -142,11 +143,12 @@ impl Vehicle {
         ];
         for (field, value, min, reason) in checks {
             if !value.is_finite() || value < min {
-                return Err(Error::InvalidVehicle {
+                return Err(ErrorKind::InvalidVehicle {
                     field,
                     value,
                     reason,
-                });
+                }
+                .into());
             }
         }
         Ok(())

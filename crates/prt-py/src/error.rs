@@ -26,9 +26,9 @@ create_exception!(
 
 /// The Python exception for a core error, with the CLI's message.
 pub fn to_py(err: prt_core::Error) -> PyErr {
-    use prt_core::Error as E;
+    use prt_core::ErrorKind as E;
     let msg = err.to_string();
-    match err {
+    match err.kind() {
         E::CurvatureOutsideLossMap { .. }
         | E::SpeedOutsideLossMap { .. }
         | E::StateOutsideLossMap { .. } => OutsideLossMapError::new_err(msg),

@@ -453,9 +453,9 @@ mod tests {
             long("c", 900.0),
             Err((
                 "bad".into(),
-                prt_core::Error::NoElements {
+                prt_core::Error::from(prt_core::ErrorKind::NoElements {
                     route: "bad".into(),
-                },
+                }),
             )),
             long("d", 1.0),
         ];
