@@ -4,18 +4,18 @@
 //! regular file (a pipe, /dev/stdout) is written directly, since it cannot
 //! be renamed over.
 
-use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use tempfile::NamedTempFile;
 
 /// A file being written: a temporary beside the target until [`AtomicFile::commit`].
+/// Dropped uncommitted (an error, an interrupt), the temporary is removed.
 pub struct AtomicFile {
     target: PathBuf,
     shown: PathBuf,
-    tmp: Option<PathBuf>,
-    writer: Option<BufWriter<File>>,
+    writer: BufWriter<NamedTempFile>,
 }
 
 impl AtomicFile {
@@ -29,52 +29,57 @@ impl AtomicFile {
             Ok(_) => std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned()),
             Err(_) => path.to_owned(),
         };
-        let tmp = temp_name(&target);
-        let file =
-            File::create(&tmp).with_context(|| format!("cannot write {}", path.display()))?;
+        let dir = match target.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".partial");
+        // what a plain `File::create` gives (0666 less the umask, which the
+        // kernel applies), not a temporary file's 0600
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let file = builder
+            .tempfile_in(dir)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         Ok(AtomicFile {
             target,
             shown: path.to_owned(),
-            tmp: Some(tmp),
-            writer: Some(BufWriter::new(file)),
+            writer: BufWriter::new(file),
         })
     }
 
-    pub fn writer(&mut self) -> &mut BufWriter<File> {
-        self.writer.as_mut().expect("not committed yet")
+    pub fn writer(&mut self) -> &mut BufWriter<NamedTempFile> {
+        &mut self.writer
     }
 
     /// Flushes, syncs and renames the file into place.
-    pub fn commit(mut self) -> Result<()> {
-        let mut writer = self.writer.take().expect("committed once");
+    pub fn commit(self) -> Result<()> {
         let shown = self.shown.display().to_string();
-        writer
-            .flush()
+        let file = self
+            .writer
+            .into_inner()
+            .map_err(|e| e.into_error())
             .with_context(|| format!("cannot write {shown}"))?;
-        writer
-            .get_ref()
+        file.as_file()
             .sync_all()
             .with_context(|| format!("cannot write {shown}"))?;
-        drop(writer);
-        let tmp = self.tmp.take().expect("committed once");
         // a file written anew keeps the permissions of the one it replaces
         if let Ok(meta) = std::fs::metadata(&self.target) {
-            let _ = std::fs::set_permissions(&tmp, meta.permissions());
+            let _ = file.as_file().set_permissions(meta.permissions());
         }
-        if let Err(e) = std::fs::rename(&tmp, &self.target) {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(e).with_context(|| format!("cannot move {shown} into place"));
-        }
+        file.persist(&self.target)
+            .map_err(|e| e.error)
+            .with_context(|| format!("cannot move {shown} into place"))?;
         Ok(())
-    }
-}
-
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if let Some(tmp) = self.tmp.take() {
-            drop(self.writer.take());
-            let _ = std::fs::remove_file(tmp);
-        }
     }
 }
 
@@ -134,15 +139,4 @@ pub fn write_atomically(
     let mut out = Out::create(path)?;
     fill(&mut out).with_context(|| format!("cannot write {}", path.display()))?;
     out.finish()
-}
-
-/// A temporary name beside `path`, unique within this process too.
-fn temp_name(path: &Path) -> PathBuf {
-    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let k = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.partial-{}-{k}", std::process::id()))
 }

@@ -111,6 +111,7 @@ impl Sinks {
                 let handle = file
                     .writer()
                     .get_ref()
+                    .as_file()
                     .try_clone()
                     .with_context(|| format!("cannot write {}", p.display()))?;
                 let sink = McapSink::new(BufWriter::new(handle))
