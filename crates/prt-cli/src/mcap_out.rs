@@ -8,31 +8,67 @@ use std::io::{Seek, Write};
 use anyhow::Result;
 use mcap::records::{MessageHeader, Metadata};
 use prt_core::batch::Outcome;
+use serde::Serialize;
+use serde::ser::SerializeMap;
 
 use crate::format::{self, Record, TRACE_COLUMNS};
 
 /// JSON Schema of one trace message.
-pub fn trace_schema() -> String {
-    let props: Vec<String> = TRACE_COLUMNS
-        .iter()
-        .map(|c| format!("\"{c}\":{{\"type\":\"number\"}}"))
-        .collect();
-    format!(
-        "{{\"title\":\"prt_energy.TraceSample\",\"description\":\"One sample of a route: powers in kW hold over the step to the next sample\",\"type\":\"object\",\"properties\":{{{}}},\"required\":[{}]}}",
-        props.join(","),
-        TRACE_COLUMNS
-            .iter()
-            .map(|c| format!("\"{c}\""))
-            .collect::<Vec<_>>()
-            .join(",")
-    )
+pub fn trace_schema() -> Result<String> {
+    #[derive(Serialize)]
+    struct Schema {
+        title: &'static str,
+        description: &'static str,
+        #[serde(rename = "type")]
+        kind: &'static str,
+        properties: NumberProperties,
+        required: [&'static str; TRACE_COLUMNS.len()],
+    }
+    /// `{"s_m": {"type": "number"}, ...}` in the columns' order.
+    struct NumberProperties;
+    impl Serialize for NumberProperties {
+        fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+            #[derive(Serialize)]
+            struct Number {
+                #[serde(rename = "type")]
+                kind: &'static str,
+            }
+            let mut map = serializer.serialize_map(Some(TRACE_COLUMNS.len()))?;
+            for c in TRACE_COLUMNS {
+                map.serialize_entry(c, &Number { kind: "number" })?;
+            }
+            map.end()
+        }
+    }
+    let schema = Schema {
+        title: "prt_energy.TraceSample",
+        description: "One sample of a route: powers in kW hold over the step to the next sample",
+        kind: "object",
+        properties: NumberProperties,
+        required: TRACE_COLUMNS,
+    };
+    Ok(serde_json::to_string(&schema)?)
+}
+
+/// One trace message: the trace columns by name, a non-finite value as null.
+struct TraceMessage([f64; TRACE_COLUMNS.len()]);
+
+impl Serialize for TraceMessage {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(TRACE_COLUMNS.len()))?;
+        for (name, value) in TRACE_COLUMNS.iter().zip(self.0) {
+            // serde_json writes a non-finite f64 as null
+            map.serialize_entry(name, &value)?;
+        }
+        map.end()
+    }
 }
 
 /// An MCAP file filled route by route.
 pub struct McapSink<W: Write + Seek> {
     writer: mcap::Writer<W>,
     schema: u16,
-    message: String,
+    message: Vec<u8>,
 }
 
 impl<W: Write + Seek> McapSink<W> {
@@ -41,12 +77,12 @@ impl<W: Write + Seek> McapSink<W> {
         let schema = writer.add_schema(
             "prt_energy.TraceSample",
             "jsonschema",
-            trace_schema().as_bytes(),
+            trace_schema()?.as_bytes(),
         )?;
         Ok(McapSink {
             writer,
             schema,
-            message: String::with_capacity(512),
+            message: Vec::with_capacity(512),
         })
     }
 
@@ -64,20 +100,9 @@ impl<W: Write + Seek> McapSink<W> {
             "json",
             &meta,
         )?;
-        let message = &mut self.message;
         for (i, row) in format::trace_rows(trace).enumerate() {
-            message.clear();
-            message.push('{');
-            for (k, (name, value)) in TRACE_COLUMNS.iter().zip(row).enumerate() {
-                if k > 0 {
-                    message.push(',');
-                }
-                message.push('"');
-                message.push_str(name);
-                message.push_str("\":");
-                message.push_str(&json_number(value));
-            }
-            message.push('}');
+            self.message.clear();
+            serde_json::to_writer(&mut self.message, &TraceMessage(row))?;
             let log_time = (trace.t_s[i] * 1e9).round() as u64;
             self.writer.write_to_known_channel(
                 &MessageHeader {
@@ -86,17 +111,16 @@ impl<W: Write + Seek> McapSink<W> {
                     log_time,
                     publish_time: log_time,
                 },
-                message.as_bytes(),
+                &self.message,
             )?;
         }
         let record = Record::from_summary(&eval.summary);
-        let fields = serde_json::to_value(&record)?;
+        let fields: BTreeMap<String, serde_json::Value> =
+            serde_json::from_value(serde_json::to_value(&record)?)?;
         let metadata = fields
-            .as_object()
-            .expect("a record is an object")
-            .iter()
-            .filter(|(k, _)| k.as_str() != "error")
-            .map(|(k, v)| (k.clone(), v.to_string()))
+            .into_iter()
+            .filter(|(k, _)| k != "error")
+            .map(|(k, v)| (k, v.to_string()))
             .collect();
         self.writer.write_metadata(&Metadata {
             name: format!("summary/{}", o.route_id),
@@ -114,10 +138,53 @@ impl<W: Write + Seek> McapSink<W> {
     }
 }
 
-fn json_number(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        "null".to_owned()
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_schema_names_every_trace_column_as_a_required_number() {
+        let schema: serde_json::Value = serde_json::from_str(&trace_schema().unwrap()).unwrap();
+        assert_eq!(schema["title"], "prt_energy.TraceSample");
+        assert_eq!(schema["type"], "object");
+        let required: Vec<&str> = schema["required"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_str().unwrap())
+            .collect();
+        assert_eq!(required, TRACE_COLUMNS);
+        for c in TRACE_COLUMNS {
+            assert_eq!(schema["properties"][c]["type"], "number", "{c}");
+        }
+    }
+
+    #[test]
+    fn a_message_holds_each_column_bit_for_bit_and_non_finite_values_as_null() {
+        let mut row = [0.0; TRACE_COLUMNS.len()];
+        for (k, x) in row.iter_mut().enumerate() {
+            *x = (k as f64 + 0.1) / 3.0 * 10f64.powi(k as i32 - 5);
+        }
+        row[4] = f64::NAN;
+        row[7] = f64::INFINITY;
+        let text = serde_json::to_string(&TraceMessage(row)).unwrap();
+        let back: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.len(), TRACE_COLUMNS.len());
+        for (k, c) in TRACE_COLUMNS.iter().enumerate() {
+            match k {
+                4 | 7 => assert!(back[*c].is_null(), "{c}"),
+                _ => assert_eq!(
+                    back[*c].as_f64().unwrap().to_bits(),
+                    row[k].to_bits(),
+                    "{c}"
+                ),
+            }
+        }
+        // the keys stand in the columns' order
+        let order: Vec<usize> = TRACE_COLUMNS
+            .iter()
+            .map(|c| text.find(&format!("\"{c}\":")).unwrap())
+            .collect();
+        assert!(order.windows(2).all(|w| w[0] < w[1]), "{text}");
     }
 }
