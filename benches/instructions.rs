@@ -3,7 +3,7 @@
 //!
 //! ```sh
 //! cargo build --release -p prt-core --example instructions
-//! valgrind --tool=callgrind --toggle-collect='prt_core::batch::evaluate_route' \
+//! valgrind --tool=callgrind --toggle-collect='prt_core::evaluate::evaluate_route' \
 //!     target/release/examples/instructions elements 40
 //! ```
 //!

@@ -13,6 +13,9 @@ python=${PYTHON:-python3}
 echo "== cargo test --workspace"
 cargo test --workspace --locked
 
+echo "== cargo clippy (warnings are errors)"
+cargo clippy --workspace --all-targets --locked --quiet -- -D warnings
+
 echo "== cargo doc (broken links in the docs are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
 

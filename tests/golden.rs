@@ -1,10 +1,10 @@
 //! Golden cases: `tests/golden/<case>/input.json` evaluated now must give
 //! `expected.json` to 1e-9 relative in every figure.
 //!
-//! `expected.json` of `synth-300` was written by the straightforward
-//! implementation before any speed work (adaptive quadrature for the spline
-//! arc length, positions at every sample, binary searches in the loss map), so
-//! this test proves that the optimised core changes no result beyond 1e-9.
+//! `expected.json` of `synth-300` comes from the straightforward
+//! implementation (adaptive quadrature for the spline arc length, positions
+//! at every sample, binary searches in the loss map), so this test holds the
+//! optimised core to it within 1e-9.
 //! Regenerate only on purpose, with `PRT_BLESS=1 cargo test --test golden`,
 //! and say why in the commit.
 

@@ -13,14 +13,17 @@ The physics is the Rust core (prt-core); this package is its Python face.
 True
 
 Everything is SI and named with its unit: ``speed_mps``, ``energy_net_j``,
-``power_traction_w``. Errors are :class:`InputError` and
-:class:`OutsideLossMapError`, both :class:`PrtEnergyError`, a ``ValueError``.
+``power_traction_w``. Errors are :class:`InputError` (and its
+:class:`NetworkError`) and :class:`OutsideLossMapError`, all
+:class:`PrtEnergyError`, a ``ValueError``; each carries ``kind``,
+``route_id``, ``field``, ``value`` and ``s_m`` (None where they do not apply).
 """
 
 from ._prt import (
     InputError,
     Limits,
     LossMap,
+    NetworkError,
     OutsideLossMapError,
     PrtEnergyError,
     Result,
@@ -38,6 +41,7 @@ __all__ = [
     "InputError",
     "Limits",
     "LossMap",
+    "NetworkError",
     "OutsideLossMapError",
     "PrtEnergyError",
     "Result",

@@ -20,6 +20,7 @@ __all__ = [
     "synth_routes",
     "PrtEnergyError",
     "InputError",
+    "NetworkError",
     "OutsideLossMapError",
     "__version__",
 ]
@@ -32,8 +33,17 @@ _Summary = dict[str, Any]
 # trace: s_m, t_s, speed_mps, accel_mps2, curvature_per_m, grade, power_*_w
 _Trace = dict[str, npt.NDArray[np.float64]]
 
-class PrtEnergyError(ValueError): ...
+class PrtEnergyError(ValueError):
+    # the core's error kind, e.g. "NoPath", "CurvatureOutsideLossMap"
+    kind: Optional[str]
+    # what the message names, or None where it does not apply
+    route_id: Optional[str]
+    field: Optional[str]
+    value: Optional[float]
+    s_m: Optional[float]
+
 class InputError(PrtEnergyError): ...
+class NetworkError(InputError): ...
 class OutsideLossMapError(PrtEnergyError): ...
 
 @final

@@ -17,7 +17,7 @@ def cli_binary() -> pathlib.Path:
     for c in candidates:
         if c.exists():
             return c
-    pytest.skip("the prt-energy binary is not built (cargo build -p prt-cli); set PRT_ENERGY_BIN")
+    pytest.fail("the prt-energy binary is not built (cargo build -p prt-cli); set PRT_ENERGY_BIN")
 
 
 @pytest.fixture(scope="session")

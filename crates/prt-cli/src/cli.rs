@@ -62,10 +62,10 @@ pub struct SynthArgs {
     /// Seed of the generator.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Shortest route, m.
+    /// Shortest route, m (at least 10).
     #[arg(long, default_value_t = 50.0)]
     pub min_length: f64,
-    /// Longest route, m.
+    /// Longest route, m (at least the shortest).
     #[arg(long, default_value_t = 2000.0)]
     pub max_length: f64,
     /// Output JSON file (JSON Lines, one route per line, if it ends in .jsonl).

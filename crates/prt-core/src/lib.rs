@@ -34,25 +34,45 @@
 //!
 //! All quantities are SI and carry their unit in their name (`speed_mps`,
 //! `curvature_per_m`, `energy_net_j`).
+//!
+//! # Map of the modules
+//!
+//! | module | what it holds |
+//! | --- | --- |
+//! | [`geometry`] | the centerline: [`Route`], [`Element`], the sampled [`Track`]; `element`, `route`, `track`, `sampler` (the grid and its joints), `alignment` (elements), `spline` (waypoints: the tridiagonal solve and the arc-length walk, whose file opens with its mathematics) |
+//! | `numeric`, `arith` | quadrature, angle unwrapping and binary search; plain and fused multiply-add builds of the hot loops |
+//! | [`profile`] | [`Limits`], the minimum-time passes, speed traces |
+//! | [`loss_map`] | [`LossMap`], Tables 1–2, the bilinear lookup and its one checked form |
+//! | [`vehicle`] | [`Vehicle`] and its presets |
+//! | [`power`] | the breakdown P_T = P_K + P_V + P_D along a track, the [`Summary`], one state's [`power_breakdown`] |
+//! | [`mod@evaluate`] | [`Settings`] (and their overrides), [`Driving`], [`evaluate_route`] |
+//! | [`batch`] | the worker pool and [`batch::evaluate_all`] |
+//! | [`memory`] | the memory policies: the working-memory budget, reused buffers, traces held for writing |
+//! | [`input`] | the JSON and JSON Lines input: serde types, settings resolution, reading files |
+//! | [`network`] | nodes, links, stations, shortest paths, station-pair routes |
+//! | [`synth`] | deterministic synthetic candidate routes |
+//! | [`error`] | [`Error`] over [`ErrorKind`], with accessors for the route, field, value and position |
 
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": keep it
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
-// a route that fails to parse travels through a batch as an (id, Error) value
-// beside the parsed ones; errors carry their data, which makes the Err large
 
 mod arith;
 pub mod batch;
 pub mod error;
+pub mod evaluate;
 pub mod geometry;
+pub mod input;
 pub mod loss_map;
+pub mod memory;
 pub mod network;
+mod numeric;
 pub mod power;
 pub mod profile;
 pub mod synth;
 pub mod vehicle;
 
-pub use batch::{DEFAULT_STEP_M, Driving, Settings, evaluate_route};
 pub use error::{Error, ErrorKind, Result};
+pub use evaluate::{DEFAULT_STEP_M, Driving, Settings, SettingsOverrides, evaluate_route};
 pub use geometry::{Direction, Element, ElementKind, Geometry, Pose, Route, SpeedZone, Track};
 pub use loss_map::{LossMap, OutOfRange};
 pub use power::{

@@ -40,7 +40,7 @@
 
 use std::path::Path;
 
-use crate::error::{Axis, Error, ErrorKind, Result};
+use crate::error::{Axis, Error, ErrorKind, Result, RouteId};
 
 const ECO_MOBILITY_CSV: &str = include_str!("../../../data/loss_maps/eco-mobility.csv");
 
@@ -59,6 +59,110 @@ pub enum OutOfRange {
     Error,
     /// Extend the edge cells linearly (an explicit opt-in).
     Extrapolate,
+}
+
+/// What is wrong with one cell of a loss-map file (the error names its
+/// line, column and text).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CellProblem {
+    #[error("should be the header `speed_mps`")]
+    NotTheHeader,
+    #[error("is not a radius in m (a number, or `inf` for straight)")]
+    RadiusNotANumber,
+    #[error("must be a positive radius in m")]
+    RadiusNotPositive,
+    #[error(
+        "breaks the order: radii must strictly decrease from left to right \
+         (the column before is {})",
+        radius_text(*previous_m)
+    )]
+    RadiiNotDecreasing { previous_m: f64 },
+    #[error("should be `inf`: the first radius column is the straight")]
+    FirstRadiusNotStraight,
+    #[error("is not a speed in m/s")]
+    SpeedNotANumber,
+    #[error("must be a finite speed >= 0")]
+    SpeedNotFinite,
+    #[error(
+        "breaks the order: speeds must strictly increase (the row before is {previous_mps} m/s)"
+    )]
+    SpeedsNotIncreasing { previous_mps: f64 },
+    #[error("is not a power loss in W (a number, or `-`)")]
+    LossNotANumber,
+    #[error("must be a finite power loss >= 0 W")]
+    LossNotFinite,
+}
+
+fn radius_text(radius_m: f64) -> String {
+    if radius_m.is_infinite() {
+        "the straight".to_owned()
+    } else {
+        format!("{radius_m} m")
+    }
+}
+
+/// What is wrong with the table of a loss-map file as a whole.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TableProblem {
+    #[error("line {line} is not valid CSV: {message}")]
+    NotCsv { line: u64, message: String },
+    #[error("has no header row (`speed_mps,inf,150,...`)")]
+    NoHeader,
+    #[error("the header on line {line} has {count} radius column(s); at least 2 are needed")]
+    TooFewRadii { line: u64, count: usize },
+    #[error("line {line} has {cells} cells, the header has {expected}")]
+    RowWidth {
+        line: u64,
+        cells: usize,
+        expected: usize,
+    },
+    #[error("has no speed rows")]
+    NoSpeedRows,
+    #[error(
+        "the row for speed {speed_mps} m/s has {count} value(s); \
+         at least 2 are needed to fill its '-' cells"
+    )]
+    TooFewValuesToFill { speed_mps: f64, count: usize },
+}
+
+/// A lookup outside the map: the axis it left, the value on that axis (the
+/// speed, m/s, or the curvature, 1/m, either sign) and the map's bound there
+/// (its largest speed or its largest curvature).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutsideMap {
+    pub axis: Axis,
+    pub value: f64,
+    pub bound: f64,
+}
+
+impl OutsideMap {
+    /// The error for this lookup: at `s_m` on a route, or for a vehicle state (None).
+    pub fn into_error(self, at: Option<(RouteId, f64)>) -> Error {
+        let OutsideMap { axis, value, bound } = self;
+        match (at, axis) {
+            (None, axis) => ErrorKind::StateOutsideLossMap { axis, value, bound },
+            (Some((route, s_m)), Axis::Speed) => ErrorKind::SpeedOutsideLossMap {
+                route,
+                s_m,
+                speed_mps: value,
+                max_speed_mps: bound,
+            },
+            (Some((route, s_m)), Axis::Curvature) => ErrorKind::CurvatureOutsideLossMap {
+                route,
+                s_m,
+                radius_m: 1.0 / value.abs(),
+                min_radius_m: 1.0 / bound,
+            },
+        }
+        .into()
+    }
+}
+
+impl From<OutsideMap> for Error {
+    /// The error for a vehicle state.
+    fn from(outside: OutsideMap) -> Error {
+        outside.into_error(None)
+    }
 }
 
 /// The loss map: a filled grid over (speed, curvature).
@@ -148,7 +252,7 @@ impl LossMap {
         let text = std::fs::read_to_string(path).map_err(|e| {
             Error::from(ErrorKind::Io {
                 path: path.to_owned(),
-                reason: e.to_string(),
+                cause: e.into(),
             })
         })?;
         LossMap::from_csv_str(&text, &path.display().to_string())
@@ -156,19 +260,19 @@ impl LossMap {
 
     /// Parses a map from CSV text; `source_name` names it in errors.
     pub fn from_csv_str(text: &str, source_name: &str) -> Result<LossMap> {
-        let format_err = |line: u64, column: usize, value: &str, reason: String| {
+        let format_err = |line: u64, column: usize, value: &str, problem: CellProblem| {
             Error::from(ErrorKind::LossMapFormat {
                 source_name: source_name.to_owned(),
                 line,
                 column,
                 value: value.to_owned(),
-                reason,
+                problem,
             })
         };
-        let shape_err = |reason: String| {
+        let shape_err = |problem: TableProblem| {
             Error::from(ErrorKind::LossMapShape {
                 source_name: source_name.to_owned(),
-                reason,
+                problem,
             })
         };
 
@@ -187,7 +291,10 @@ impl LossMap {
         for record in reader.records() {
             let record = record.map_err(|e| {
                 let line = e.position().map(|p| p.line()).unwrap_or(0);
-                format_err(line, 0, "", format!("is not valid CSV: {e}"))
+                shape_err(TableProblem::NotCsv {
+                    line,
+                    message: e.to_string(),
+                })
             })?;
             let line = record.position().map(|p| p.line()).unwrap_or(0);
             if record.iter().all(|c| c.is_empty()) {
@@ -197,18 +304,13 @@ impl LossMap {
                 header_seen = true;
                 let first = record.get(0).unwrap_or("");
                 if !first.eq_ignore_ascii_case("speed_mps") {
-                    return Err(format_err(
-                        line,
-                        1,
-                        first,
-                        "should be the header `speed_mps`".into(),
-                    ));
+                    return Err(format_err(line, 1, first, CellProblem::NotTheHeader));
                 }
                 if record.len() < 3 {
-                    return Err(shape_err(format!(
-                        "the header on line {line} has {} radius column(s); at least 2 are needed",
-                        record.len() - 1
-                    )));
+                    return Err(shape_err(TableProblem::TooFewRadii {
+                        line,
+                        count: record.len() - 1,
+                    }));
                 }
                 for (j, cell) in record.iter().enumerate().skip(1) {
                     let curvature = if cell.eq_ignore_ascii_case("inf")
@@ -217,19 +319,14 @@ impl LossMap {
                         0.0
                     } else {
                         let radius: f64 = cell.parse().map_err(|_| {
-                            format_err(
-                                line,
-                                j + 1,
-                                cell,
-                                "is not a radius in m (a number, or `inf` for straight)".into(),
-                            )
+                            format_err(line, j + 1, cell, CellProblem::RadiusNotANumber)
                         })?;
                         if !(radius.is_finite() && radius > 0.0) {
                             return Err(format_err(
                                 line,
                                 j + 1,
                                 cell,
-                                "must be a positive radius in m".into(),
+                                CellProblem::RadiusNotPositive,
                             ));
                         }
                         1.0 / radius
@@ -241,8 +338,9 @@ impl LossMap {
                             line,
                             j + 1,
                             cell,
-                            "breaks the order: radii must strictly decrease from left to right"
-                                .into(),
+                            CellProblem::RadiiNotDecreasing {
+                                previous_m: 1.0 / prev,
+                            },
                         ));
                     }
                     curvatures.push(curvature);
@@ -252,29 +350,25 @@ impl LossMap {
                         line,
                         2,
                         record.get(1).unwrap_or(""),
-                        "should be `inf`: the first radius column is the straight".into(),
+                        CellProblem::FirstRadiusNotStraight,
                     ));
                 }
                 continue;
             }
             let width = curvatures.len() + 1;
             if record.len() != width {
-                return Err(shape_err(format!(
-                    "line {line} has {} cells, the header has {width}",
-                    record.len()
-                )));
+                return Err(shape_err(TableProblem::RowWidth {
+                    line,
+                    cells: record.len(),
+                    expected: width,
+                }));
             }
             let speed_cell = record.get(0).unwrap_or("");
             let speed: f64 = speed_cell
                 .parse()
-                .map_err(|_| format_err(line, 1, speed_cell, "is not a speed in m/s".into()))?;
+                .map_err(|_| format_err(line, 1, speed_cell, CellProblem::SpeedNotANumber))?;
             if !(speed.is_finite() && speed >= 0.0) {
-                return Err(format_err(
-                    line,
-                    1,
-                    speed_cell,
-                    "must be a finite speed >= 0".into(),
-                ));
+                return Err(format_err(line, 1, speed_cell, CellProblem::SpeedNotFinite));
             }
             if let Some(&prev) = speeds.last()
                 && speed <= prev
@@ -283,7 +377,7 @@ impl LossMap {
                     line,
                     1,
                     speed_cell,
-                    "breaks the order: speeds must strictly increase".into(),
+                    CellProblem::SpeedsNotIncreasing { previous_mps: prev },
                 ));
             }
             if speeds.is_empty() && speed > 0.0 {
@@ -297,32 +391,20 @@ impl LossMap {
                     cells.push(None);
                     continue;
                 }
-                let value: f64 = cell.parse().map_err(|_| {
-                    format_err(
-                        line,
-                        j + 1,
-                        cell,
-                        "is not a power loss in W (a number, or `-`)".into(),
-                    )
-                })?;
+                let value: f64 = cell
+                    .parse()
+                    .map_err(|_| format_err(line, j + 1, cell, CellProblem::LossNotANumber))?;
                 if !(value.is_finite() && value >= 0.0) {
-                    return Err(format_err(
-                        line,
-                        j + 1,
-                        cell,
-                        "must be a finite power loss >= 0 W".into(),
-                    ));
+                    return Err(format_err(line, j + 1, cell, CellProblem::LossNotFinite));
                 }
                 cells.push(Some(value));
             }
         }
         if !header_seen {
-            return Err(shape_err(
-                "has no header row (`speed_mps,inf,150,...`)".into(),
-            ));
+            return Err(shape_err(TableProblem::NoHeader));
         }
         if speeds.len() < 2 {
-            return Err(shape_err("has no speed rows".into()));
+            return Err(shape_err(TableProblem::NoSpeedRows));
         }
 
         let width = curvatures.len();
@@ -331,11 +413,10 @@ impl LossMap {
         for (i, row) in cells.chunks(width).enumerate() {
             let known: Vec<usize> = (0..width).filter(|&j| row[j].is_some()).collect();
             if known.len() < width && known.len() < 2 {
-                return Err(shape_err(format!(
-                    "the row for speed {} m/s has {} value(s); at least 2 are needed to fill its '-' cells",
-                    speeds[i],
-                    known.len()
-                )));
+                return Err(shape_err(TableProblem::TooFewValuesToFill {
+                    speed_mps: speeds[i],
+                    count: known.len(),
+                }));
             }
             for j in 0..width {
                 given.push(row[j].is_some());
@@ -433,6 +514,22 @@ impl LossMap {
         )
         .ok_or(Axis::Curvature)?;
         Ok(self.interpolate(sb, cb))
+    }
+
+    /// [`LossMap::power_loss_w`], an error naming the value and the map's
+    /// bound when the point is outside: the lookup callers report.
+    pub fn checked_loss_w(&self, speed_mps: f64, curvature_per_m: f64) -> Result<f64, OutsideMap> {
+        self.power_loss_w(speed_mps, curvature_per_m)
+            .map_err(|axis| self.outside(axis, speed_mps, curvature_per_m))
+    }
+
+    /// A lookup of (`speed_mps`, `curvature_per_m`) that left the map on `axis`.
+    pub fn outside(&self, axis: Axis, speed_mps: f64, curvature_per_m: f64) -> OutsideMap {
+        let (value, bound) = match axis {
+            Axis::Speed => (speed_mps, self.max_speed_mps()),
+            Axis::Curvature => (curvature_per_m, self.max_curvature_per_m()),
+        };
+        OutsideMap { axis, value, bound }
     }
 
     /// Whether a curvature (either sign) is inside the map, or the map extrapolates.
@@ -821,6 +918,28 @@ mod tests {
                 "line 1, column 2: \"20\" should be `inf`",
             ),
         ];
+        let err = |text: &str| LossMap::from_csv_str(text, "mine.csv").unwrap_err();
+        assert!(matches!(
+            err("speed_mps,inf,10\n2,2,3\n1,2,3\n").kind(),
+            ErrorKind::LossMapFormat {
+                line: 3,
+                column: 1,
+                problem: CellProblem::SpeedsNotIncreasing { previous_mps: 2.0 },
+                ..
+            }
+        ));
+        assert!(
+            err("speed_mps,inf,10,10\n1,2,3,4\n")
+                .to_string()
+                .ends_with("(the column before is 10 m)")
+        );
+        assert!(matches!(
+            err("speed_mps,inf,10,5\n1,2,-,-\n").kind(),
+            ErrorKind::LossMapShape {
+                problem: TableProblem::TooFewValuesToFill { count: 1, .. },
+                ..
+            }
+        ));
         for (text, want) in cases {
             let err = LossMap::from_csv_str(text, "mine.csv")
                 .unwrap_err()
@@ -828,6 +947,53 @@ mod tests {
             assert!(err.starts_with("loss map mine.csv: "), "{err}");
             assert!(err.contains(want), "{text:?}: got {err:?}, want {want:?}");
         }
+    }
+
+    /// The checked lookup names the axis, the value and the bound, and
+    /// turns into the state's or the route's error.
+    #[test]
+    fn the_checked_lookup_names_value_and_bound() {
+        let map = LossMap::eco_mobility();
+        assert_eq!(
+            map.checked_loss_w(5.0, 0.05),
+            Ok(map.power_loss_w(5.0, 0.05).unwrap())
+        );
+        let fast = map.checked_loss_w(16.0, 0.0).unwrap_err();
+        assert_eq!(
+            fast,
+            OutsideMap {
+                axis: Axis::Speed,
+                value: 16.0,
+                bound: 15.0
+            }
+        );
+        assert_eq!(
+            Error::from(fast).to_string(),
+            "speed_mps = 16 is outside the loss map, whose largest speed is 15 m/s"
+        );
+        assert_eq!(
+            Error::from(map.checked_loss_w(-1.0, 0.0).unwrap_err()).to_string(),
+            "speed_mps = -1 is outside the loss map, whose smallest speed is 0 m/s"
+        );
+        let tight = map.checked_loss_w(5.0, -0.5).unwrap_err();
+        assert_eq!(
+            Error::from(tight).to_string(),
+            format!(
+                "curvature_per_m = -0.5 is outside the loss map, whose largest curvature is {} 1/m (radius 3 m)",
+                1.0 / 3.0
+            )
+        );
+        assert_eq!(
+            tight
+                .into_error(Some((RouteId::route("r"), 12.34)))
+                .to_string(),
+            "route \"r\": radius 2 m at s = 12.3 m is below the loss map's smallest radius 3 m"
+        );
+        assert_eq!(
+            fast.into_error(Some((RouteId::route("r"), 5.0)))
+                .to_string(),
+            "route \"r\": speed 16 m/s at s = 5 m is above the loss map's largest speed 15 m/s"
+        );
     }
 
     #[test]

@@ -102,22 +102,7 @@ pub fn power_breakdown(
     let power_kinetic_w =
         vehicle.effective_mass_kg() * v * a + vehicle.yaw_inertia_kgm2 * omega * epsilon;
     let power_aero_w = aero_power_w(vehicle, v, headwind_mps);
-    let power_loss_w = loss_map.power_loss_w(v, k).map_err(|axis| match axis {
-        Axis::Speed => Error::from(ErrorKind::StateOutsideLossMap {
-            field: "speed_mps",
-            value: v,
-            bound: format!("largest speed is {} m/s", loss_map.max_speed_mps()),
-        }),
-        Axis::Curvature => Error::from(ErrorKind::StateOutsideLossMap {
-            field: "curvature_per_m",
-            value: k,
-            bound: format!(
-                "largest curvature is {} 1/m (radius {} m)",
-                loss_map.max_curvature_per_m(),
-                loss_map.min_radius_m()
-            ),
-        }),
-    })?;
+    let power_loss_w = loss_map.checked_loss_w(v, k)?;
     let power_grade_w = grade_power_w(vehicle, grade, v);
     Ok(PowerBreakdown {
         power_kinetic_w,
@@ -273,14 +258,11 @@ pub fn evaluate(
     let n = track.segment_count();
     let (v, t) = (&profile.speed_mps, &profile.time_s);
     if v.len() != n + 1 || t.len() != n + 1 {
-        return Err(ErrorKind::InvalidTrace {
+        return Err(ErrorKind::ProfileLength {
             route: RouteId::from(track.route_id.as_str()),
-            reason: format!(
-                "the profile has {} speeds and {} times for a track of {} samples",
-                v.len(),
-                t.len(),
-                n + 1
-            ),
+            speeds: v.len(),
+            times: t.len(),
+            samples: n + 1,
         }
         .into());
     }
@@ -348,14 +330,11 @@ impl Driven for Given<'_> {
         let t = self.time_s;
         let dt = t[i + 1] - t[i];
         if !(dt > 0.0) {
-            return Err(ErrorKind::InvalidTrace {
+            return Err(ErrorKind::ProfileNotIncreasing {
                 route: RouteId::from(track.route_id.as_str()),
-                reason: format!(
-                    "time_s[{}] = {} does not increase from {}",
-                    i + 1,
-                    t[i + 1],
-                    t[i]
-                ),
+                index: i + 1,
+                value: t[i + 1],
+                previous: t[i],
             }
             .into());
         }
@@ -477,29 +456,17 @@ fn evaluate_driven(
         let p_kin = d_kin / dt;
         let p_aero = aero_power_w(vehicle, vm, headwind_mps);
         let curvature = seg_curvature[i];
-        // the map must cover the sharpest point of the segment, not only its middle
+        // the map must cover the sharpest point of the segment, not only its
+        // middle, so a curvature outside it is named by the sharpest
         let sharpest = seg_sharpest[i];
-        let outside_curvature = || {
-            Error::from(ErrorKind::CurvatureOutsideLossMap {
-                route: route(),
-                s_m: s_mid(),
-                radius_m: 1.0 / sharpest,
-                min_radius_m: loss_map.min_radius_m(),
-            })
+        let outside = |axis: Axis| {
+            loss_map
+                .outside(axis, vm, sharpest)
+                .into_error(Some((route(), s_mid())))
         };
-        let p_loss = lookup
-            .power_loss_w(vm, curvature)
-            .map_err(|axis| match axis {
-                Axis::Speed => Error::from(ErrorKind::SpeedOutsideLossMap {
-                    route: route(),
-                    s_m: s_mid(),
-                    speed_mps: vm,
-                    max_speed_mps: loss_map.max_speed_mps(),
-                }),
-                Axis::Curvature => outside_curvature(),
-            })?;
+        let p_loss = lookup.power_loss_w(vm, curvature).map_err(outside)?;
         if !loss_map.covers_curvature(sharpest) {
-            return Err(outside_curvature());
+            return Err(outside(Axis::Curvature));
         }
         let grade = (z_m[i + 1] - z_m[i]) / ds;
         let p_grade = grade_power_w(vehicle, grade, vm);
@@ -703,6 +670,89 @@ mod tests {
             "grade = NaN must be finite"
         );
     }
+
+    /// The yaw window's interior shortcut (the interpolation weights of its
+    /// ends worked out once) is its clipped general formula
+    /// (θ(hi) − θ(lo)) / (hi − lo), hi and lo the window's ends held to the
+    /// route, wherever the shortcut is taken: on splines and on clothoids,
+    /// arcs and curvature jumps, at steps that do and do not divide the
+    /// half wheelbase, and for windows narrower than a step. The two differ
+    /// only by rounding: of the interpolation weight (s / step − k, a few
+    /// ulps of the sample index, times the heading change over a step) and
+    /// of the headings themselves; the heading change across the window
+    /// must agree to 8 ulps of each.
+    #[test]
+    fn yaw_window_interior_formula_is_the_clipped_general_one() {
+        use crate::synth::{self, SynthOptions};
+        use crate::{Direction, Element, Route};
+        let mut routes = synth::routes(
+            10,
+            17,
+            &SynthOptions {
+                min_length_m: 30.0,
+                max_length_m: 400.0,
+                ..SynthOptions::default()
+            },
+        );
+        routes.push(Route::from_elements(
+            "turns",
+            vec![
+                Element::line(10.0),
+                Element::clothoid(20.0, None, Some(8.0), Direction::Left),
+                Element::arc(6.0, 8.0, Direction::Left),
+                Element::clothoid(15.0, Some(8.0), Some(30.0), Direction::Left),
+                Element::arc(3.0, 5.0, Direction::Right),
+                Element::clothoid(12.0, Some(5.0), None, Direction::Right),
+                Element::line(7.0),
+            ],
+        ));
+        routes.push(Route::from_waypoints_2d(
+            "spline",
+            &[
+                [0.0, 0.0],
+                [12.0, 4.0],
+                [20.0, -3.0],
+                [31.0, 6.0],
+                [45.0, 0.0],
+            ],
+        ));
+        let (mut interior, mut worst) = (0usize, 0.0f64);
+        for route in &routes {
+            for step in [0.1, 0.07, 0.25, 0.033, 0.5] {
+                let track = route.sample(step).unwrap();
+                let (n, ds, h) = (track.segment_count(), track.step_m, &track.heading_rad);
+                let largest = |f: &dyn Fn(usize) -> f64| (0..n).fold(0.0f64, |m, k| m.max(f(k)));
+                let tol = 8.0
+                    * f64::EPSILON
+                    * ((n + 1) as f64 * largest(&|k| (h[k + 1] - h[k]).abs())
+                        + largest(&|k| h[k].abs()).max(h[n].abs()));
+                for wheelbase_m in [2.5, 1.0, 3.3, 0.04, 0.2, 2.0 * ds, 7.0 * ds, 5.5 * ds] {
+                    let yaw = YawWindow::new(&track, wheelbase_m);
+                    assert_eq!(yaw.half_m, 0.5 * wheelbase_m);
+                    for i in 0..=n {
+                        let s = track.s_at(i);
+                        let lo = (s - yaw.half_m).max(0.0);
+                        let hi = (s + yaw.half_m).min(track.length_m);
+                        let general = (track.heading_at(hi) - track.heading_at(lo)) / (hi - lo);
+                        let got = yaw.curvature_per_m(i);
+                        let err = (got - general).abs() * (hi - lo);
+                        worst = worst.max(err / tol);
+                        assert!(
+                            err <= tol,
+                            "{}: step {ds}, wheelbase {wheelbase_m}, sample {i} of {n}: \
+                             {got} against {general} 1/m",
+                            route.id
+                        );
+                        if i > yaw.whole && i + yaw.whole < n {
+                            interior += 1;
+                        }
+                    }
+                }
+            }
+        }
+        println!("{interior} interior samples, worst difference {worst:.2} of the bound");
+        assert!(interior > 1_000_000, "{interior} interior samples");
+    }
 }
 
 #[cfg(test)]
@@ -725,7 +775,7 @@ mod profile_checks {
             .to_string();
         assert_eq!(
             err,
-            "route \"p\": speed trace: the profile has 50 speeds and 50 times for a track of 101 samples"
+            "route \"p\": the profile has 50 speeds and 50 times for a track of 101 samples"
         );
         let mut nan = crate::minimum_time(&track, &crate::Limits::default()).unwrap();
         nan.speed_mps[7] = f64::NAN;

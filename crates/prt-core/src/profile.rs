@@ -4,8 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::arith::fmin;
-use crate::error::{Error, ErrorKind, Result, RouteId};
-use crate::geometry::{Track, partition_index};
+use crate::error::{ErrorKind, Result, RouteId};
+use crate::geometry::Track;
+use crate::numeric::partition_index;
 
 /// The driving limits.
 ///
@@ -247,43 +248,53 @@ pub const TRACE_LENGTH_TOLERANCE: f64 = 0.01;
 /// `time_s`: at standstill there is no traction power in this model.
 pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
     let route = || RouteId::from(track.route_id.as_str());
-    let bad = |reason: String| {
-        Error::from(ErrorKind::InvalidTrace {
-            route: route(),
-            reason,
-        })
-    };
     let (axis_name, axis, speed) = match trace {
         SpeedTrace::Distance { s_m, speed_mps } => ("s_m", s_m, speed_mps),
         SpeedTrace::Time { t_s, speed_mps } => ("t_s", t_s, speed_mps),
     };
     if axis.len() != speed.len() {
-        return Err(bad(format!(
-            "{axis_name} has {} values, speed_mps has {}",
-            axis.len(),
-            speed.len()
-        )));
+        return Err(ErrorKind::TraceLength {
+            route: route(),
+            axis: axis_name,
+            axis_values: axis.len(),
+            speed_values: speed.len(),
+        }
+        .into());
     }
     if axis.len() < 2 {
-        return Err(bad(format!(
-            "{} point(s) given, at least 2 are needed",
-            axis.len()
-        )));
+        return Err(ErrorKind::TraceTooShort {
+            route: route(),
+            points: axis.len(),
+        }
+        .into());
     }
     for (k, (&x, &v)) in axis.iter().zip(speed.iter()).enumerate() {
         if !x.is_finite() {
-            return Err(bad(format!("{axis_name}[{k}] = {x} is not finite")));
+            return Err(ErrorKind::TraceNonFinite {
+                route: route(),
+                field: axis_name,
+                index: k,
+                value: x,
+            }
+            .into());
         }
         if !(v.is_finite() && v >= 0.0) {
-            return Err(bad(format!(
-                "speed_mps[{k}] = {v} must be finite and not negative"
-            )));
+            return Err(ErrorKind::TraceSpeed {
+                route: route(),
+                index: k,
+                value: v,
+            }
+            .into());
         }
         if k > 0 && x <= axis[k - 1] {
-            return Err(bad(format!(
-                "{axis_name}[{k}] = {x} does not increase from {}",
-                axis[k - 1]
-            )));
+            return Err(ErrorKind::TraceNotIncreasing {
+                route: route(),
+                field: axis_name,
+                index: k,
+                value: x,
+                previous: axis[k - 1],
+            }
+            .into());
         }
     }
     // distance from the first point, with runs at standstill collapsed to one point
@@ -307,11 +318,13 @@ pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
     }
     let covered = *dist.last().unwrap();
     if !((covered - track.length_m).abs() <= TRACE_LENGTH_TOLERANCE * track.length_m) {
-        return Err(bad(format!(
-            "it covers {covered:.3} m, the route is {:.3} m long (at most {} % apart)",
-            track.length_m,
-            TRACE_LENGTH_TOLERANCE * 100.0
-        )));
+        return Err(ErrorKind::TraceDistance {
+            route: route(),
+            covered_m: covered,
+            length_m: track.length_m,
+            tolerance: TRACE_LENGTH_TOLERANCE,
+        }
+        .into());
     }
     let stretch = track.length_m / covered;
     let mut speed_mps = Vec::with_capacity(track.sample_count());

@@ -9,6 +9,7 @@
 //! lower top speed of its own, and about half are given as waypoints (every
 //! 4–10 m along the same kind of alignment) instead of elements.
 
+use crate::error::{ErrorKind, Result};
 use crate::geometry::{Direction, Element, ElementKind, Geometry, Route};
 
 /// SplitMix64: small, fast, and the same on every platform.
@@ -53,6 +54,70 @@ pub struct SynthOptions {
     pub max_length_m: f64,
     /// Share of routes given as waypoints rather than elements.
     pub waypoint_share: f64,
+}
+
+/// The shortest route length [`SynthOptions`] accepts, m.
+pub const MIN_LENGTH_M: f64 = 10.0;
+
+/// What is wrong with a length of [`SynthOptions`].
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum SynthProblem {
+    #[error("must be finite")]
+    NotFinite,
+    #[error("must be at least {shortest_m} m")]
+    TooShort { shortest_m: f64 },
+    #[error("must be at least min_length_m = {min_length_m}")]
+    BelowMinLength { min_length_m: f64 },
+}
+
+impl SynthOptions {
+    /// The default options with these lengths, [validated](SynthOptions::validate).
+    pub fn with_lengths(min_length_m: f64, max_length_m: f64) -> Result<SynthOptions> {
+        let options = SynthOptions {
+            min_length_m,
+            max_length_m,
+            ..SynthOptions::default()
+        };
+        options.validate()?;
+        Ok(options)
+    }
+
+    /// The lengths must be finite with `MIN_LENGTH_M <= min_length_m <= max_length_m`;
+    /// the error names the field and its value.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field, value, problem| {
+            Err(ErrorKind::InvalidSynthOption {
+                field,
+                value,
+                problem,
+            }
+            .into())
+        };
+        let (min, max) = (self.min_length_m, self.max_length_m);
+        if !min.is_finite() {
+            return bad("min_length_m", min, SynthProblem::NotFinite);
+        }
+        if !(min >= MIN_LENGTH_M) {
+            return bad(
+                "min_length_m",
+                min,
+                SynthProblem::TooShort {
+                    shortest_m: MIN_LENGTH_M,
+                },
+            );
+        }
+        if !max.is_finite() {
+            return bad("max_length_m", max, SynthProblem::NotFinite);
+        }
+        if !(max >= min) {
+            return bad(
+                "max_length_m",
+                max,
+                SynthProblem::BelowMinLength { min_length_m: min },
+            );
+        }
+        Ok(())
+    }
 }
 
 impl Default for SynthOptions {
@@ -224,6 +289,36 @@ mod tests {
                 t.length_m
             );
         }
+    }
+
+    #[test]
+    fn lengths_are_validated() {
+        assert_eq!(
+            SynthOptions::with_lengths(50.0, 2000.0).unwrap(),
+            SynthOptions::default()
+        );
+        assert!(SynthOptions::with_lengths(10.0, 10.0).is_ok());
+        let err = |min, max| {
+            SynthOptions::with_lengths(min, max)
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            err(5.0, 100.0),
+            "synth: min_length_m = 5 must be at least 10 m"
+        );
+        assert_eq!(
+            err(f64::NAN, 100.0),
+            "synth: min_length_m = NaN must be finite"
+        );
+        assert_eq!(
+            err(100.0, 50.0),
+            "synth: max_length_m = 50 must be at least min_length_m = 100"
+        );
+        assert_eq!(
+            err(100.0, f64::INFINITY),
+            "synth: max_length_m = inf must be finite"
+        );
     }
 
     #[test]

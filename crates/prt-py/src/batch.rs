@@ -1,20 +1,20 @@
 //! Many routes at once, on rayon with the GIL released.
 
-use prt_core::batch::{self, Outcome};
+use prt_core::batch::{self, Outcome, Settings, SettingsOverrides};
 use prt_core::network::Input;
 use prt_core::synth::{self, SynthOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{failure_dict, summary_dict};
-use crate::error::{input, to_py};
+use crate::error::to_py;
 use crate::geometry::Route;
 use crate::loss_map::LossMap;
 use crate::power::checked_settings;
 use crate::vehicle::{Limits, Vehicle};
 
 fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
-    batch::thread_pool(threads).map_err(input)
+    batch::thread_pool(threads).map_err(to_py)
 }
 
 /// Routes per chunk between checks for Ctrl-C.
@@ -26,7 +26,7 @@ fn run_interruptible(
     py: Python<'_>,
     pool: &rayon::ThreadPool,
     routes: &[std::result::Result<prt_core::Route, (String, prt_core::Error)>],
-    settings: &prt_core::batch::Settings,
+    settings: &Settings,
 ) -> PyResult<Vec<Outcome>> {
     let mut out = Vec::with_capacity(routes.len());
     for (k, chunk) in routes.chunks(CHUNK_ROUTES).enumerate() {
@@ -58,7 +58,6 @@ fn outcomes_to_list<'py>(py: Python<'py>, outcomes: &[Outcome]) -> PyResult<Boun
 #[pyfunction]
 #[pyo3(signature = (routes, vehicle=None, loss_map=None, limits=None, headwind_mps=0.0, step_m=0.1, threads=None))]
 #[allow(clippy::too_many_arguments)] // the Python keywords
-#[allow(clippy::result_large_err)] // the batch's input type: parsed routes or their errors
 pub fn evaluate_many<'py>(
     py: Python<'py>,
     routes: Vec<PyRef<'py, Route>>,
@@ -90,24 +89,26 @@ pub fn evaluate_file<'py>(
     headwind_mps: Option<f64>,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let mut parsed = py
+    let parsed = py
         .detach(|| Input::from_path(&path, config.as_deref()))
         .map_err(to_py)?;
-    if let Some(step) = step_m {
-        parsed.settings.step_m = step;
-    }
-    if let Some(w) = headwind_mps {
-        parsed.settings.headwind_mps = w;
-    }
-    parsed.settings.validate().map_err(to_py)?;
+    let settings = parsed
+        .settings
+        .with_overrides(SettingsOverrides {
+            step_m,
+            headwind_mps,
+            ..SettingsOverrides::default()
+        })
+        .map_err(to_py)?;
     let pool = pool(threads)?;
     let outcomes =
-        py.detach(|| pool.install(|| batch::evaluate_all(&parsed.routes, &parsed.settings, false)));
+        py.detach(|| pool.install(|| batch::evaluate_all(&parsed.routes, &settings, false)));
     outcomes_to_list(py, &outcomes)
 }
 
 /// ``count`` random but plausible candidate routes, deterministic for a
-/// seed (the same as ``prt-energy synth``).
+/// seed (the same as ``prt-energy synth``), of lengths between
+/// ``min_length_m`` (at least 10) and ``max_length_m``.
 #[pyfunction]
 #[pyo3(signature = (count, seed=1, *, min_length_m=50.0, max_length_m=2000.0))]
 pub fn synth_routes(
@@ -116,16 +117,7 @@ pub fn synth_routes(
     min_length_m: f64,
     max_length_m: f64,
 ) -> PyResult<Vec<Route>> {
-    if !(min_length_m >= 10.0 && max_length_m >= min_length_m && max_length_m.is_finite()) {
-        return Err(input(format!(
-            "min_length_m = {min_length_m}, max_length_m = {max_length_m}: need 10 <= min <= max"
-        )));
-    }
-    let options = SynthOptions {
-        min_length_m,
-        max_length_m,
-        ..SynthOptions::default()
-    };
+    let options = SynthOptions::with_lengths(min_length_m, max_length_m).map_err(to_py)?;
     Ok(synth::routes(count, seed, &options)
         .into_iter()
         .map(Route)

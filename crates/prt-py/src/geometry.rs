@@ -1,13 +1,14 @@
 //! `Route`.
 
 use numpy::PyArray1;
-use prt_core::network::{ElementSpec, RouteSpec, StartSpec};
+use prt_core::error::RouteId;
+use prt_core::input::{ElementSpec, RouteSpec, StartSpec};
 use prt_core::{Geometry, Route as CoreRoute};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::to_json;
-use crate::error::{input, to_py};
+use crate::error::{input, route_input, to_py};
 
 /// A route between two stops: waypoints through a C2 spline, or alignment
 /// elements (line, arc, clothoid) with grades.
@@ -48,22 +49,20 @@ impl Route {
         start: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let serde_json::Value::Array(items) = to_json(py, elements, "elements")? else {
-            return Err(input(format!(
-                "route {id:?}: elements: expected a list of element dicts"
-            )));
+            return Err(route_input(
+                id,
+                format!("route {id:?}: elements: expected a list of element dicts"),
+            ));
         };
         let specs = items
             .into_iter()
             .enumerate()
-            .map(|(k, v)| {
-                serde_json::from_value::<ElementSpec>(v)
-                    .map_err(|e| input(format!("route {id:?}: element {k}: {e}")))
-            })
+            .map(|(k, v)| ElementSpec::from_value(v, &RouteId::route(id), None, k).map_err(to_py))
             .collect::<PyResult<Vec<_>>>()?;
         let start: Option<StartSpec> = match start {
             Some(s) => Some(
                 serde_json::from_value(to_json(py, s, "start")?)
-                    .map_err(|e| input(format!("route {id:?}: start: {e}")))?,
+                    .map_err(|e| route_input(id, format!("route {id:?}: start: {e}")))?,
             ),
             None => None,
         };

@@ -28,7 +28,9 @@ fn _prt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::evaluate_file, m)?)?;
     m.add_function(wrap_pyfunction!(batch::synth_routes, m)?)?;
     m.add("PrtEnergyError", py.get_type::<error::PrtEnergyError>())?;
+    error::declare_attributes(py)?;
     m.add("InputError", py.get_type::<error::InputError>())?;
+    m.add("NetworkError", py.get_type::<error::NetworkError>())?;
     m.add(
         "OutsideLossMapError",
         py.get_type::<error::OutsideLossMapError>(),

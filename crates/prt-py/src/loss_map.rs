@@ -4,7 +4,7 @@ use numpy::PyArray1;
 use prt_core::{LossMap as CoreLossMap, OutOfRange};
 use pyo3::prelude::*;
 
-use crate::error::{OutsideLossMapError, to_py};
+use crate::error::to_py;
 
 /// The map of additional power loss P_D(v, R) (the paper's Tables 1 and 2),
 /// looked up bilinearly in speed and curvature. Outside it a lookup is an
@@ -71,18 +71,9 @@ impl LossMap {
 
     /// The additional power loss in W at a speed (m/s) and a curvature (1/m, either sign).
     fn power_loss_w(&self, speed_mps: f64, curvature_per_m: f64) -> PyResult<f64> {
-        self.0.power_loss_w(speed_mps, curvature_per_m).map_err(|axis| {
-            OutsideLossMapError::new_err(format!(
-                "speed {speed_mps} m/s, curvature {curvature_per_m} 1/m: the {} is outside the loss map \
-                 (speeds up to {} m/s, radii down to {} m)",
-                match axis {
-                    prt_core::error::Axis::Speed => "speed",
-                    prt_core::error::Axis::Curvature => "curvature",
-                },
-                self.0.max_speed_mps(),
-                self.0.min_radius_m()
-            ))
-        })
+        self.0
+            .checked_loss_w(speed_mps, curvature_per_m)
+            .map_err(|outside| to_py(outside.into()))
     }
 
     fn __repr__(&self) -> String {

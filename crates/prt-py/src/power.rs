@@ -1,8 +1,7 @@
 //! `evaluate`, its `Result`, and `power_breakdown` for simulators.
 
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
-use prt_core::batch::Settings;
-use prt_core::{Driving, Evaluation, VehicleState};
+use prt_core::{Driving, Evaluation, Settings, SettingsOverrides, VehicleState};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -12,31 +11,8 @@ use crate::geometry::Route;
 use crate::loss_map::LossMap;
 use crate::vehicle::{Limits, Vehicle};
 
-/// The settings from the optional Python arguments (defaults: the paper's
-/// vehicle and map, default limits).
-pub fn settings(
-    vehicle: Option<&Vehicle>,
-    loss_map: Option<&LossMap>,
-    limits: Option<&Limits>,
-    headwind_mps: f64,
-    step_m: f64,
-) -> Settings {
-    let mut s = Settings::default();
-    if let Some(v) = vehicle {
-        s.vehicle = v.0;
-    }
-    if let Some(m) = loss_map {
-        s.loss_map = m.0.clone();
-    }
-    if let Some(l) = limits {
-        s.limits = l.0;
-    }
-    s.headwind_mps = headwind_mps;
-    s.step_m = step_m;
-    s
-}
-
-/// [`settings`], checked once for the whole call.
+/// The settings from the optional Python arguments over the defaults (the
+/// paper's vehicle and map, default limits), checked once for the whole call.
 pub fn checked_settings(
     vehicle: Option<&Vehicle>,
     loss_map: Option<&LossMap>,
@@ -44,9 +20,15 @@ pub fn checked_settings(
     headwind_mps: f64,
     step_m: f64,
 ) -> PyResult<Settings> {
-    let s = settings(vehicle, loss_map, limits, headwind_mps, step_m);
-    s.validate().map_err(to_py)?;
-    Ok(s)
+    Settings::default()
+        .with_overrides(SettingsOverrides {
+            vehicle: vehicle.map(|v| v.0),
+            loss_map: loss_map.map(|m| m.0.clone()),
+            limits: limits.map(|l| l.0),
+            headwind_mps: Some(headwind_mps),
+            step_m: Some(step_m),
+        })
+        .map_err(to_py)
 }
 
 /// One route's result: ``summary`` (a dict of SI figures) and ``trace``
@@ -221,16 +203,10 @@ pub fn power_breakdown<'py>(
             Ok(out)
         })
         .map_err(|(i, e): (usize, prt_core::Error)| {
-            let err = to_py(e);
             if any_array {
-                let msg = format!("element {i}: {}", err.value(py));
-                if err.is_instance_of::<crate::error::OutsideLossMapError>(py) {
-                    crate::error::OutsideLossMapError::new_err(msg)
-                } else {
-                    input(msg)
-                }
+                crate::error::to_py_at(e, i)
             } else {
-                err
+                to_py(e)
             }
         })?;
     let dict = PyDict::new(py);

@@ -10,11 +10,11 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
-use prt_core::Error;
-use prt_core::Route;
-use prt_core::batch::{self, Outcome, Settings};
+use anyhow::{Context, Result};
+use prt_core::batch::{self, Outcome, Settings, SettingsOverrides};
+use prt_core::memory::held_parts;
 use prt_core::network::{Input, LineRoutes, is_json_lines};
+use prt_core::{Error, Route};
 
 use crate::cli::EvalArgs;
 use crate::format::{self, Record, TableStats};
@@ -190,26 +190,25 @@ pub fn run(args: EvalArgs) -> Result<u8> {
         Ok(pool) => pool.install(|| open(&args)),
         Err(_) => open(&args),
     };
-    let (mut settings, mut source, total) = match opened {
+    let (settings, mut source, total) = match opened {
         Ok(opened) => opened,
         Err(e) => {
             eprintln!("error: {e}");
             return Ok(EXIT_UNUSABLE);
         }
     };
-    if let Some(step) = args.step {
-        settings.step_m = step;
-    }
-    if let Some(wind) = args.headwind {
-        if !wind.is_finite() {
-            bail!("--headwind {wind} must be finite");
+    let overrides = SettingsOverrides {
+        step_m: args.step,
+        headwind_mps: args.headwind,
+        ..SettingsOverrides::default()
+    };
+    let settings = match settings.with_overrides(overrides) {
+        Ok(settings) => settings,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(EXIT_UNUSABLE);
         }
-        settings.headwind_mps = wind;
-    }
-    if let Err(e) = settings.validate() {
-        eprintln!("error: {e}");
-        return Ok(EXIT_UNUSABLE);
-    }
+    };
     let pool = match pool {
         Ok(pool) => pool,
         Err(e) => {
@@ -279,44 +278,6 @@ pub fn run(args: EvalArgs) -> Result<u8> {
         }
     }
     Ok(if stats.all_ok() { 0 } else { EXIT_ROUTE_FAILED })
-}
-
-/// Traces are held until their chunk is written; this many samples of them
-/// at most (~0.7 GB), unless one route alone has more.
-const HELD_TRACE_SAMPLES: u64 = 8_000_000;
-
-/// The chunk cut into runs of routes whose traces together stay within
-/// [`HELD_TRACE_SAMPLES`] (by each route's approximate length, so nothing is
-/// prepared twice); without traces, the chunk whole. A route that did not
-/// parse counts as none.
-fn held_parts(chunk: &[Parsed], step_m: f64, with_trace: bool) -> Vec<std::ops::Range<usize>> {
-    if !with_trace {
-        return std::iter::once(0..chunk.len()).collect();
-    }
-    let mut parts = Vec::new();
-    let (mut start, mut held) = (0, 0u64);
-    for (k, route) in chunk.iter().enumerate() {
-        let samples = match route {
-            Ok(r) => {
-                let samples = r.approximate_length_m() / step_m + 1.0;
-                if samples.is_finite() {
-                    samples as u64
-                } else {
-                    0
-                }
-            }
-            Err(_) => 0,
-        };
-        if k > start && held + samples > HELD_TRACE_SAMPLES {
-            parts.push(start..k);
-            (start, held) = (k, 0);
-        }
-        held += samples;
-    }
-    if start < chunk.len() {
-        parts.push(start..chunk.len());
-    }
-    parts
 }
 
 /// Refuses outputs that would collide: two flags naming one file, two on
@@ -434,36 +395,4 @@ fn with_progress<T>(total: Option<u64>, work: impl FnOnce(&(dyn Fn() -> bool + S
     });
     bar.finish_and_clear();
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use prt_core::Element;
-
-    /// Traced chunks are cut so that the traces held stay within the bound;
-    /// a route over it goes alone; an unparsed route counts as none; the
-    /// parts cover the chunk in order.
-    #[test]
-    #[allow(clippy::result_large_err)] // a Parsed route, as the batch has them
-    fn traced_chunks_are_cut_by_samples_held() {
-        let long = |id: &str, km: f64| Ok(Route::from_elements(id, vec![Element::line(km * 1e3)]));
-        let chunk: Vec<Parsed> = vec![
-            long("a", 300.0),
-            long("b", 300.0),
-            long("c", 900.0),
-            Err((
-                "bad".into(),
-                prt_core::Error::from(prt_core::ErrorKind::NoElements {
-                    route: "bad".into(),
-                }),
-            )),
-            long("d", 1.0),
-        ];
-        // at 0.1 m: 3 M, 3 M, 9 M, 0 and 10,001 samples against 8 M
-        assert_eq!(held_parts(&chunk, 0.1, true), vec![0..2, 2..3, 3..5]);
-        assert_eq!(held_parts(&chunk, 0.05, true), vec![0..1, 1..2, 2..3, 3..5]);
-        assert_eq!(held_parts(&chunk, 1.0, true), vec![0..5]);
-        assert_eq!(held_parts(&chunk, 0.1, false), vec![0..5]);
-    }
 }

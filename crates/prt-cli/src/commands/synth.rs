@@ -1,7 +1,7 @@
 //! `prt-energy synth`: random but plausible candidate routes, for demos,
 //! tests and benchmarks.
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use prt_core::network::RouteSpec;
 use prt_core::synth::{self, SynthOptions};
 
@@ -9,21 +9,7 @@ use crate::cli::SynthArgs;
 use crate::output::write_atomically;
 
 pub fn run(args: SynthArgs) -> Result<u8> {
-    if !(args.min_length >= 10.0
-        && args.max_length >= args.min_length
-        && args.max_length.is_finite())
-    {
-        bail!(
-            "--min-length {} and --max-length {} must satisfy 10 <= min <= max",
-            args.min_length,
-            args.max_length
-        );
-    }
-    let options = SynthOptions {
-        min_length_m: args.min_length,
-        max_length_m: args.max_length,
-        ..SynthOptions::default()
-    };
+    let options = SynthOptions::with_lengths(args.min_length, args.max_length)?;
     if prt_core::network::is_json_lines(&args.output) {
         // one route object per line, for `eval` to stream
         write_atomically(&args.output, |w| {

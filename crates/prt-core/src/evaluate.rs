@@ -1,0 +1,221 @@
+//! Evaluating one route under one set of settings.
+
+use crate::error::{ErrorKind, Result};
+use crate::geometry::Route;
+use crate::loss_map::LossMap;
+use crate::memory::{self, MemoryBudget};
+use crate::power::{self, Evaluation};
+use crate::profile::{self, Limits, SpeedTrace};
+use crate::vehicle::Vehicle;
+
+/// Default sampling step along the track, m.
+pub const DEFAULT_STEP_M: f64 = 0.1;
+
+/// Everything but the route: vehicle, loss map, limits, wind, step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    pub vehicle: Vehicle,
+    pub loss_map: LossMap,
+    pub limits: Limits,
+    /// Head wind (positive against the direction of travel), m/s.
+    pub headwind_mps: f64,
+    pub step_m: f64,
+}
+
+impl Default for Settings {
+    /// The paper's vehicle and map, default limits, no wind, 0.1 m step.
+    fn default() -> Self {
+        Settings {
+            vehicle: Vehicle::eco_mobility(),
+            loss_map: LossMap::eco_mobility(),
+            limits: Limits::default(),
+            headwind_mps: 0.0,
+            step_m: DEFAULT_STEP_M,
+        }
+    }
+}
+
+/// Values that replace those of a [`Settings`], each where given: what a
+/// command line or a Python call sets on top of a file or the defaults.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SettingsOverrides {
+    pub vehicle: Option<Vehicle>,
+    pub loss_map: Option<LossMap>,
+    pub limits: Option<Limits>,
+    pub headwind_mps: Option<f64>,
+    pub step_m: Option<f64>,
+}
+
+impl Settings {
+    /// Checks what applies to every route: step, head wind, limits, vehicle.
+    /// A batch checks this once, so a bad setting is one error, not one per route.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.step_m.is_finite() && self.step_m > 0.0) {
+            return Err(ErrorKind::InvalidSettingsStep { value: self.step_m }.into());
+        }
+        if !self.headwind_mps.is_finite() {
+            return Err(ErrorKind::InvalidParameter {
+                field: "headwind_mps",
+                value: self.headwind_mps,
+            }
+            .into());
+        }
+        self.limits.validate()?;
+        self.vehicle.validate()
+    }
+
+    /// These settings with the overrides put in, then [validated](Settings::validate):
+    /// an override is checked as the value it replaces would be.
+    pub fn with_overrides(mut self, overrides: SettingsOverrides) -> Result<Settings> {
+        let SettingsOverrides {
+            vehicle,
+            loss_map,
+            limits,
+            headwind_mps,
+            step_m,
+        } = overrides;
+        if let Some(vehicle) = vehicle {
+            self.vehicle = vehicle;
+        }
+        if let Some(loss_map) = loss_map {
+            self.loss_map = loss_map;
+        }
+        if let Some(limits) = limits {
+            self.limits = limits;
+        }
+        if let Some(headwind_mps) = headwind_mps {
+            self.headwind_mps = headwind_mps;
+        }
+        if let Some(step_m) = step_m {
+            self.step_m = step_m;
+        }
+        self.validate()?;
+        Ok(self)
+    }
+}
+
+/// How the route is driven.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Driving {
+    /// The minimum-time ("strenuous") profile under the limits.
+    #[default]
+    MinimumTime,
+    /// A given speed trace.
+    Trace(SpeedTrace),
+}
+
+/// Samples the route, drives it and returns its summary (and trace if asked).
+pub fn evaluate_route(
+    route: &Route,
+    settings: &Settings,
+    driving: &Driving,
+    with_trace: bool,
+) -> Result<Evaluation> {
+    evaluate_within(route, settings, driving, with_trace, None)
+}
+
+/// [`evaluate_route`], holding its working memory from `budget` while it runs.
+pub(crate) fn evaluate_within(
+    route: &Route,
+    settings: &Settings,
+    driving: &Driving,
+    with_trace: bool,
+    budget: Option<&MemoryBudget>,
+) -> Result<Evaluation> {
+    settings.validate()?;
+    let prepared = route.prepare()?;
+    let _held = match budget {
+        Some(b) => {
+            let samples = prepared.sample_count(settings.step_m)? as u64;
+            Some(b.take(memory::working_bytes(samples, with_trace)))
+        }
+        None => None,
+    };
+    if !with_trace && *driving == Driving::MinimumTime {
+        // the planning loop's case: the same numbers through reused buffers,
+        // with only v² between the profile and the powers
+        let summary = memory::with_scratch(|track, v2| {
+            prepared
+                .sample_for_summary_into(settings.step_m, track)
+                .and_then(|()| profile::minimum_time_squared_into(track, &settings.limits, v2))
+                .and_then(|()| {
+                    power::evaluate_squared(
+                        track,
+                        v2,
+                        &settings.vehicle,
+                        &settings.loss_map,
+                        settings.headwind_mps,
+                    )
+                })
+        })?;
+        return Ok(Evaluation {
+            summary,
+            trace: None,
+        });
+    }
+    let track = prepared.sample_without_positions(settings.step_m)?;
+    let profile = match driving {
+        Driving::MinimumTime => profile::minimum_time(&track, &settings.limits)?,
+        Driving::Trace(trace) => profile::from_trace(&track, trace)?,
+    };
+    power::evaluate(
+        &track,
+        &profile,
+        &settings.vehicle,
+        &settings.loss_map,
+        settings.headwind_mps,
+        with_trace,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An override replaces the value and is checked like it; no override
+    /// leaves the settings as they were.
+    #[test]
+    fn overrides_replace_and_are_validated() {
+        let base = Settings::default();
+        assert_eq!(
+            base.clone()
+                .with_overrides(SettingsOverrides::default())
+                .unwrap(),
+            base
+        );
+        let s = base
+            .clone()
+            .with_overrides(SettingsOverrides {
+                step_m: Some(0.5),
+                headwind_mps: Some(-3.0),
+                ..Default::default()
+            })
+            .unwrap();
+        assert_eq!((s.step_m, s.headwind_mps), (0.5, -3.0));
+        let err = |o: SettingsOverrides| base.clone().with_overrides(o).unwrap_err().to_string();
+        assert_eq!(
+            err(SettingsOverrides {
+                step_m: Some(0.0),
+                ..Default::default()
+            }),
+            "step_m = 0 must be finite and positive"
+        );
+        assert_eq!(
+            err(SettingsOverrides {
+                headwind_mps: Some(f64::INFINITY),
+                ..Default::default()
+            }),
+            "headwind_mps = inf must be finite"
+        );
+        assert_eq!(
+            err(SettingsOverrides {
+                limits: Some(Limits {
+                    max_accel_mps2: -1.0,
+                    ..Limits::default()
+                }),
+                ..Default::default()
+            }),
+            "limits: max_accel_mps2 = -1 must be finite and positive"
+        );
+    }
+}

@@ -1,0 +1,523 @@
+//! The waypoint spline: a natural C2 cubic through the waypoints,
+//! parametrised by the plan chord length, and its sampling by two arc-length
+//! walks (one for the samples, one for the segment middles).
+//!
+//! The spans and their evaluation are here; the natural-spline system is
+//! solved in [`tridiagonal`], and the walk to given arc lengths, with its
+//! mathematics, is in [`walk`].
+
+#[cfg(test)]
+mod reference;
+mod tridiagonal;
+mod walk;
+
+#[cfg(target_arch = "x86_64")]
+use crate::arith;
+use crate::arith::{Arith, Fused, Plain, fmax};
+use crate::error::{ErrorKind, Result, RouteId};
+use crate::numeric::{grow, integrate};
+
+use super::sampler::{JointSample, PartGrid, Point, Sink, Want};
+use super::track::Track;
+use super::{MAX_COORDINATE_M, MAX_WAYPOINTS};
+use walk::{Heading, Walk};
+
+/// A spline span whose plan speed |dp/du| (about 1 for chord-length
+/// parameters) falls below this somewhere doubles back on itself.
+const MIN_PLAN_SPEED_RATIO: f64 = 0.05;
+
+/// A natural C2 cubic spline through the waypoints, parametrised by the
+/// plan chord length; each coordinate is a cubic per span.
+pub(super) struct Spline {
+    spans: Vec<Span>,
+}
+
+/// One cubic of a spline, with what the walk needs of it side by side.
+struct Span {
+    /// Coefficients [a, b, c, d] of p(u) = a + b u + c u² + d u³, each [x, y, z].
+    coef: [[f64; 3]; 4],
+    /// |dp/du|² in plan as a quartic in u, lowest power first.
+    speed2: [f64; 5],
+    /// The same for dp/du and d²p/du² (and so 6 d = d³p/du³), so that the
+    /// walk multiplies no constants in.
+    d1: [[f64; 3]; 3],
+    d2: [[f64; 3]; 2],
+    /// Parameter length h.
+    width: f64,
+    /// Horizontal arc length.
+    length_m: f64,
+}
+
+impl Spline {
+    pub(super) fn new(route: &RouteId, points: &[[f64; 3]]) -> Result<Spline> {
+        let rid = || route.clone();
+        if points.len() < 2 {
+            return Err(ErrorKind::TooFewWaypoints {
+                route: rid(),
+                count: points.len(),
+            }
+            .into());
+        }
+        if points.len() > MAX_WAYPOINTS {
+            return Err(ErrorKind::TooManyWaypoints {
+                route: rid(),
+                count: points.len(),
+                max: MAX_WAYPOINTS,
+            }
+            .into());
+        }
+        for (index, p) in points.iter().enumerate() {
+            for (axis, &value) in ['x', 'y', 'z'].iter().zip(p) {
+                if !value.is_finite() {
+                    return Err(ErrorKind::NonFiniteWaypoint {
+                        route: rid(),
+                        index,
+                        axis: *axis,
+                        value,
+                    }
+                    .into());
+                }
+                if value.abs() > MAX_COORDINATE_M {
+                    return Err(ErrorKind::WaypointTooFar {
+                        route: rid(),
+                        index,
+                        axis: *axis,
+                        value,
+                        max_m: MAX_COORDINATE_M,
+                    }
+                    .into());
+                }
+            }
+        }
+        let n = points.len() - 1;
+        let mut h = Vec::with_capacity(n);
+        for j in 0..n {
+            let (a, b) = (points[j], points[j + 1]);
+            let d = (b[0] - a[0]).hypot(b[1] - a[1]);
+            let scale = a[0].abs().max(a[1].abs()).max(1.0);
+            if !(d > 1e-9 * scale) {
+                return Err(ErrorKind::DuplicateWaypoint {
+                    route: rid(),
+                    index: j + 1,
+                    prev: j,
+                    x: b[0],
+                    y: b[1],
+                    distance_m: d,
+                }
+                .into());
+            }
+            h.push(d);
+        }
+        // second derivatives m_j with natural ends (m_0 = m_n = 0)
+        let m = tridiagonal::natural_second_derivatives(points, &h);
+        let mut spans = Vec::with_capacity(n);
+        for j in 0..n {
+            let hj = h[j];
+            let mut coef = [[0.0; 3]; 4];
+            for c in 0..3 {
+                let (y0, y1, m0, m1) = (points[j][c], points[j + 1][c], m[j][c], m[j + 1][c]);
+                coef[0][c] = y0;
+                coef[1][c] = (y1 - y0) / hj - hj * (2.0 * m0 + m1) / 6.0;
+                coef[2][c] = m0 / 2.0;
+                coef[3][c] = (m1 - m0) / (6.0 * hj);
+            }
+            spans.push(coef);
+        }
+        // a chord-length spline runs at about unit plan speed; where it nearly stops, the
+        // waypoints double back (a cusp) and arc length, heading and curvature break down
+        for (j, coef) in spans.iter().enumerate() {
+            let ratio = (0..=32)
+                .map(|q| {
+                    let u = h[j] * q as f64 / 32.0;
+                    let d = [
+                        coef[1][0] + u * (2.0 * coef[2][0] + 3.0 * u * coef[3][0]),
+                        coef[1][1] + u * (2.0 * coef[2][1] + 3.0 * u * coef[3][1]),
+                    ];
+                    d[0] * d[0] + d[1] * d[1]
+                })
+                .fold(f64::INFINITY, f64::min)
+                .sqrt();
+            if !(ratio >= MIN_PLAN_SPEED_RATIO) {
+                return Err(ErrorKind::WaypointCusp {
+                    route: rid(),
+                    index: j,
+                    ratio,
+                }
+                .into());
+            }
+        }
+        let spans = spans
+            .iter()
+            .zip(h)
+            .map(|(coef, width)| {
+                let [_, b, c, d] = *coef;
+                let q = speed_squared_quartic(coef);
+                let mut span = Span {
+                    coef: *coef,
+                    speed2: q,
+                    d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
+                    d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
+                    width,
+                    length_m: 0.0,
+                };
+                span.length_m = integrate(|u| span.plan_speed(u), 0.0, width);
+                span
+            })
+            .collect();
+        Ok(Spline { spans })
+    }
+
+    pub(super) fn length_m(&self) -> f64 {
+        self.spans.iter().map(|span| span.length_m).sum()
+    }
+
+    /// Points at ascending arc lengths `s` along the spline; a segment
+    /// middle (not a sample) gets only its curvature.
+    ///
+    /// The samples and the middles are walked to by two walks, each from its
+    /// own previous point a whole step back: two dependency chains, which
+    /// the processor runs side by side, where one through every point would
+    /// be twice as long.
+    pub(super) fn eval(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
+        #[cfg(target_arch = "x86_64")]
+        if arith::fused_available() {
+            // SAFETY: the processor has the features `eval_fused` is compiled for
+            return unsafe { self.eval_fused(s, want, emit) };
+        }
+        self.eval_with::<Plain>(s, want, emit)
+    }
+
+    /// [`Spline::eval`] compiled for AVX2 and FMA, with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn eval_fused(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
+        self.eval_with::<Fused>(s, want, emit)
+    }
+
+    #[inline(always)]
+    fn eval_with<A: Arith>(&self, s: &[f64], want: Want, emit: &mut impl Sink) {
+        let (mut samples, mut middles) = (Walk::<A>::new(self), Walk::<A>::new(self));
+        let mut heading = Heading::default();
+        for (idx, &target) in s.iter().enumerate() {
+            let at = if want.is_sample(idx) {
+                samples.to(target)
+            } else {
+                middles.to(target)
+            };
+            let curvature = at.curvature();
+            if !want.is_sample(idx) {
+                emit.take(Point {
+                    curvature,
+                    left_curvature: curvature,
+                    ..Point::default()
+                });
+                continue;
+            }
+            let p = if want.positions {
+                at.span.point(at.u)
+            } else {
+                [0.0, 0.0, at.span.z_at(at.u)]
+            };
+            emit.take(Point {
+                x: p[0],
+                y: p[1],
+                z: p[2],
+                heading: heading.next([at.d1[0], at.d1[1]], at.inv_speed),
+                curvature,
+                left_curvature: curvature,
+                grade: at.span.dz(at.u) * at.inv_speed,
+            });
+        }
+    }
+
+    /// The summary's columns at the grid points of `at` (as `eval` gives
+    /// them), appended to `t`.
+    pub(super) fn fill_summary(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
+        #[cfg(target_arch = "x86_64")]
+        if arith::fused_available() {
+            // SAFETY: the processor has the features `fill_summary_fused` is compiled for
+            return unsafe { self.fill_summary_fused(at, t, joints) };
+        }
+        self.fill_summary_with::<Plain>(at, t, joints)
+    }
+
+    /// [`Spline::fill_summary`] compiled for AVX2 and FMA, with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn fill_summary_fused(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
+        self.fill_summary_with::<Fused>(at, t, joints)
+    }
+
+    #[inline(always)]
+    fn fill_summary_with<A: Arith>(
+        &self,
+        at: &PartGrid,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
+        // two walks, as in `eval`, stepped side by side: sample i, then the
+        // middle after it (the walks are independent, so the order between
+        // them changes nothing but how well they overlap)
+        let (mut samples, mut middles) = (Walk::<A>::new(self), Walk::<A>::new(self));
+        let mut heading = Heading::default();
+        let (i0, i1) = (at.ks.start.div_ceil(2), at.ks.end.div_ceil(2));
+        let (j0, j1) = (at.ks.start / 2, at.ks.end / 2);
+        let from = grow(&mut t.z_m, i1 - i0);
+        grow(&mut t.heading_rad, i1 - i0);
+        grow(&mut t.limit_curvature_per_m, i1 - i0);
+        let from_mid = grow(&mut t.segment_curvature_per_m, j1 - j0);
+        let (z, h, lim) = (
+            &mut t.z_m[from..],
+            &mut t.heading_rad[from..],
+            &mut t.limit_curvature_per_m[from..],
+        );
+        let mids = &mut t.segment_curvature_per_m[from_mid..];
+        // a part that starts on a middle has it first
+        let lead = usize::from(at.ks.start % 2 == 1 && j1 > j0);
+        if lead == 1 {
+            mids[0] = middles.to(at.local_s(at.ks.start)).curvature();
+        }
+        for m in 0..i1 - i0 {
+            let k = 2 * (i0 + m);
+            let p = samples.to(at.local_s(k));
+            let curvature = p.curvature();
+            z[m] = p.span.z_at(p.u);
+            h[m] = heading.next([p.d1[0], p.d1[1]], p.inv_speed) + at.heading_offset;
+            lim[m] = curvature.abs();
+            if k == at.ks.start
+                && let Some(left) = at.joint_left.map(f64::abs)
+                && left != curvature.abs()
+            {
+                joints.push((k / 2, left));
+            }
+            if let Some(c) = mids.get_mut(m + lead) {
+                *c = middles.to(at.local_s(k + 1)).curvature();
+            }
+        }
+    }
+}
+
+impl Span {
+    fn point(&self, u: f64) -> [f64; 3] {
+        let [a, b, c, d] = &self.coef;
+        std::array::from_fn(|k| a[k] + u * (b[k] + u * (c[k] + u * d[k])))
+    }
+
+    /// dz/du.
+    fn dz(&self, u: f64) -> f64 {
+        let [b, c2, d3] = &self.d1;
+        b[2] + u * (c2[2] + u * d3[2])
+    }
+
+    /// dp/du and d²p/du² in plan only, which is all the walk needs.
+    #[inline(always)]
+    fn plan_derivatives<A: Arith>(&self, u: f64) -> ([f64; 2], [f64; 2]) {
+        let [b, c2, d3] = &self.d1;
+        let [e2, d6] = &self.d2;
+        (
+            std::array::from_fn(|k| A::madd(u, A::madd(u, d3[k], c2[k]), b[k])),
+            std::array::from_fn(|k| A::madd(u, d6[k], e2[k])),
+        )
+    }
+
+    /// |dp/du| in plan, from the span's quartic for |dp/du|².
+    #[inline(always)]
+    fn plan_speed(&self, u: f64) -> f64 {
+        // 0 where rounding leaves it below zero (or NaN)
+        fmax(0.0, self.plan_speed_squared::<Plain>(u)).sqrt()
+    }
+
+    /// |dp/du|² in plan, which rounding may leave a little below zero where
+    /// the speed nearly vanishes.
+    #[inline(always)]
+    fn plan_speed_squared<A: Arith>(&self, u: f64) -> f64 {
+        let q = &self.speed2;
+        // Estrin's scheme: half the dependency depth of Horner's, and this is
+        // on the arc-length solve's critical path
+        let u2 = u * u;
+        A::madd(
+            u2,
+            A::madd(u2, q[4], A::madd(q[3], u, q[2])),
+            A::madd(q[1], u, q[0]),
+        )
+    }
+
+    fn z_at(&self, u: f64) -> f64 {
+        let [a, b, c, d] = &self.coef;
+        a[2] + u * (b[2] + u * (c[2] + u * d[2]))
+    }
+}
+
+/// |p'(u)|² in plan for p(u) = a + b u + c u² + d u³: the quartic
+/// Σ (b + 2 c u + 3 d u²)² over x and y, lowest power first.
+fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
+    let mut q = [0.0; 5];
+    for ((&b, &c), &d) in coef[1][..2].iter().zip(&coef[2][..2]).zip(&coef[3][..2]) {
+        q[0] += b * b;
+        q[1] += 4.0 * b * c;
+        q[2] += 4.0 * c * c + 6.0 * b * d;
+        q[3] += 12.0 * c * d;
+        q[4] += 9.0 * d * d;
+    }
+    q
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{MAX_WAYPOINTS, Route};
+    use approx::assert_relative_eq;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn spline_through_two_points_is_a_straight() {
+        let t = Route::from_waypoints_2d("w", &[[0.0, 0.0], [30.0, 40.0]])
+            .sample(0.1)
+            .unwrap();
+        assert_relative_eq!(t.length_m, 50.0, max_relative = 1e-14);
+        assert!(t.curvature_per_m.iter().all(|k| k.abs() < 1e-12));
+        assert_relative_eq!(t.x_m[250], 15.0, max_relative = 1e-12);
+        assert_relative_eq!(
+            t.heading_rad[0],
+            (40.0f64).atan2(30.0),
+            max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn spline_interpolates_and_samples_at_true_arc_length() {
+        let pts: Vec<[f64; 2]> = vec![
+            [0.0, 0.0],
+            [20.0, 5.0],
+            [40.0, -3.0],
+            [55.0, 10.0],
+            [60.0, 30.0],
+        ];
+        let route = Route::from_waypoints_2d("w", &pts);
+        let t = route.sample(0.05).unwrap();
+        // each sample is step_m of arc length from the previous: check by a fine polyline
+        let fine = route.sample(0.001).unwrap();
+        let poly: f64 = (1..fine.sample_count())
+            .map(|i| (fine.x_m[i] - fine.x_m[i - 1]).hypot(fine.y_m[i] - fine.y_m[i - 1]))
+            .sum();
+        // a polyline at 1 mm under-measures by ~ L κ² h² / 24, far below 1e-6
+        assert_relative_eq!(poly, t.length_m, max_relative = 1e-7);
+        // every waypoint lies on the sampled curve
+        for p in &pts {
+            let d = (0..fine.sample_count())
+                .map(|i| (fine.x_m[i] - p[0]).hypot(fine.y_m[i] - p[1]))
+                .fold(f64::MAX, f64::min);
+            assert!(d < 1e-3, "waypoint {p:?} is {d} m from the curve");
+        }
+    }
+
+    #[test]
+    fn spline_samples_are_evenly_spaced_in_arc_length() {
+        // consecutive samples on a curve of curvature κ are a chord ds (1 - κ² ds² / 24) apart
+        let pts: Vec<[f64; 2]> = vec![
+            [0.0, 0.0],
+            [20.0, 5.0],
+            [40.0, -3.0],
+            [55.0, 10.0],
+            [60.0, 30.0],
+            [45.0, 45.0],
+        ];
+        let t = Route::from_waypoints_2d("w", &pts).sample(0.1).unwrap();
+        let ds = t.step_m;
+        let mut worst = 0.0f64;
+        for i in 1..t.sample_count() {
+            let chord = (t.x_m[i] - t.x_m[i - 1]).hypot(t.y_m[i] - t.y_m[i - 1]);
+            let k = 0.5 * (t.curvature_per_m[i] + t.curvature_per_m[i - 1]);
+            let want = ds * (1.0 - k * k * ds * ds / 24.0);
+            worst = worst.max(((chord - want) / ds).abs());
+        }
+        // 1e-7 of a step is 10 nm: the next terms of the chord series, not misplacement
+        assert!(worst < 1e-7, "worst spacing error {worst}");
+    }
+
+    #[test]
+    fn too_many_waypoints_are_refused_before_any_work() {
+        let points: Vec<[f64; 3]> = (0..=MAX_WAYPOINTS).map(|k| [k as f64, 0.0, 0.0]).collect();
+        let err = Route::from_waypoints("many", points)
+            .sample(1.0)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            err,
+            "route \"many\": 1000001 waypoints given, at most 1000000 are accepted"
+        );
+    }
+
+    #[test]
+    fn waypoints_that_double_back_are_refused_not_hung() {
+        for pts in [
+            vec![[0.0, 0.0], [10.0, 0.0], [5.0, 0.0]],
+            vec![[0.0, 0.0], [10.0, 0.0], [9.999, 0.0], [20.0, 0.0]],
+        ] {
+            let err = Route::from_waypoints_2d("cusp", &pts)
+                .sample(0.1)
+                .unwrap_err();
+            assert!(
+                matches!(err.kind(), ErrorKind::WaypointCusp { index, .. } if index + 1 < pts.len()),
+                "{err}"
+            );
+            assert!(err.to_string().contains("turns back on itself"), "{err}");
+        }
+    }
+
+    #[test]
+    fn spline_arc_length_integration_is_below_1e_minus_6() {
+        // compare the adaptive Gauss-Legendre span lengths with a composite Simpson rule at 200k panels
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [10.0, 30.0, 1.0],
+            [50.0, 20.0, 2.0],
+            [60.0, -40.0, 0.0],
+        ];
+        let spline = Spline::new(&RouteId::from("w"), &pts).unwrap();
+        for j in 0..3 {
+            let h = spline.spans[j].width;
+            let m = 200_000;
+            let dx = h / m as f64;
+            let mut simpson = spline.spans[j].plan_speed(0.0) + spline.spans[j].plan_speed(h);
+            for k in 1..m {
+                simpson +=
+                    if k % 2 == 1 { 4.0 } else { 2.0 } * spline.spans[j].plan_speed(k as f64 * dx);
+            }
+            simpson *= dx / 3.0;
+            assert_relative_eq!(spline.spans[j].length_m, simpson, max_relative = 1e-10);
+        }
+    }
+
+    #[test]
+    fn spline_on_a_circle_has_its_curvature() {
+        let r = 25.0;
+        let pts: Vec<[f64; 2]> = (0..=72)
+            .map(|k| {
+                let a = k as f64 * 2.0 * PI / 72.0;
+                [r * a.sin(), r * (1.0 - a.cos())]
+            })
+            .collect();
+        let t = Route::from_waypoints_2d("o", &pts).sample(0.1).unwrap();
+        assert_relative_eq!(t.length_m, 2.0 * PI * r, max_relative = 1e-4);
+        // away from the natural ends the curvature is 1/R
+        let n = t.sample_count();
+        for i in n / 4..3 * n / 4 {
+            assert_relative_eq!(t.curvature_per_m[i], 1.0 / r, max_relative = 2e-3);
+        }
+        assert_relative_eq!(
+            *t.heading_rad.last().unwrap() - t.heading_rad[0],
+            2.0 * PI,
+            max_relative = 1e-2
+        );
+    }
+
+    #[test]
+    fn spline_with_elevation_has_grade() {
+        let t = Route::from_waypoints("z", vec![[0.0, 0.0, 0.0], [100.0, 0.0, 3.0]])
+            .sample(0.1)
+            .unwrap();
+        assert_relative_eq!(t.grade[300], 0.03, max_relative = 1e-12);
+        assert_relative_eq!(t.length_m, 100.0, max_relative = 1e-14);
+    }
+}

@@ -1,0 +1,591 @@
+//! The walk: points of a spline at given arc lengths, each solved from the
+//! one before it, with heading, curvature and grade there.
+//!
+//! # Arc length
+//!
+//! A span is the cubic p(u) = a + b u + c u² + d u³ on 0 ≤ u ≤ h (h its
+//! plan chord). Its plan speed and arc length from the span's start are
+//!
+//! ```text
+//! σ(u) = |p′(u)|  (x and y only) = √Q(u),   Q(u) = Σ_{x,y} (b + 2c u + 3d u²)²
+//! s(u) = ∫₀ᵘ σ(v) dv
+//! ```
+//!
+//! Q is the quartic `Span::speed2`. The chord-length parameter keeps σ near
+//! 1, and the spline's cusp check keeps it at 0.05 or more on 33 points of
+//! each span. A span's length s(h) is integrated once, adaptively to 1e-13
+//! (`numeric::integrate`); a span starts where the ones before it end.
+//!
+//! A walk meets its targets s* in ascending order: the sampling grid gives
+//! it one every step (the samples and the segment middles have a walk
+//! each). Each point is solved from the last one (u₀, s₀) of the same span,
+//! or from the span's start (0, its start s), taking s₀ as exact:
+//!
+//! ```text
+//! F(u) = s₀ + ∫_{u₀}^{u} σ − s* = 0,    F′ = σ > 0,   F″ = σ′
+//! Newton:  u ← u − F(u) / σ(u)
+//! σ′ = p′·p″ / σ,   σ″ = (|p″|² + p′·p‴ − σ′²) / σ     (from σ² = p′·p′)
+//! ```
+//!
+//! A point's arc-length error is therefore the error of the point before it
+//! in the span plus its own hop's; the errors add along a span and start
+//! again from zero (to the span lengths' 1e-13) at each span. The route's
+//! last point is the last span's end, u = h, without a solve.
+//!
+//! # One Newton step
+//!
+//! From a guess ũ (held to [0, h]), with δ = ũ − u₀ and σ, σ′, σ″ taken at
+//! ũ from p′, p″ and p‴ (not from Q, whose terms cancel where σ dips), the
+//! step and the point are
+//!
+//! ```text
+//! t  = (s₀ − s* + G₃) / σ(ũ),   u₁ = ũ − t
+//! ```
+//!
+//! with G₃ the hop integral below. By Taylor's theorem with F(ũ) exact,
+//! F(u₁) = F(ũ) − σ(ũ) t + ½ σ′(ξ) t² = ½ σ′(ξ) t², ξ between u₁ and ũ, so
+//! the step is accepted where
+//!
+//! ```text
+//! ½ (2 |σ′(ũ)| + 10⁻³) t² ≤ 10⁻¹² m    and   0 ≤ u₁ ≤ h
+//! ```
+//!
+//! (doubling σ′ and adding 10⁻³ allow for σ′(ξ) ≠ σ′(ũ): an estimate, not a
+//! bound). A negative Q or a zero σ from rounding gives a NaN or infinite
+//! t, which fails the test. This test covers the step's own residual, not
+//! the error of G₃.
+//!
+//! # The hop integral
+//!
+//! ```text
+//! G₃ = δ·5/18 · [σ(u₀ + δ(1 − √(3/5))/2) + σ(u₀ + δ(1 + √(3/5))/2)] + δ·4/9 · σ(u₀ + δ/2)
+//! ```
+//!
+//! is 3-point Gauss–Legendre on [u₀, ũ], σ here √Q. The n-point rule on
+//! [a, b] has the error
+//!
+//! ```text
+//! E_n = (b − a)^{2n+1} (n!)⁴ / ((2n + 1) ((2n)!)³) · f^{(2n)}(ξ),   a < ξ < b
+//! E_3 = (b − a)⁷ · 6⁴ / (7 · 720³) · f⁽⁶⁾(ξ) = (b − a)⁷ / 2016000 · f⁽⁶⁾(ξ)
+//! ```
+//!
+//! so it is exact where σ is a polynomial of degree 5 or less. σ = √Q is
+//! not: for σ varying by Δσ over a length ℓ, σ⁽⁶⁾ ~ 6! Δσ / ℓ⁶ and
+//! E_3 ~ δ (δ/ℓ)⁶ Δσ / 2800. On a gentle span and a grid hop (δ ≪ ℓ, the
+//! span's own scale) that is far below a picometre; where the plan speed
+//! dips on a sharp turn, ℓ is the dip's width, and the error grows as the
+//! sixth power of the hop over it. Nothing checks E_3. The reference test
+//! (`reference.rs`) measures the sum: within 1e-9 m (2e-10 m seen) where
+//! the waypoints are 20 to 100 steps apart and turn by up to 1 rad; with
+//! turns of up to 150° it reaches 0.2 mm (and 1 mrad in heading) at steps
+//! of 0.05–0.15 m, 10 µm with the waypoints 100 to 400 steps apart.
+//!
+//! # 1/σ at the point
+//!
+//! The step leaves 1/σ(u₁) from the guess's own 1/σ(ũ), without a root or
+//! a division. With a = σ′/σ and β = σ″/(2σ), γ = σ‴/(6σ) at ũ,
+//!
+//! ```text
+//! σ(ũ − t) = σ (1 − a t + β t² − γ t³ + …)
+//! 1/σ(ũ − t) = (1/σ) (1 + a t + (a² − β) t² + (a³ − 2aβ + γ) t³ + O(t⁴))
+//! ```
+//!
+//! The walk keeps the first three terms, 1/σ(u₁) ≈ (1/σ)(1 + t (a + t b)),
+//! b = a² − σ″/(2σ); the relative error left is
+//! (a³ − a σ″/σ + σ‴/(6σ)) t³ + O(t⁴). The acceptance test keeps
+//! |t| ≤ √(2·10⁻¹² / 10⁻³) ≈ 4.5·10⁻⁵, so t³ < 10⁻¹³; after the guess below
+//! t is the guess's error, and the 1/σ error is at rounding level. This
+//! 1/σ gives the curvature (p′ × p″)/σ³, the grade (dz/du)/σ, d²s/du² =
+//! p′·p″/σ for the next guess, and the heading's turn.
+//!
+//! # The guess
+//!
+//! The walk keeps the parameters of its last three points in the span,
+//! u_k, u_{k−1}, u_{k−2}. On the grid the targets are equally spaced, H
+//! apart; the parabola through the three points (s, u) gives at the next
+//! target s_k + H
+//!
+//! ```text
+//! ũ = 3 u_k − 3 u_{k−1} + u_{k−2}      (u_k + ∇u_k + ∇²u_k)
+//! u(s_k + H) − ũ = ∇³u_{k+1} = H³ u‴(ζ),   u′ = 1/σ, u″ = −σ′/σ³, u‴ = (3σ′² − σσ″)/σ⁵
+//! ```
+//!
+//! That makes |t| ≈ H³ |u‴| and leaves ½ σ′ t² ≈ ½ σ′ H⁶ u‴² after the one
+//! Newton step: with H = 0.1 m and σ′, u‴ of 10⁻² (per metre, per metre²)
+//! that is 5·10⁻¹³ m. One step suffices, and the acceptance test confirms
+//! it. The guess is taken once the span has three points and the hop is at
+//! most 0.5 m; unequal spacing gives a poorer guess, which the test
+//! catches.
+//!
+//! # The fallback
+//!
+//! At a span's first points, on a failed test, and on hops above 0.5 m, the
+//! guess is the second-order inverse of s(u₀ + Δ) ≈ s₀ + σ Δ + ½ σ′ Δ² at
+//! u₀: with the hop η = s* − s₀, Δ ≈ (η/σ)(1 − ½ σ′ (η/σ) / σ). On hops up
+//! to 0.5 m one Newton step as above follows (in plain arithmetic); where
+//! its test fails, or on longer hops, up to eight Newton steps with σ = √Q,
+//! the hop integral by G₃ (hops up to 1 m) or by the adaptive rule
+//! (longer), each step held to the span, until
+//! ½ max(|σ′(u₀)|, 1) t² ≤ 10⁻¹² m.
+//!
+//! # Heading
+//!
+//! The first point's heading is atan2(p′_y, p′_x); each next one adds the
+//! turn θ from the last tangent a to this one b, sin θ = (a × b)/(|a| |b|)
+//! with 1/(|a| |b|) the product of the two points' 1/σ. Where a·b > 0 and
+//! |sin θ| ≤ 0.03,
+//!
+//! ```text
+//! θ = asin x = x + x³/6 + 3x⁵/40 + 5x⁷/112 + 35x⁹/1152 + 63x¹¹/2816,   x = sin θ
+//! ```
+//!
+//! whose first term left out, 231 x¹³/13312, is below 231/13312 · 0.03¹² |x|
+//! ≈ 9·10⁻²¹ |x|; elsewhere θ = atan2(a × b, a·b).
+
+use super::{Span, Spline};
+use crate::arith::{Arith, Plain, fmax};
+use crate::numeric::{GL3_X, gl3, integral_signed, within};
+
+impl Span {
+    /// One Newton step on the arc length from `guess`, for a short hop from
+    /// (`u_ref`, `s_ref`) to `target`: `None` if its estimated error is above
+    /// a picometre. After an exact Newton step the error is about ½ σ' du²
+    /// (σ = ds/du); σ' is taken at the guess, doubled, plus 1e-3 for its
+    /// change over the step (an estimate, not a bound: where σ' ≈ 0 and σ''
+    /// is large the rest, ~σ'' du³ / 6, is a few picometres at most). The
+    /// slope at the guess is its own root, taken beside the integral's, so
+    /// the step waits for one root, not two and a division.
+    ///
+    /// Consecutive points of a walk wait on each other, so the work from the
+    /// guess to the step is ordered for a short chain: the rule's nodes and
+    /// weights are scaled from the hop, whatever does not need the guess is
+    /// formed beside it, and the roots take no guard (a negative |dp/du|²
+    /// or a zero speed give a NaN or infinite step, which fails the check).
+    #[inline(always)]
+    fn newton_step<A: Arith>(
+        &self,
+        (u_ref, s_ref): (f64, f64),
+        target: f64,
+        guess: f64,
+    ) -> Option<(f64, f64)> {
+        let width = self.width;
+        let uu = within(guess, width);
+        let speed = |u: f64| self.plan_speed_squared::<A>(u).sqrt();
+        // the slope and its derivatives at the guess from p' and p'' (sums of
+        // squares and products), not from the speed quartic, whose terms
+        // cancel where the plan speed dips on a sharp turn
+        let (g1, g2) = self.plan_derivatives::<A>(uu);
+        let g3 = self.d2[1]; // p''' = 6 d
+        let dot = |a: [f64; 2], b: [f64; 2]| A::madd(a[0], b[0], a[1] * b[1]);
+        let inv_slope = 1.0 / dot(g1, g1).sqrt();
+        // 3-point Gauss–Legendre over [u_ref, uu], as gl3 but in the hop d
+        let (d, behind) = (uu - u_ref, s_ref - target);
+        let (side, middle) = (0.5 * (1.0 - GL3_X), 0.5);
+        let ends = speed(A::madd(side, d, u_ref)) + speed(A::madd(-side, d, uu));
+        let arc = A::madd(
+            d * (5.0 / 18.0),
+            ends,
+            (d * (4.0 / 9.0)) * speed(A::madd(middle, d, u_ref)),
+        );
+        let step = (behind + arc) * inv_slope;
+        // σ' = p'·p'' / σ, doubled, for the error estimate
+        let sigma1 = dot(g1, g2) * inv_slope;
+        let bound = 2.0 * sigma1.abs() + 1e-3;
+        // a root beyond the span's ends is left to the fallback, which
+        // takes the slope at the clamped point itself
+        let u = uu - step;
+        if !(0.5 * bound * step * step <= 1e-12 && u >= 0.0 && u <= width) {
+            return None;
+        }
+        // 1/σ at u = uu - step without a root or a division, to second order
+        // in the step: 1/σ(uu) (1 + a step + b step²), a = σ'/σ,
+        // b = (σ'/σ)² - σ''/(2σ), σ'' = (|p''|² + p'·p''' - σ'²) / σ; what is
+        // left is ~step³
+        let sigma2 = (dot(g2, g2) + dot(g1, [g3[0], g3[1]]) - sigma1 * sigma1) * inv_slope;
+        let a1 = sigma1 * inv_slope;
+        let b1 = a1 * a1 - 0.5 * sigma2 * inv_slope;
+        let inv_speed = inv_slope * (1.0 + step * (a1 + step * b1));
+        Some((u, inv_speed))
+    }
+
+    /// The parameter in this span at arc length `target`, from a known point
+    /// (`u_ref`, `s_ref`) of the span a little before it: Newton on the arc
+    /// length from a second-order guess. Hops up to 1 m (the sampling
+    /// grid's) integrate with 3-point Gauss–Legendre, whose error (see the
+    /// module doc) is far below a picometre where σ is smooth on the hop's
+    /// scale; longer ones with the adaptive rule.
+    fn solve_arc_length(&self, u_ref: f64, s_ref: f64, target: f64, slope: Option<Slope>) -> f64 {
+        let width = self.width;
+        let hop = target - s_ref;
+        let Slope { inv_speed, accel } = slope.unwrap_or_else(|| {
+            let (d1, d2) = self.plan_derivatives::<Plain>(u_ref);
+            Slope::at(d1, d2)
+        });
+        // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
+        let first = hop * inv_speed;
+        let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
+        if hop.abs() <= 0.5
+            && let Some((u, _)) = self.newton_step::<Plain>((u_ref, s_ref), target, uu)
+        {
+            return u;
+        }
+        let short = hop.abs() <= 1.0;
+        for _ in 0..8 {
+            let arc = if short {
+                gl3(|x| self.plan_speed(x), u_ref, uu)
+            } else {
+                integral_signed(|x| self.plan_speed(x), u_ref, uu)
+            };
+            let step = (s_ref + arc - target) / self.plan_speed(uu).max(1e-300);
+            uu = (uu - step).clamp(0.0, width);
+            // Newton converges quadratically: after a step du the arc-length error
+            // is about |accel| du² / 2; stop once that is below a picometre
+            if 0.5 * accel.abs().max(1.0) * step * step <= 1e-12 {
+                break;
+            }
+        }
+        uu
+    }
+}
+
+/// The reciprocal of ds/du, and d²s/du², at a point of a span.
+#[derive(Clone, Copy)]
+struct Slope {
+    inv_speed: f64,
+    accel: f64,
+}
+
+impl Slope {
+    #[inline(always)]
+    fn at(d1: [f64; 2], d2: [f64; 2]) -> Slope {
+        let speed = fmax(1e-300, (d1[0] * d1[0] + d1[1] * d1[1]).sqrt());
+        Slope::with(d1, d2, 1.0 / speed)
+    }
+
+    /// With 1/σ already known.
+    #[inline(always)]
+    fn with(d1: [f64; 2], d2: [f64; 2], inv_speed: f64) -> Slope {
+        Slope {
+            inv_speed,
+            accel: (d1[0] * d2[0] + d1[1] * d2[1]) * inv_speed,
+        }
+    }
+}
+
+/// A solved point of the spline: span, parameter and derivatives there.
+pub(super) struct SplinePoint<'a> {
+    pub(super) span: &'a Span,
+    /// The span's index.
+    #[cfg(test)]
+    pub(super) j: usize,
+    pub(super) u: f64,
+    /// dp/du and d²p/du² in plan.
+    pub(super) d1: [f64; 2],
+    pub(super) d2: [f64; 2],
+    /// 1 / |dp/du| in plan (1/σ).
+    pub(super) inv_speed: f64,
+}
+
+impl SplinePoint<'_> {
+    /// Signed plan curvature (d1 × d2) / |d1|³.
+    #[inline(always)]
+    pub(super) fn curvature(&self) -> f64 {
+        let inv = self.inv_speed;
+        (self.d1[0] * self.d2[1] - self.d1[1] * self.d2[0]) * (inv * inv * inv)
+    }
+}
+
+/// Walks a spline to ascending arc lengths, each from the point before.
+pub(super) struct Walk<'a, A: Arith> {
+    arith: std::marker::PhantomData<A>,
+    spline: &'a Spline,
+    length_m: f64,
+    /// The span walked on, its index, and where it starts and ends.
+    span: &'a Span,
+    j: usize,
+    span_start: f64,
+    span_end: f64,
+    u: f64,
+    s_at_u: f64,
+    /// At `u`, once known there.
+    slope: Option<Slope>,
+    /// The last points solved in this span, newest first, and how many.
+    solved: [f64; 3],
+    count: usize,
+}
+
+impl<'a, A: Arith> Walk<'a, A> {
+    /// A walk from the spline's start.
+    #[inline(always)]
+    pub(super) fn new(spline: &'a Spline) -> Walk<'a, A> {
+        let span = &spline.spans[0];
+        Walk {
+            arith: std::marker::PhantomData,
+            spline,
+            length_m: spline.length_m(),
+            span,
+            j: 0,
+            span_start: 0.0,
+            span_end: span.length_m,
+            u: 0.0,
+            s_at_u: 0.0,
+            slope: None,
+            solved: [0.0; 3],
+            count: 0,
+        }
+    }
+
+    /// The point at arc length `target`, at or after the last one's.
+    #[inline(always)]
+    pub(super) fn to(&mut self, target: f64) -> SplinePoint<'a> {
+        if self.span_end <= target {
+            self.advance(target);
+        }
+        let span = self.span;
+        let mut known_inv = None;
+        self.u = if target >= self.length_m {
+            span.width
+        } else {
+            // on the grid's even hops, the parabola through the last three points
+            // guesses to ~h³ |d³u/ds³|, and one Newton step lands well below a picometre
+            let [a, b, c] = self.solved;
+            let guessed = if self.count == 3 && target - self.s_at_u <= 0.5 {
+                span.newton_step::<A>((self.u, self.s_at_u), target, A::madd(3.0, a, c - 3.0 * b))
+            } else {
+                None
+            };
+            match guessed {
+                Some((u, inv)) => {
+                    known_inv = Some(inv);
+                    u
+                }
+                None => span.solve_arc_length(self.u, self.s_at_u, target, self.slope),
+            }
+        };
+        self.solved = [self.u, self.solved[0], self.solved[1]];
+        self.count = (self.count + 1).min(3);
+        self.s_at_u = target;
+        let (d1, d2) = span.plan_derivatives::<A>(self.u);
+        // 1/σ from the Newton step where it took one: a root and a division
+        // at the end of every point would hold the processor's window up
+        let slope = match known_inv {
+            Some(inv) => Slope::with(d1, d2, inv),
+            None => Slope::at(d1, d2),
+        };
+        self.slope = Some(slope);
+        SplinePoint {
+            span,
+            #[cfg(test)]
+            j: self.j,
+            u: self.u,
+            d1,
+            d2,
+            inv_speed: slope.inv_speed,
+        }
+    }
+
+    /// On to the span that holds `target` (or the last).
+    #[cold]
+    fn advance(&mut self, target: f64) {
+        let last = self.spline.spans.len() - 1;
+        while self.j < last && self.span_end <= target {
+            self.j += 1;
+            self.span = &self.spline.spans[self.j];
+            self.span_start = self.span_end;
+            self.span_end = self.span_start + self.span.length_m;
+            self.u = 0.0;
+            self.s_at_u = self.span_start;
+            self.slope = None;
+            self.count = 0;
+        }
+    }
+}
+
+/// A continuous heading from tangents met in order: the first by atan2, each
+/// next one by the turn from the one before, which on the sampling grid is
+/// a small angle and needs no atan2.
+#[derive(Default)]
+pub(super) struct Heading {
+    last: Option<(f64, [f64; 2], f64)>,
+}
+
+impl Heading {
+    /// The heading of tangent `d`, whose length is 1 / `inv_length`.
+    #[inline(always)]
+    pub(super) fn next(&mut self, d: [f64; 2], inv_length: f64) -> f64 {
+        let heading = match self.last {
+            None => d[1].atan2(d[0]),
+            Some((h, p, inv_p)) => h + turn_angle(p, d, inv_p * inv_length),
+        };
+        self.last = Some((heading, d, inv_length));
+        heading
+    }
+}
+
+/// The signed angle from direction `a` to direction `b`, in (-π, π], where
+/// `inv_lengths` is 1 / (|a| |b|): for a small turn, asin of the sine by
+/// its series (the tangent cross / dot would take a division, whose wait
+/// at the end of every sample would hold the processor up).
+#[inline(always)]
+fn turn_angle(a: [f64; 2], b: [f64; 2], inv_lengths: f64) -> f64 {
+    let cross = a[0] * b[1] - a[1] * b[0];
+    let dot = a[0] * b[0] + a[1] * b[1];
+    let sin = cross * inv_lengths;
+    if dot > 0.0 && sin.abs() <= 0.03 {
+        // the first term left out, 231/13312 x¹³, is below 1e-20 |x|
+        let x2 = sin * sin;
+        sin * (1.0
+            + x2 * (1.0 / 6.0
+                + x2 * (3.0 / 40.0
+                    + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))))
+    } else {
+        cross.atan2(dot)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arith::Fused;
+    use crate::error::RouteId;
+    use crate::geometry::Geometry;
+    use crate::numeric::{integrate, unwrap_angle};
+
+    /// A walk of either arithmetic (fused outside an FMA-compiled function
+    /// is the C library's `fma`: slow, and rounded the same).
+    enum Walks<'a> {
+        Plain(Walk<'a, Plain>),
+        Fused(Walk<'a, Fused>),
+    }
+
+    impl<'a> Walks<'a> {
+        fn new(spline: &'a Spline, fused: bool) -> Walks<'a> {
+            if fused {
+                Walks::Fused(Walk::new(spline))
+            } else {
+                Walks::Plain(Walk::new(spline))
+            }
+        }
+
+        fn to(&mut self, target: f64) -> SplinePoint<'a> {
+            match self {
+                Walks::Plain(w) => w.to(target),
+                Walks::Fused(w) => w.to(target),
+            }
+        }
+    }
+
+    /// The walk's 1/σ (from its Newton step's series, or a root where it
+    /// falls back) and its headings (summed small turns) against the direct
+    /// formulas at the same points: 1/|dp/du| and atan2 of the tangent. On
+    /// synthesized routes, and on three-point splines that turn back by
+    /// 150–178°, where the plan speed dips: there a slope taken from the
+    /// speed quartic would lose up to 1e-13 to cancellation (1.4e-14 on
+    /// these, above this test's bound), where one from p' loses 1.6e-15.
+    #[test]
+    fn walked_slopes_and_headings_are_the_direct_ones() {
+        let routes = crate::synth::routes(
+            12,
+            22,
+            &crate::synth::SynthOptions {
+                min_length_m: 50.0,
+                max_length_m: 400.0,
+                waypoint_share: 1.0,
+            },
+        );
+        let mut splines: Vec<Vec<[f64; 3]>> = routes
+            .iter()
+            .map(|r| match &r.geometry {
+                Geometry::Waypoints(points) => points.clone(),
+                _ => panic!("waypoints asked for"),
+            })
+            .collect();
+        let mut rng = crate::synth::Rng::new(3);
+        while splines.len() < 12 + 200 {
+            let (a, b) = (rng.uniform(0.5, 30.0), rng.uniform(0.5, 30.0));
+            let turn = rng.uniform(2.6, 3.1);
+            let points = vec![
+                [0.0, 0.0, 0.0],
+                [a, 0.0, 0.0],
+                [a + b * turn.cos(), b * turn.sin(), 1.0],
+            ];
+            if Spline::new(&RouteId::from("sharp"), &points).is_ok() {
+                splines.push(points);
+            }
+        }
+        let (mut worst_inv, mut worst_heading) = (0.0f64, 0.0f64);
+        for (points, fused) in splines.iter().flat_map(|p| [(p, false), (p, true)]) {
+            let spline = Spline::new(&RouteId::from("w"), points).unwrap();
+            for hop in [0.01, 0.05, 0.1, 0.3] {
+                let mut walk = Walks::new(&spline, fused);
+                let mut heading = Heading::default();
+                let mut direct_last: Option<f64> = None;
+                let n = (spline.length_m() / hop) as usize;
+                for k in 0..n {
+                    let p = walk.to(k as f64 * hop);
+                    let speed = p.d1[0].hypot(p.d1[1]);
+                    worst_inv = worst_inv.max((p.inv_speed * speed - 1.0).abs());
+                    let walked = heading.next([p.d1[0], p.d1[1]], p.inv_speed);
+                    let raw = p.d1[1].atan2(p.d1[0]);
+                    let direct = direct_last.map_or(raw, |last| unwrap_angle(last, raw));
+                    direct_last = Some(direct);
+                    worst_heading = worst_heading.max((walked - direct).abs());
+                }
+            }
+        }
+        assert!(worst_inv < 1e-14, "worst relative 1/σ error {worst_inv:e}");
+        assert!(
+            worst_heading < 1e-12,
+            "worst heading error {worst_heading:e} rad"
+        );
+    }
+
+    /// The walk's points lie at their arc lengths: from each span's start,
+    /// the adaptive integrals over the hops between the solved parameters add
+    /// up to every target within 1e-11 m. On the grid's hops (the samples'
+    /// and the middles' walks at 0.1 m, and 0.05 m) that is the parabola's
+    /// guess and one Newton step; on a span's first hops, the Taylor guess; on
+    /// 0.3 m hops, the same within the Newton check. Tight and gentle
+    /// synthesized routes.
+    #[test]
+    fn spline_walk_lands_at_true_arc_length() {
+        let routes = crate::synth::routes(
+            12,
+            21,
+            &crate::synth::SynthOptions {
+                min_length_m: 50.0,
+                max_length_m: 400.0,
+                waypoint_share: 1.0,
+            },
+        );
+        let mut worst = 0.0f64;
+        for (route, fused) in routes.iter().flat_map(|r| [(r, false), (r, true)]) {
+            let Geometry::Waypoints(points) = &route.geometry else {
+                panic!("waypoints asked for")
+            };
+            let spline = Spline::new(&RouteId::from("w"), points).unwrap();
+            for (hop, offset) in [(0.1, 0.0), (0.1, 0.05), (0.05, 0.0), (0.3, 0.0)] {
+                let mut walk = Walks::new(&spline, fused);
+                let n = ((spline.length_m() - offset) / hop) as usize;
+                // the true arc length at the last solved point, and where it is
+                let (mut span, mut u_last, mut s_true) = (0, 0.0, 0.0);
+                for k in 0..n {
+                    let target = offset + k as f64 * hop;
+                    let p = walk.to(target);
+                    while span < p.j {
+                        let rest = integrate(
+                            |x| spline.spans[span].plan_speed(x),
+                            u_last,
+                            spline.spans[span].width,
+                        );
+                        (s_true, span, u_last) = (s_true + rest, span + 1, 0.0);
+                    }
+                    s_true += integrate(|x| spline.spans[span].plan_speed(x), u_last, p.u);
+                    u_last = p.u;
+                    worst = worst.max((s_true - target).abs());
+                }
+            }
+        }
+        assert!(worst < 1e-11, "worst arc-length error {worst:e} m");
+    }
+}

@@ -1,0 +1,473 @@
+//! The JSON input: settings and routes, as the CLI and the Python
+//! `evaluate_file` read them.
+//!
+//! ```json
+//! {
+//!   "vehicle": "eco-mobility",            // or {"mass_kg": 1400, ...}: overrides the preset
+//!   "loss_map": "eco-mobility",           // or a CSV path, relative to the JSON file
+//!   "limits": {"max_speed_mps": 10},
+//!   "headwind_mps": 0.0,
+//!   "step_m": 0.1,
+//!   "routes": [
+//!     {"id": "a", "waypoints": [[0, 0], [50, 10], [120, 0]]},
+//!     {"id": "b", "elements": [{"type": "line", "length_m": 20},
+//!                              {"type": "arc", "length_m": 15, "radius_m": 10, "direction": "left"}],
+//!      "max_speed_mps": 8}
+//!   ]
+//! }
+//! ```
+//!
+//! Every key is optional except `routes`; `description` is free text for people. Unknown keys are errors, so a typo
+//! never falls back to a default. Each route is read on its own: a bad route
+//! gives an error for that route (with its id and index) and the others
+//! still run.
+//!
+//! An element's keys are those of its `"type"` ([`ElementSpec`]): `line`
+//! has `length_m`; `arc` `length_m`, `radius_m` and `direction` (`"left"` or
+//! `"right"`); `clothoid` `length_m`, `start_radius_m` and/or `end_radius_m`
+//! (`null` or absent is straight) and `direction`; each an optional
+//! `grade_permille` (0). A key of another type is an error unless `null`.
+//!
+//! A network (`"nodes"`, `"links"`, `"stations"`, `"station_pairs"`) is
+//! read by [`crate::network`]. JSON Lines input (one route object per line,
+//! settings from a config) is read a chunk at a time by [`LineRoutes`].
+
+mod jsonl;
+mod spec;
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::Settings;
+use crate::error::{Error, ErrorKind, IoCause, Result};
+use crate::geometry::Route;
+
+pub use jsonl::{LineRoutes, MAX_LINE_BYTES};
+pub(crate) use spec::geometry_of;
+pub use spec::{
+    ElementSpec, InputSpec, LinkSpec, NodeSpec, RouteSpec, SettingsSpec, StartSpec, StationPairs,
+    StationSpec, VehicleSpec,
+};
+
+use jsonl::{pair_route, parse_route};
+
+/// A parsed input: settings, and each route or the error that keeps it from running.
+#[derive(Debug, Clone)]
+pub struct Input {
+    pub settings: Settings,
+    pub routes: Vec<std::result::Result<Route, (String, Error)>>,
+}
+
+impl Input {
+    /// Reads a JSON input file, or JSON Lines (one route object per line) if
+    /// its name ends in `.jsonl` or `.ndjson`; `config` holds settings (and a
+    /// network) as a JSON file without routes. Keys in the input override the
+    /// config's. Paths in either are relative to the file they are in.
+    pub fn from_path(path: impl AsRef<Path>, config: Option<&Path>) -> Result<Input> {
+        let path = path.as_ref();
+        let base = |p: &Path| {
+            p.parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from("."))
+        };
+        let (spec, base_dir) = match config {
+            Some(cfg) => read_config(cfg)?,
+            None => (InputSpec::default(), base(path)),
+        };
+        let name = path.display().to_string();
+        if is_json_lines(path) {
+            let mut lines = LineRoutes::from_spec(path, spec, &base_dir)?;
+            let mut routes = Vec::new();
+            loop {
+                let chunk = lines.next_chunk(65_536)?;
+                if chunk.is_empty() {
+                    break;
+                }
+                routes.extend(chunk);
+            }
+            return Ok(Input {
+                settings: lines.settings,
+                routes,
+            });
+        }
+        let text = read_text(path)?;
+        let own = parse_spec(&text, &name)?;
+        let own_has_map = own.loss_map.is_some();
+        let merged = merge(spec, own);
+        Input::from_spec(
+            merged,
+            &name,
+            &if own_has_map || config.is_none() {
+                base(path)
+            } else {
+                base_dir
+            },
+        )
+    }
+
+    /// Parses JSON text; `source_name` names it in errors.
+    pub fn from_json_str(text: &str, source_name: &str, base_dir: &Path) -> Result<Input> {
+        Input::from_spec(parse_spec(text, source_name)?, source_name, base_dir)
+    }
+
+    /// Builds settings, the network and the routes from a parsed input.
+    pub fn from_spec(spec: InputSpec, source_name: &str, base_dir: &Path) -> Result<Input> {
+        if spec.routes.is_none() && spec.links.is_none() {
+            return Err(ErrorKind::NoRoutes {
+                source_name: source_name.to_owned(),
+            }
+            .into());
+        }
+        let settings = spec.settings().resolve(base_dir)?;
+        let network = spec.network()?;
+        // on the current rayon pool: a big batch's routes parse side by side
+        use rayon::prelude::*;
+        let parsed: Vec<_> = spec
+            .routes
+            .unwrap_or_default()
+            .par_iter()
+            .enumerate()
+            .map(|(index, raw)| {
+                // the text is valid JSON, but only here does its nesting meet
+                // serde_json's recursion limit: that refuses the whole input,
+                // as a parse of the whole file at once did
+                serde_json::from_str::<Value>(raw.get())
+                    .map(|value| parse_route(value, index, network.as_ref()))
+                    .map_err(|e| (index, e))
+            })
+            .collect();
+        let mut routes = Vec::with_capacity(parsed.len());
+        for route in parsed {
+            match route {
+                Ok(route) => routes.push(route),
+                Err((index, e)) => {
+                    let (line, column, message) = split_json_error(&e);
+                    return Err(ErrorKind::InvalidRouteText {
+                        source_name: source_name.to_owned(),
+                        index,
+                        line,
+                        column,
+                        message,
+                    }
+                    .into());
+                }
+            }
+        }
+        if let (Some(net), Some(pairs)) = (&network, &spec.station_pairs) {
+            for (a, b) in net.pairs(pairs)? {
+                let index = routes.len();
+                routes.push(pair_route(net, &a, &b, index));
+            }
+        }
+        Ok(Input { settings, routes })
+    }
+}
+
+/// The largest JSON (not JSON Lines) input read, bytes: it is read whole,
+/// and its routes, parsed, take a few times its size (a 17 MB batch of
+/// 10,000 routes peaks at 59 MB).
+pub const MAX_JSON_BYTES: u64 = 256_000_000;
+
+/// Whether a path names JSON Lines input (one route object per line): `.jsonl` or `.ndjson`.
+pub fn is_json_lines(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e == "jsonl" || e == "ndjson")
+}
+
+/// A config file: settings and a network, no routes, and the folder its paths are relative to.
+fn read_config(cfg: &Path) -> Result<(InputSpec, PathBuf)> {
+    let spec = parse_spec(&read_text(cfg)?, &cfg.display().to_string())?;
+    if spec.routes.is_some() {
+        return Err(ErrorKind::RoutesInConfig {
+            path: cfg.to_owned(),
+        }
+        .into());
+    }
+    let base = cfg
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
+    Ok((spec, base))
+}
+
+/// A JSON input file's text.
+fn read_text(path: &Path) -> Result<String> {
+    let io = |cause: IoCause| {
+        Error::from(ErrorKind::Io {
+            path: path.to_owned(),
+            cause,
+        })
+    };
+    let meta = std::fs::metadata(path).map_err(|e| io(e.into()))?;
+    if meta.is_dir() {
+        return Err(io(IoCause::IsDirectory));
+    }
+    if meta.len() > MAX_JSON_BYTES {
+        return Err(io(IoCause::JsonTooLarge {
+            bytes: meta.len(),
+            max_bytes: MAX_JSON_BYTES,
+        }));
+    }
+    std::fs::read_to_string(path).map_err(|e| io(e.into()))
+}
+
+fn parse_spec(text: &str, source_name: &str) -> Result<InputSpec> {
+    let source_name = source_name.to_owned();
+    if text.trim().is_empty() {
+        return Err(ErrorKind::EmptyInput { source_name }.into());
+    }
+    if !text.trim_start().starts_with('{') {
+        return Err(ErrorKind::InputNotObject { source_name }.into());
+    }
+    serde_json::from_str(text).map_err(|e| {
+        let (line, column, message) = split_json_error(&e);
+        ErrorKind::InvalidJson {
+            source_name,
+            line,
+            column,
+            message,
+        }
+        .into()
+    })
+}
+
+/// serde_json's error as its line, column (0, 0 when it has no position)
+/// and message without the position it ends with.
+fn split_json_error(e: &serde_json::Error) -> (usize, usize, String) {
+    let text = e.to_string();
+    let at = format!(" at line {} column {}", e.line(), e.column());
+    match text.strip_suffix(&at) {
+        Some(message) if e.line() > 0 => (e.line(), e.column(), message.to_owned()),
+        _ => (0, 0, text),
+    }
+}
+
+/// `over`'s keys replace `base`'s.
+fn merge(base: InputSpec, over: InputSpec) -> InputSpec {
+    InputSpec {
+        description: over.description.or(base.description),
+        vehicle: over.vehicle.or(base.vehicle),
+        loss_map: over.loss_map.or(base.loss_map),
+        limits: over.limits.or(base.limits),
+        headwind_mps: over.headwind_mps.or(base.headwind_mps),
+        step_m: over.step_m.or(base.step_m),
+        routes: over.routes.or(base.routes),
+        nodes: over.nodes.or(base.nodes),
+        links: over.links.or(base.links),
+        stations: over.stations.or(base.stations),
+        station_pairs: over.station_pairs.or(base.station_pairs),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Direction, Element, Geometry};
+
+    fn parse(text: &str) -> Result<Input> {
+        Input::from_json_str(text, "test.json", Path::new("."))
+    }
+
+    #[test]
+    fn routes_of_both_kinds_and_settings() {
+        let input = parse(
+            r#"{"vehicle": {"mass_kg": 1500}, "limits": {"max_speed_mps": 8}, "step_m": 0.2, "headwind_mps": 2,
+                "routes": [{"id": "a", "waypoints": [[0, 0], [10, 0], [20, 5]]},
+                           {"id": "b", "elements": [{"type": "line", "length_m": 10},
+                             {"type": "clothoid", "length_m": 5, "end_radius_m": 20, "direction": "right", "grade_permille": 5}],
+                            "max_speed_mps": 6}]}"#,
+        )
+        .unwrap();
+        assert_eq!(input.settings.vehicle.mass_kg, 1500.0);
+        assert_eq!(input.settings.vehicle.drag_coefficient, 0.37);
+        assert_eq!(input.settings.limits.max_speed_mps, 8.0);
+        assert_eq!(input.settings.limits.max_lateral_accel_mps2, 1.5);
+        assert_eq!(input.settings.step_m, 0.2);
+        let b = input.routes[1].as_ref().unwrap();
+        assert_eq!(b.max_speed_mps, Some(6.0));
+        let Geometry::Elements { elements, .. } = &b.geometry else {
+            panic!()
+        };
+        assert_eq!(
+            elements[1],
+            Element::clothoid(5.0, None, Some(20.0), Direction::Right).with_grade_permille(5.0)
+        );
+    }
+
+    #[test]
+    fn a_bad_route_does_not_spoil_the_others() {
+        let input = parse(
+            r#"{"routes": [{"id": "ok", "waypoints": [[0, 0], [10, 0]]},
+                           {"id": "typo", "waypoint": [[0, 0], [10, 0]]},
+                           {"id": "arc", "elements": [{"type": "arc", "length_m": 5, "direction": "left"}]},
+                           {"waypoints": []},
+                           {"id": "dim", "waypoints": [[0, 0], [1, 2, 3]]},
+                           {"id": "kind", "elements": [{"type": "spiral", "length_m": 5}]}]}"#,
+        )
+        .unwrap();
+        assert!(input.routes[0].is_ok());
+        let msg = |k: usize| input.routes[k].as_ref().unwrap_err().1.to_string();
+        assert!(
+            msg(1).starts_with("route \"typo\" (#1): unknown field `waypoint`"),
+            "{}",
+            msg(1)
+        );
+        assert_eq!(msg(2), "route \"arc\" (#2): element 0: arc needs radius_m");
+        assert!(
+            msg(3).starts_with("route \"#3\" (#3): missing field `id`"),
+            "{}",
+            msg(3)
+        );
+        assert_eq!(
+            msg(4),
+            "route \"dim\": waypoint 1 has 3 coordinates, expected 2 like waypoint 0"
+        );
+        assert!(msg(5).contains("unknown type \"spiral\""), "{}", msg(5));
+    }
+
+    #[test]
+    fn a_vehicle_object_may_name_its_base_preset() {
+        let input =
+            parse(r#"{"vehicle": {"preset": "eco-mobility", "wheelbase_m": 3}, "routes": []}"#)
+                .unwrap();
+        assert_eq!(input.settings.vehicle.wheelbase_m, 3.0);
+        assert_eq!(input.settings.vehicle.mass_kg, 1332.0);
+        let err = parse(r#"{"vehicle": {"preset": 5}, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("vehicle: preset must be a preset name, found 5"),
+            "{err}"
+        );
+        let err = parse(r#"{"vehicle": {"preset": "pod"}, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(err, "unknown vehicle preset \"pod\"; known: eco-mobility");
+    }
+
+    #[test]
+    fn unknown_top_level_keys_are_errors() {
+        let err = parse(r#"{"routes": [], "step": 0.1}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("test.json: unknown field `step`"), "{err}");
+        let err = parse(r#"{"limits": {"max_sped_mps": 3}, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("unknown field `max_sped_mps`"), "{err}");
+        let err = parse(r#"{"vehicle": "tesla", "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(err, "unknown vehicle preset \"tesla\"; known: eco-mobility");
+        let err = parse(r#"{"vehicle": {"mas_kg": 1}, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("vehicle: unknown field `mas_kg`"), "{err}");
+        let err = parse(r#"{"vehicle": 7, "routes": []}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("vehicle: expected a preset name or an object of vehicle fields, found 7"),
+            "{err}"
+        );
+        let err = parse(r#"{"vehicles": []}"#).unwrap_err().to_string();
+        assert!(err.contains("unknown field `vehicles`"), "{err}");
+    }
+
+    #[test]
+    fn spec_round_trips_routes() {
+        for route in crate::synth::routes(10, 3, &Default::default()) {
+            let spec = RouteSpec::from_route(&route);
+            let json = serde_json::to_string(&spec).unwrap();
+            let back: RouteSpec = serde_json::from_str(&json).unwrap();
+            assert_eq!(back.to_route(0, None).unwrap(), route);
+        }
+    }
+
+    #[test]
+    fn input_errors_say_what_the_file_lacks() {
+        let err = parse(" \n").unwrap_err();
+        assert!(
+            matches!(err.kind(), ErrorKind::EmptyInput { source_name } if source_name == "test.json")
+        );
+        assert_eq!(err.to_string(), "test.json: is empty");
+        let err = parse("[1]").unwrap_err();
+        assert!(matches!(err.kind(), ErrorKind::InputNotObject { .. }));
+        assert!(
+            err.to_string()
+                .starts_with("test.json: must hold one JSON object")
+        );
+        let err = parse("{}").unwrap_err();
+        assert!(matches!(err.kind(), ErrorKind::NoRoutes { .. }));
+        let err = parse("{\"routes\": [\n  5,").unwrap_err();
+        assert!(
+            matches!(err.kind(), ErrorKind::InvalidJson { line: 2, column: 4, message, .. } if message == "EOF while parsing a value"),
+            "{err:?}"
+        );
+        assert_eq!(
+            err.to_string(),
+            "test.json: EOF while parsing a value at line 2 column 4"
+        );
+        let err = parse(r#"{"routes": [5]}"#).unwrap().routes[0]
+            .clone()
+            .unwrap_err()
+            .1;
+        assert!(
+            matches!(err.kind(), ErrorKind::InvalidRouteJson { route, index: 0, .. } if route.id == "#0")
+        );
+        assert_eq!(
+            err.to_string(),
+            "route \"#0\" (#0): invalid type: integer `5`, expected struct RouteSpec"
+        );
+    }
+
+    #[test]
+    fn files_that_cannot_be_read_say_why() {
+        let dir = std::env::temp_dir().join(format!("prt-core-input-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let err = Input::from_path(&dir, None).unwrap_err();
+        assert!(matches!(
+            err.kind(),
+            ErrorKind::Io {
+                cause: IoCause::IsDirectory,
+                ..
+            }
+        ));
+        assert!(
+            err.to_string().ends_with(": is a directory, not a file"),
+            "{err}"
+        );
+        let missing = dir.join("missing.json");
+        let err = Input::from_path(&missing, None).unwrap_err();
+        assert!(matches!(
+            err.kind(),
+            ErrorKind::Io {
+                cause: IoCause::Os {
+                    kind: std::io::ErrorKind::NotFound,
+                    ..
+                },
+                ..
+            }
+        ));
+        assert_eq!(
+            err.to_string(),
+            format!(
+                "cannot read {}: {}",
+                missing.display(),
+                // the system's own text, as std gives it
+                std::fs::metadata(&missing).unwrap_err()
+            )
+        );
+        let config = dir.join("config.json");
+        std::fs::write(&config, r#"{"routes": []}"#).unwrap();
+        let err = Input::from_path(&missing, Some(&config)).unwrap_err();
+        assert!(matches!(err.kind(), ErrorKind::RoutesInConfig { path } if *path == config));
+        assert!(
+            err.to_string()
+                .ends_with("config.json: a config file holds settings and a network, not routes")
+        );
+
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
