@@ -128,12 +128,9 @@ fn of_equal_parallel_links_the_first_listed_is_taken() {
 }
 
 /// a to b over one of two mirror-image S-bends of the same length, via u
-/// (left of the axis) or d (right): the route takes one of them whole, is
-/// as long as the tie, drives, and is the same path every time the input
-/// is read. Which of the two the code takes is not its documented rule (see
-/// `shortest_path`: ties are said to go by input order, while between
-/// paths through different nodes they go by the heap's order), so this
-/// test does not hold it to one.
+/// (left of the axis) or d (right): the route takes the one whose link into
+/// b is listed first in "links" (the documented tie rule), whole, as long as
+/// the tie, and the same path every time the input is read.
 #[test]
 fn an_equal_length_tie_through_different_nodes_is_one_whole_path_and_stable() {
     // arcs of R = 50 m turning 30°: left-right to u, right-left from u to b
@@ -161,10 +158,12 @@ fn an_equal_length_tie_through_different_nodes_is_one_whole_path_and_stable() {
     let stations = r#"{"id": "A", "node": "a"}, {"id": "B", "node": "b"}"#;
     let own = r#", "routes": [{"id": "via-u", "links": ["a>u", "u>b"]}, {"id": "via-d", "links": ["a>d", "d>b"]}]"#;
     let tie = 4.0 * arc;
-    for (name, order) in [
-        ("u-first", [&au, &ub, &ad, &db]),
-        ("d-first", [&ad, &db, &au, &ub]),
-        ("mixed", [&db, &au, &ub, &ad]),
+    let (u, d) = (["a>u", "u>b"], ["a>d", "d>b"]);
+    for (name, order, want) in [
+        ("u-first", [&au, &ub, &ad, &db], u),
+        ("d-first", [&ad, &db, &au, &ub], d),
+        ("d>b first", [&db, &au, &ub, &ad], d),
+        ("u>b first", [&ad, &ub, &db, &au], u),
     ] {
         let text = network(
             &nodes,
@@ -181,10 +180,7 @@ fn an_equal_length_tie_through_different_nodes_is_one_whole_path_and_stable() {
 
         let ab = route(&input, "A->B");
         let chosen = links(ab);
-        assert!(
-            chosen == ["a>u", "u>b"] || chosen == ["a>d", "d>b"],
-            "{name}: {chosen:?}"
-        );
+        assert_eq!(chosen, want, "{name}");
         assert_eq!(ab.length_m().unwrap(), via_u.length_m().unwrap());
         let s = evaluate_route(ab, &input.settings, &Driving::MinimumTime, false)
             .unwrap()
@@ -195,6 +191,5 @@ fn an_equal_length_tie_through_different_nodes_is_one_whole_path_and_stable() {
             let again = load(&text, &format!("tie-{name}-again"));
             assert_eq!(links(route(&again, "A->B")), chosen, "{name}");
         }
-        println!("{name}: {chosen:?}");
     }
 }

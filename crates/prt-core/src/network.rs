@@ -4,6 +4,14 @@
 //! follow links by id, and each station pair becomes the route along the
 //! shortest path (by length) between its two stations.
 //!
+//! # Ties
+//!
+//! Of paths of equal length, the one whose link into each node is listed
+//! first in `"links"` is taken, from the destination back: two links
+//! between the same nodes give the first listed, and two paths that part
+//! anywhere give the one that enters their meeting node by the earlier
+//! link. The result does not depend on node ids or the search's order.
+//!
 //! # Errors
 //!
 //! A network that cannot be built refuses the whole input: a node
@@ -56,6 +64,8 @@ struct ResolvedLink {
     from: String,
     to: String,
     length_m: f64,
+    /// The link's place in `"links"`, which decides between equal paths.
+    order: usize,
 }
 
 /// A station and its node (whether that is in `"nodes"`: a station at an
@@ -108,11 +118,11 @@ impl Network {
             }
         }
         let mut net = Network::default();
-        for l in links {
+        for (order, l) in links.iter().enumerate() {
             if net.links.contains_key(&l.id) {
                 return Err(duplicate(IdKind::Link, &l.id));
             }
-            let resolved = resolve_link(l, &node_at);
+            let resolved = resolve_link(l, &node_at).map(|r| ResolvedLink { order, ..r });
             net.link_from.insert(l.id.clone(), l.from.clone());
             if resolved.is_ok() {
                 net.outgoing
@@ -263,9 +273,14 @@ impl Network {
             }
             .into());
         }
-        // Dijkstra over nodes; ties broken by input order, so the result is deterministic
+        // Dijkstra over nodes. Of equal-length ways into a node, the link
+        // listed first in "links" is kept: every way into a node is relaxed
+        // before the node is settled (links are longer than zero), so the
+        // rule holds at every node and the path does not depend on the
+        // order the heap settles nodes of equal distance.
         let mut dist: HashMap<&str, f64> = HashMap::new();
-        let mut via: HashMap<&str, &str> = HashMap::new();
+        // per node reached: the link into it, that link's from-node and its order
+        let mut via: HashMap<&str, (&str, &str, usize)> = HashMap::new();
         let mut heap = BinaryHeap::new();
         dist.insert(start, 0.0);
         heap.push(Reverse((OrderedF64(0.0), start)));
@@ -273,18 +288,27 @@ impl Network {
             if n == goal {
                 break;
             }
-            if d > dist[n] {
+            if dist.get(n).is_some_and(|&best| d > best) {
                 continue;
             }
             for lid in self.outgoing.get(n).into_iter().flatten() {
                 let Some(Ok(link)) = self.links.get(lid) else {
                     continue;
                 };
+                let to = link.to.as_str();
                 let nd = d + link.length_m;
-                if dist.get(link.to.as_str()).is_none_or(|&old| nd < old) {
-                    dist.insert(link.to.as_str(), nd);
-                    via.insert(link.to.as_str(), lid.as_str());
-                    heap.push(Reverse((OrderedF64(nd), link.to.as_str())));
+                match dist.get(to) {
+                    Some(&old) if nd > old => {}
+                    Some(&old) if nd == old => {
+                        if via.get(to).is_some_and(|&(_, _, order)| link.order < order) {
+                            via.insert(to, (lid.as_str(), n, link.order));
+                        }
+                    }
+                    _ => {
+                        dist.insert(to, nd);
+                        via.insert(to, (lid.as_str(), n, link.order));
+                        heap.push(Reverse((OrderedF64(nd), to)));
+                    }
                 }
             }
         }
@@ -314,10 +338,9 @@ impl Network {
         }
         let mut path = Vec::new();
         let mut n = goal;
-        while n != start {
-            let lid = via[n];
+        while let Some(&(lid, from, _)) = via.get(n).filter(|_| n != start) {
             path.push(lid.to_owned());
-            n = self.links[lid].as_ref().expect("on a path").from.as_str();
+            n = from;
         }
         path.reverse();
         Ok(path)
@@ -417,6 +440,7 @@ fn resolve_link(l: &LinkSpec, node_at: &HashMap<&str, [f64; 3]>) -> Result<Resol
         from: l.from.clone(),
         to: l.to.clone(),
         length_m,
+        order: 0,
     })
 }
 
