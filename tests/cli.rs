@@ -327,7 +327,8 @@ fn trace_names_never_collide_and_long_ids_fit() {
             {{"id": "x", "elements": [{{"type": "line", "length_m": 20}}]}},
             {{"id": "x-2", "elements": [{{"type": "line", "length_m": 50}}]}},
             {{"id": "x", "elements": [{{"type": "line", "length_m": 30}}]}},
-            {{"id": "{long}", "elements": [{{"type": "line", "length_m": 40}}]}}]}}"#
+            {{"id": "{long}", "elements": [{{"type": "line", "length_m": 40}}]}},
+            {{"id": "x~2", "elements": [{{"type": "line", "length_m": 60}}]}}]}}"#
         ),
     );
     let traces = dir.path().join("t");
@@ -349,10 +350,35 @@ fn trace_names_never_collide_and_long_ids_fit() {
             .parse()
             .unwrap()
     };
-    assert_eq!(last_s("x.csv"), 20.0);
-    assert_eq!(last_s("x-2.csv"), 50.0);
-    assert_eq!(last_s("x-3.csv"), 30.0);
-    assert_eq!(std::fs::read_dir(&traces).unwrap().count(), 4);
+    // the index says which file is whose, a row per route in input order
+    let mut index = csv::Reader::from_path(traces.join("index.csv")).unwrap();
+    assert_eq!(index.headers().unwrap(), vec!["route_id", "file"]);
+    let rows: Vec<(String, String)> = index
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            (r[0].to_owned(), r[1].to_owned())
+        })
+        .collect();
+    let ids: Vec<&str> = rows.iter().map(|(id, _)| id.as_str()).collect();
+    assert_eq!(ids, ["x", "x-2", "x", long.as_str(), "x~2"]);
+    // a repeated name gets ~2, which no cleaned id can be: "x~2" itself is x_2
+    let files: Vec<&str> = rows.iter().map(|(_, f)| f.as_str()).collect();
+    assert_eq!(files[..3], ["x.csv", "x-2.csv", "x~2.csv"]);
+    assert_eq!(files[4], "x_2.csv");
+    // no two routes share a file, and a long id's name fits
+    let unique: std::collections::HashSet<&&str> = files.iter().collect();
+    assert_eq!(unique.len(), files.len(), "{files:?}");
+    assert!(
+        files[3].len() <= 104 && files[3].starts_with("LLL"),
+        "{}",
+        files[3]
+    );
+    // every route's file holds its own trace
+    for (file, length) in files.iter().zip([20.0, 50.0, 30.0, 40.0, 60.0]) {
+        assert_eq!(last_s(file), length, "{file}");
+    }
+    assert_eq!(std::fs::read_dir(&traces).unwrap().count(), 6);
 }
 
 #[test]
@@ -752,19 +778,24 @@ fn hostile_numbers_fail_only_their_route() {
 #[test]
 fn oversized_and_deeply_nested_inputs_are_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
-    // 100,000 levels of nesting: serde_json's recursion limit, not a stack overflow
+    // 100,000 levels of nesting: serde_json's recursion limit, not a stack
+    // overflow, and that route's error alone: the good route after it runs
     let deep = write(
         dir.path(),
         "deep.json",
         &format!(
-            "{{\"routes\": [{}{}]}}",
+            "{{\"routes\": [{}{}, {{\"id\": \"good\", \"elements\": [{{\"type\": \"line\", \"length_m\": 60}}]}}]}}",
             "[".repeat(100_000),
             "]".repeat(100_000)
         ),
     );
-    let (code, _, err) = run(bin().arg("eval").arg(&deep));
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("recursion limit exceeded"), "{err}");
+    let (code, out, err) = run(bin().arg("eval").arg(&deep));
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("route \"#0\" (#0): recursion limit exceeded") && err.contains("routes[0]"),
+        "{err}"
+    );
+    assert!(out.contains("total: 2 routes, 1 ok, 1 failed"), "{out}");
     // a 300 MB JSON file (sparse, so the test writes nothing) is refused before it is read
     let big = dir.path().join("big.json");
     std::fs::File::create(&big)

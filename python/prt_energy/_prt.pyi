@@ -27,6 +27,8 @@ __all__ = [
 
 __version__: str
 
+# a number, a sequence of numbers or a float or integer array; complex,
+# masked, boolean, text, date and object arrays are refused (InputError)
 _ArrayLike = Union[float, Sequence[float], npt.NDArray[Any]]
 # summary: route_id, length_m, time_s, mean_speed_mps, ..., energy_net_j, peak_power_w, ..., error
 _Summary = dict[str, Any]

@@ -1,6 +1,9 @@
 //! Pure formatting: records for CSV and JSON, and the table for people.
 //! kW and kJ appear here only, and the names say so.
 
+use std::borrow::Cow;
+use std::fmt::Write as _;
+
 use prt_core::batch::Outcome;
 use prt_core::{Summary, Trace};
 use serde::Serialize;
@@ -116,7 +119,28 @@ pub fn render_table(records: &[Record]) -> String {
     for r in records {
         stats.add(r);
     }
-    stats.render()
+    stats.render(ErrorsAt::Stderr)
+}
+
+/// Where the errors of failed routes the table has no room for can be read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorsAt {
+    /// In the `--csv` file's `error` column.
+    Csv,
+    /// In the `--json` file's `error` fields.
+    Json,
+    /// Only in the error lines on stderr, one per failed route.
+    Stderr,
+}
+
+impl ErrorsAt {
+    fn hint(self) -> &'static str {
+        match self {
+            ErrorsAt::Csv => "see the CSV's error column",
+            ErrorsAt::Json => "see the JSON's error field",
+            ErrorsAt::Stderr => "see their error lines on stderr",
+        }
+    }
 }
 
 /// What the table needs, gathered one record at a time, so a streamed batch
@@ -182,7 +206,9 @@ impl TableStats {
         self.failed == 0
     }
 
-    pub fn render(&self) -> String {
+    /// The table; `errors_at` says where the errors of failures it does not
+    /// show can be read.
+    pub fn render(&self, errors_at: ErrorsAt) -> String {
         let mut out = String::new();
         out.push_str(&format!(
             "{:<24} {:>9} {:>8} {:>7} {:>10} {:>9} {:>9} {:>6}\n",
@@ -204,8 +230,9 @@ impl TableStats {
             }
             if self.failed > self.failures.len() {
                 out.push_str(&format!(
-                    "... and {} more failed routes (see the CSV's error column)\n",
-                    self.failed - self.failures.len()
+                    "... and {} more failed routes ({})\n",
+                    self.failed - self.failures.len(),
+                    errors_at.hint()
                 ));
             }
         }
@@ -231,7 +258,7 @@ fn row(r: &Record) -> String {
     if r.ok() {
         format!(
             "{:<24} {:>9} {:>8} {:>7} {:>10} {:>9} {:>9} {:>6}\n",
-            truncate(&r.route_id, 24),
+            truncate(&for_terminal(&r.route_id), 24),
             opt(r.length_m, 1),
             opt(r.time_s, 1),
             opt(r.mean_speed_mps, 2),
@@ -241,7 +268,11 @@ fn row(r: &Record) -> String {
             opt(r.peak_factor, 1)
         )
     } else {
-        format!("{:<24} error: {}\n", truncate(&r.route_id, 24), r.error)
+        format!(
+            "{:<24} error: {}\n",
+            truncate(&for_terminal(&r.route_id), 24),
+            for_terminal(&r.error)
+        )
     }
 }
 
@@ -253,6 +284,43 @@ fn truncate(s: &str, width: usize) -> String {
         t.push('…');
         t
     }
+}
+
+/// Text for a terminal: control characters (escape sequences, carriage
+/// returns, newlines, DEL, C1) and the invisible marks that reorder text
+/// (bidirectional overrides, isolates, marks) written as `\u{1b}`, as Rust's
+/// `escape_debug` writes them, so an id or a message can neither drive the
+/// terminal nor hide what it says. Files (CSV, JSON, traces) keep the exact text.
+pub fn for_terminal(s: &str) -> Cow<'_, str> {
+    fn hidden(c: char) -> bool {
+        c.is_control()
+            || matches!(c, '\u{061c}' | '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+    }
+    if !s.chars().any(hidden) {
+        return Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        if hidden(c) {
+            let _ = write!(out, "\\u{{{:x}}}", c as u32);
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
+}
+
+/// A count with thousands separators: 1,204.
+pub fn thousands(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::with_capacity(digits.len() + digits.len() / 3);
+    for (k, c) in digits.chars().enumerate() {
+        if k > 0 && (digits.len() - k).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// The trace CSV header, in order.
@@ -421,6 +489,57 @@ mod tests {
         let b = trace_file_stem(&format!("{}y", "x".repeat(299)));
         assert!(a.len() <= 100 && b.len() <= 100);
         assert_ne!(a, b);
+    }
+
+    #[test]
+    fn terminal_text_has_no_control_characters() {
+        assert_eq!(for_terminal("plain -> ok"), "plain -> ok");
+        assert_eq!(
+            for_terminal("a\u{1b}[31mred\r\n\u{7}\u{9b}x\u{202e}y"),
+            "a\\u{1b}[31mred\\u{d}\\u{a}\\u{7}\\u{9b}x\\u{202e}y"
+        );
+        let records = vec![
+            Record::from_summary(&summary("\u{1b}]0;owned\u{7}", 50_000.0)),
+            Record::from_error("\u{1b}[2J", "route \"x\": bad \u{1b}[31m"),
+        ];
+        let t = render_table(&records);
+        assert!(!t.contains('\u{1b}') && !t.contains('\u{7}'), "{t:?}");
+        assert!(t.contains("\\u{1b}]0;owned\\u{7}"), "{t}");
+    }
+
+    #[test]
+    fn the_table_says_where_the_other_errors_are() {
+        let records: Vec<Record> = (0..40)
+            .map(|k| Record::from_error(&format!("r{k}"), "bad"))
+            .collect();
+        let mut stats = TableStats::default();
+        for r in &records {
+            stats.add(r);
+        }
+        assert!(
+            stats
+                .render(ErrorsAt::Csv)
+                .contains("(see the CSV's error column)")
+        );
+        assert!(
+            stats
+                .render(ErrorsAt::Json)
+                .contains("(see the JSON's error field)")
+        );
+        let t = stats.render(ErrorsAt::Stderr);
+        assert!(
+            t.contains("35 more failed routes (see their error lines on stderr)"),
+            "{t}"
+        );
+        assert!(!t.contains("CSV"), "{t}");
+    }
+
+    #[test]
+    fn counts_have_thousands_separators() {
+        assert_eq!(thousands(0), "0");
+        assert_eq!(thousands(999), "999");
+        assert_eq!(thousands(1204), "1,204");
+        assert_eq!(thousands(2_250_000), "2,250,000");
     }
 
     #[test]

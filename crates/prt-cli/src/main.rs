@@ -1,11 +1,17 @@
 //! `prt-energy`: parse, dispatch, format. All physics lives in prt-core.
 
+// no unwrap or expect outside the tests: every failure is a message and an exit code
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
+
 mod cli;
 mod commands;
 mod format;
 mod mcap_out;
 mod output;
+mod stop;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
@@ -16,17 +22,34 @@ pub const EXIT_ROUTE_FAILED: u8 = 1;
 pub const EXIT_UNUSABLE: u8 = 2;
 pub const EXIT_INTERRUPTED: u8 = 130;
 
-/// Set by SIGINT or SIGTERM; long commands check it and stop cleanly.
-pub static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+/// A line on stderr, like `eprintln!`, but never a panic: a closed or full
+/// stderr loses the line and nothing else. Control characters in it (from
+/// route ids, paths, messages) are escaped for the terminal.
+#[macro_export]
+macro_rules! say {
+    ($($arg:tt)*) => {
+        $crate::stderr_line(&::std::format!($($arg)*))
+    };
+}
+
+/// Writes `line` and a newline to stderr, escaped for the terminal, ignoring errors.
+pub fn stderr_line(line: &str) {
+    let mut err = std::io::stderr().lock();
+    let _ = err.write_all(format::for_terminal(line).as_bytes());
+    let _ = err.write_all(b"\n");
+    let _ = err.flush();
+}
+
+/// Writes `text` (already fit for a terminal) to stderr as it is, ignoring errors.
+pub fn stderr_text(text: &str) {
+    let mut err = std::io::stderr().lock();
+    let _ = err.write_all(text.as_bytes());
+    let _ = err.flush();
+}
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
-    // a second signal while stopping ends the process at once
-    let _ = ctrlc::set_handler(|| {
-        if INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
-            std::process::exit(EXIT_INTERRUPTED as i32);
-        }
-    });
+    stop::install_handler();
     let result = match cli.command {
         cli::Command::Eval(args) => commands::eval::run(args),
         cli::Command::Synth(args) => commands::synth::run(args),
@@ -41,7 +64,7 @@ fn main() -> ExitCode {
             }) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {err:#}");
+            say!("error: {err:#}");
             ExitCode::from(EXIT_UNUSABLE)
         }
     }

@@ -86,8 +86,11 @@ impl<W: Write + Seek> McapSink<W> {
         })
     }
 
-    /// Adds a successful route's trace and summary (failed routes have none).
-    pub fn add(&mut self, o: &Outcome) -> Result<()> {
+    /// Adds a successful route's trace and summary (failed routes have
+    /// none). Every `rows_per_check` messages it looks at the interrupt flag,
+    /// and stops with [`crate::stop::Interrupted`] once a signal came.
+    pub fn add(&mut self, o: &Outcome, rows_per_check: usize) -> Result<()> {
+        crate::stop::check_io()?;
         let Ok(eval) = &o.result else { return Ok(()) };
         let Some(trace) = &eval.trace else {
             return Ok(());
@@ -101,6 +104,9 @@ impl<W: Write + Seek> McapSink<W> {
             &meta,
         )?;
         for (i, row) in format::trace_rows(trace).enumerate() {
+            if i.is_multiple_of(rows_per_check.max(1)) {
+                crate::stop::check_io()?;
+            }
             self.message.clear();
             serde_json::to_writer(&mut self.message, &TraceMessage(row))?;
             let log_time = (trace.t_s[i] * 1e9).round() as u64;

@@ -49,12 +49,17 @@
 //! | [`batch`] | the worker pool and [`batch::evaluate_all`] |
 //! | [`memory`] | the memory policies: the working-memory budget, reused buffers, traces held for writing |
 //! | [`input`] | the JSON and JSON Lines input: serde types, settings resolution, reading files |
+//! | [`read`] | every file read bounded by bytes actually read, and interruptible ([`Cancel`]) when it blocks |
 //! | [`network`] | nodes, links, stations, shortest paths, station-pair routes |
 //! | [`synth`] | deterministic synthetic candidate routes |
 //! | [`error`] | [`Error`] over [`ErrorKind`], with accessors for the route, field, value and position |
 
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": keep it
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// no input may panic the library: every fallible step is an error, and the
+// few that cannot fail say why beside an `#[allow]`
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 mod arith;
 pub mod batch;
@@ -68,6 +73,7 @@ pub mod network;
 mod numeric;
 pub mod power;
 pub mod profile;
+pub mod read;
 pub mod synth;
 pub mod vehicle;
 
@@ -79,4 +85,5 @@ pub use power::{
     Evaluation, PowerBreakdown, Summary, Trace, VehicleState, evaluate, power_breakdown,
 };
 pub use profile::{Limits, Profile, SpeedTrace, minimum_time};
+pub use read::Cancel;
 pub use vehicle::{Vehicle, VehiclePatch};

@@ -7,8 +7,10 @@
 //! first of them `inf` (or `straight`) for the straight track. Radii must strictly decrease
 //! from left to right, so curvature 1/R strictly increases. Each further row
 //! is one speed in m/s (strictly increasing) followed by the mean additional
-//! power loss in **W** at that speed and radius. A cell of `-` (or empty) is
-//! a combination that was not simulated.
+//! power loss in **W** at that speed and radius. A cell of `-` is a
+//! combination that was not simulated; an empty cell is an error (a
+//! forgotten value must not pass for one not simulated). A file may be at
+//! most [`MAX_LOSS_MAP_BYTES`]: a loss map is a few KB.
 //!
 //! # Axes and lookup
 //!
@@ -40,9 +42,14 @@
 
 use std::path::Path;
 
-use crate::error::{Axis, Error, ErrorKind, Result, RouteId};
+use crate::error::{Axis, Error, ErrorKind, IoCause, Num, Result, RouteId};
+use crate::read::{Cancel, Expect};
 
 const ECO_MOBILITY_CSV: &str = include_str!("../../../data/loss_maps/eco-mobility.csv");
+
+/// The largest loss-map file read, bytes (by bytes actually read: a device
+/// or a FIFO is read this far and refused). The paper's map is 1.3 KB.
+pub const MAX_LOSS_MAP_BYTES: u64 = 16 << 20;
 
 /// Names accepted by [`LossMap::preset`].
 pub const LOSS_MAP_PRESETS: &str = "eco-mobility";
@@ -84,11 +91,14 @@ pub enum CellProblem {
     #[error("must be a finite speed >= 0")]
     SpeedNotFinite,
     #[error(
-        "breaks the order: speeds must strictly increase (the row before is {previous_mps} m/s)"
+        "breaks the order: speeds must strictly increase (the row before is {} m/s)",
+        Num(*previous_mps)
     )]
     SpeedsNotIncreasing { previous_mps: f64 },
     #[error("is not a power loss in W (a number, or `-`)")]
     LossNotANumber,
+    #[error("is empty: give a power loss in W, or `-` for a combination not simulated")]
+    LossEmpty,
     #[error("must be a finite power loss >= 0 W")]
     LossNotFinite,
 }
@@ -97,7 +107,7 @@ fn radius_text(radius_m: f64) -> String {
     if radius_m.is_infinite() {
         "the straight".to_owned()
     } else {
-        format!("{radius_m} m")
+        format!("{} m", Num(radius_m))
     }
 }
 
@@ -119,8 +129,9 @@ pub enum TableProblem {
     #[error("has no speed rows")]
     NoSpeedRows,
     #[error(
-        "the row for speed {speed_mps} m/s has {count} value(s); \
-         at least 2 are needed to fill its '-' cells"
+        "the row for speed {} m/s has {count} value(s); \
+         at least 2 are needed to fill its '-' cells",
+        Num(*speed_mps)
     )]
     TooFewValuesToFill { speed_mps: f64, count: usize },
 }
@@ -224,13 +235,12 @@ impl LossMap {
             "eco-mobility" => {
                 // parsed once: the parse is ~27 µs, more than the evaluation
                 // of a short route, and Settings::default() asks for it
-                static PARSED: std::sync::OnceLock<LossMap> = std::sync::OnceLock::new();
-                Ok(PARSED
-                    .get_or_init(|| {
-                        LossMap::from_csv_str(ECO_MOBILITY_CSV, "eco-mobility")
-                            .expect("the shipped loss map is well formed")
-                    })
-                    .clone())
+                // (a unit test reads the shipped file; were it broken, every
+                // call would give its error, not a panic)
+                static PARSED: std::sync::OnceLock<Result<LossMap>> = std::sync::OnceLock::new();
+                PARSED
+                    .get_or_init(|| LossMap::from_csv_str(ECO_MOBILITY_CSV, "eco-mobility"))
+                    .clone()
             }
             _ => Err(ErrorKind::UnknownPreset {
                 kind: "loss map",
@@ -242,19 +252,33 @@ impl LossMap {
     }
 
     /// The paper's map (the "eco-mobility" preset).
+    #[allow(clippy::expect_used)]
     pub fn eco_mobility() -> LossMap {
-        LossMap::preset("eco-mobility").expect("the preset exists")
+        // cannot fail: the preset's name is its own, and the unit tests
+        // (every_table1_cell_at_its_grid_point and others) parse the shipped
+        // file, which include_str! fixes at build time
+        LossMap::preset("eco-mobility").expect("the shipped loss map is well formed")
     }
 
-    /// Reads a map from a CSV file of the form described in the module docs.
+    /// Reads a map from a CSV file of the form described in the module docs,
+    /// at most [`MAX_LOSS_MAP_BYTES`] of it.
     pub fn from_csv_path(path: impl AsRef<Path>) -> Result<LossMap> {
+        LossMap::from_csv_path_cancellable(path, &Cancel::never())
+    }
+
+    /// [`LossMap::from_csv_path`], given up when `cancel` says so while the
+    /// file (a FIFO, a device) blocks its open or read
+    /// ([`ErrorKind::ReadCancelled`]); see [`crate::read`].
+    pub fn from_csv_path_cancellable(path: impl AsRef<Path>, cancel: &Cancel) -> Result<LossMap> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            Error::from(ErrorKind::Io {
-                path: path.to_owned(),
-                cause: e.into(),
-            })
-        })?;
+        let text = crate::read::read_text(path, MAX_LOSS_MAP_BYTES, Expect::Text, cancel).map_err(
+            |e| {
+                Error::from(e.into_kind(path, |bytes| IoCause::LossMapTooLarge {
+                    bytes,
+                    max_bytes: MAX_LOSS_MAP_BYTES,
+                }))
+            },
+        )?;
         LossMap::from_csv_str(&text, &path.display().to_string())
     }
 
@@ -345,7 +369,7 @@ impl LossMap {
                     }
                     curvatures.push(curvature);
                 }
-                if curvatures[0] != 0.0 {
+                if curvatures.first() != Some(&0.0) {
                     return Err(format_err(
                         line,
                         2,
@@ -387,7 +411,10 @@ impl LossMap {
             }
             speeds.push(speed);
             for (j, cell) in record.iter().enumerate().skip(1) {
-                if cell.is_empty() || cell == "-" {
+                if cell.is_empty() {
+                    return Err(format_err(line, j + 1, cell, CellProblem::LossEmpty));
+                }
+                if cell == "-" {
                     cells.push(None);
                     continue;
                 }
@@ -432,9 +459,15 @@ impl LossMap {
                             );
                             da.total_cmp(&db).then(a.cmp(&b))
                         });
-                        let (a, b) = (near[0], near[1]);
+                        // (near holds at least 2 given cells: checked above)
+                        let (Some(&a), Some(&b)) = (near.first(), near.get(1)) else {
+                            return Err(shape_err(TableProblem::TooFewValuesToFill {
+                                speed_mps: speeds[i],
+                                count: known.len(),
+                            }));
+                        };
                         let (ka, kb) = (curvatures[a], curvatures[b]);
-                        let (pa, pb) = (row[a].unwrap(), row[b].unwrap());
+                        let (pa, pb) = (row[a].unwrap_or(0.0), row[b].unwrap_or(0.0));
                         (pa + (pb - pa) * (curvatures[j] - ka) / (kb - ka)).max(0.0)
                     }
                 };
@@ -489,12 +522,14 @@ impl LossMap {
 
     /// The largest speed of the map, m/s.
     pub fn max_speed_mps(&self) -> f64 {
-        *self.speeds_mps.last().expect("a map has rows")
+        // a map has at least 2 rows (from_csv_str refuses fewer)
+        self.speeds_mps.last().copied().unwrap_or(0.0)
     }
 
     /// The largest curvature of the map, 1/m.
     pub fn max_curvature_per_m(&self) -> f64 {
-        *self.curvatures_per_m.last().expect("a map has columns")
+        // a map has at least 2 columns (from_csv_str refuses fewer)
+        self.curvatures_per_m.last().copied().unwrap_or(0.0)
     }
 
     /// The smallest radius of the map, m.

@@ -4,6 +4,18 @@
 //! follow links by id, and each station pair becomes the route along the
 //! shortest path (by length) between its two stations.
 //!
+//! # Station pairs, as they are needed
+//!
+//! `"all"` pairs of N stations are N (N − 1) routes, each holding the links
+//! of its path: 1,500 stations on a ring are 2.25 million routes of some
+//! 750 links each, far more than memory holds. [`PairRoutes`] therefore
+//! makes them one at a time, in pair order, as they are asked for (by
+//! [`RouteSource::next_chunk`] a chunk at a time), and keeps only the
+//! shortest paths from the current pair's from-station: one search per
+//! from-station, since `"all"` pairs come from-major (and a list's pairs
+//! from one station in a row share it too). Stations are found by id in a
+//! hash map.
+//!
 //! # Ties
 //!
 //! Of paths of equal length, the one whose link into each node is listed
@@ -42,8 +54,12 @@
 //! the one-way links ([`ErrorKind::NoPath`], with the broken links that
 //! might have been on the way).
 
+// no unwrap or expect outside the tests: every failure here is an input's error
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
+use std::sync::Arc;
 
 use crate::error::{Error, ErrorKind, IdKind, LinkEnd, Result, RouteId};
 use crate::geometry::{Geometry, JOINT_GAP_TOLERANCE_M, Link, Route, link_ends};
@@ -54,8 +70,19 @@ use crate::input::geometry_of;
 #[doc(no_inline)]
 pub use crate::input::{
     ElementSpec, Input, InputSpec, LineRoutes, LinkSpec, MAX_JSON_BYTES, MAX_LINE_BYTES, NodeSpec,
-    RouteSpec, SettingsSpec, StartSpec, StationPairs, StationSpec, VehicleSpec, is_json_lines,
+    RouteSource, RouteSpec, SettingsSpec, StartSpec, StationPairs, StationSpec, VehicleSpec,
+    is_json_lines,
 };
+
+/// A route of an input, or the error that keeps it from running, with the
+/// id to report it under.
+pub type ParsedRoute = std::result::Result<Route, (String, Error)>;
+
+/// The most geometry one chunk of station-pair routes holds (links, and
+/// the waypoints and elements in them, about 100 B each: some 100 MB),
+/// unless a single route has more: a chunk of routes of a few links has
+/// thousands of them, one of routes around a long ring only hundreds.
+pub const MAX_CHUNK_GEOMETRY: usize = 1 << 20;
 
 /// A link ready to drive: its geometry, ends and length.
 #[derive(Debug, Clone)]
@@ -63,29 +90,40 @@ struct ResolvedLink {
     link: Link,
     from: String,
     to: String,
+    /// The places of its from-node and to-node in `"nodes"`.
+    from_node: usize,
+    to_node: usize,
     length_m: f64,
     /// The link's place in `"links"`, which decides between equal paths.
     order: usize,
 }
 
-/// A station and its node (whether that is in `"nodes"`: a station at an
-/// unknown node fails only the pairs that name it).
+/// A station and its node (and the node's place in `"nodes"`, if it is
+/// there: a station at an unknown node fails only the pairs that name it).
 #[derive(Debug, Clone)]
 struct Station {
     id: String,
     node: String,
-    node_known: bool,
+    node_index: Option<usize>,
 }
 
 /// The guideway network: nodes, one-way links (a directed graph), stations.
 #[derive(Debug, Clone, Default)]
 pub struct Network {
-    links: HashMap<String, Result<ResolvedLink>>,
-    /// Per node: the usable links leaving it, in input order.
-    outgoing: HashMap<String, Vec<String>>,
-    /// Every link's from-node, usable or not.
-    link_from: HashMap<String, String>,
+    /// Every link, in input order: ready, or its error.
+    links: Vec<Result<ResolvedLink>>,
+    /// A link's place in `links`, by id.
+    link_at: HashMap<String, usize>,
+    /// Per node (by its place in `"nodes"`): the usable links leaving it, in input order.
+    outgoing: Vec<Vec<usize>>,
+    /// The broken links ordered by id: their place in `links`, and their
+    /// from-node's place in `"nodes"` if it is there.
+    broken: Vec<(usize, Option<usize>)>,
+    /// The node ids, in input order.
+    nodes: Vec<String>,
     stations: Vec<Station>,
+    /// A station's place in `stations`, by id.
+    station_at: HashMap<String, usize>,
 }
 
 impl Network {
@@ -97,7 +135,7 @@ impl Network {
         links: &[LinkSpec],
         stations: &[StationSpec],
     ) -> Result<Network> {
-        let mut node_at: HashMap<&str, [f64; 3]> = HashMap::new();
+        let mut node_at: HashMap<&str, (usize, [f64; 3])> = HashMap::new();
         for (k, n) in nodes.iter().enumerate() {
             for (field, value) in [("x_m", n.x_m), ("y_m", n.y_m), ("z_m", n.z_m)] {
                 if !value.is_finite() {
@@ -111,35 +149,43 @@ impl Network {
                 }
             }
             if node_at
-                .insert(n.id.as_str(), [n.x_m, n.y_m, n.z_m])
+                .insert(n.id.as_str(), (k, [n.x_m, n.y_m, n.z_m]))
                 .is_some()
             {
                 return Err(duplicate(IdKind::Node, &n.id));
             }
         }
-        let mut net = Network::default();
+        let mut net = Network {
+            nodes: nodes.iter().map(|n| n.id.clone()).collect(),
+            outgoing: vec![Vec::new(); nodes.len()],
+            ..Network::default()
+        };
         for (order, l) in links.iter().enumerate() {
-            if net.links.contains_key(&l.id) {
+            if net.link_at.insert(l.id.clone(), order).is_some() {
                 return Err(duplicate(IdKind::Link, &l.id));
             }
             let resolved = resolve_link(l, &node_at).map(|r| ResolvedLink { order, ..r });
-            net.link_from.insert(l.id.clone(), l.from.clone());
-            if resolved.is_ok() {
-                net.outgoing
-                    .entry(l.from.clone())
-                    .or_default()
-                    .push(l.id.clone());
+            match &resolved {
+                Ok(r) => net.outgoing[r.from_node].push(order),
+                Err(_) => net
+                    .broken
+                    .push((order, node_at.get(l.from.as_str()).map(|&(k, _)| k))),
             }
-            net.links.insert(l.id.clone(), resolved);
+            net.links.push(resolved);
         }
+        net.broken.sort_by(|x, y| links[x.0].id.cmp(&links[y.0].id));
         for st in stations {
-            if net.stations.iter().any(|s| s.id == st.id) {
+            if net
+                .station_at
+                .insert(st.id.clone(), net.stations.len())
+                .is_some()
+            {
                 return Err(duplicate(IdKind::Station, &st.id));
             }
             net.stations.push(Station {
                 id: st.id.clone(),
                 node: st.node.clone(),
-                node_known: node_at.contains_key(st.node.as_str()),
+                node_index: node_at.get(st.node.as_str()).map(|&(k, _)| k),
             });
         }
         Ok(net)
@@ -163,7 +209,7 @@ impl Network {
         let mut out = Vec::with_capacity(ids.len());
         let mut prev: Option<(&str, &ResolvedLink)> = None;
         for id in ids {
-            let link = match self.links.get(id) {
+            let link = match self.link_at.get(id).map(|&k| &self.links[k]) {
                 None => {
                     return Err(ErrorKind::UnknownLink {
                         route: route.clone(),
@@ -202,37 +248,43 @@ impl Network {
         Ok(out)
     }
 
-    /// The ordered station pairs to evaluate.
+    /// The ordered station pairs to evaluate, as a list. `"all"` pairs of
+    /// many stations are many: [`PairRoutes`] makes their routes without
+    /// holding the list.
     pub fn pairs(&self, pairs: &StationPairs) -> Result<Vec<(String, String)>> {
-        match pairs {
-            StationPairs::All(word) if word == "all" => Ok(self
-                .stations
-                .iter()
-                .flat_map(|a| {
-                    self.stations
-                        .iter()
-                        .filter(move |b| b.id != a.id)
-                        .map(move |b| (a.id.clone(), b.id.clone()))
-                })
-                .collect()),
-            StationPairs::All(word) => Err(ErrorKind::UnknownStationPairs {
-                found: word.clone(),
-            }
-            .into()),
-            StationPairs::List(list) => {
-                Ok(list.iter().map(|[a, b]| (a.clone(), b.clone())).collect())
-            }
-        }
+        let order = PairOrder::of(pairs.clone())?;
+        Ok((0..order.len(self))
+            .filter_map(|k| order.at(self, k))
+            .map(|(a, b)| (a.to_owned(), b.to_owned()))
+            .collect())
     }
 
     /// The route `"a->b"` (at `index` in the input) along the shortest path
     /// from station `a` to station `b`.
     pub fn pair_route(&self, a: &str, b: &str, index: usize) -> Result<Route> {
+        self.pair_route_from(a, b, index, &mut None)
+    }
+
+    /// [`Network::pair_route`], with the shortest paths from `a`'s node
+    /// taken from `tree` when they are there, and left there for the next pair.
+    fn pair_route_from(
+        &self,
+        a: &str,
+        b: &str,
+        index: usize,
+        tree: &mut Option<PathTree>,
+    ) -> Result<Route> {
         let id = format!("{a}->{b}");
         let route = RouteId::route(id.as_str());
-        let path = self.shortest_path(&route, Some(index), a, b)?;
+        let path = self.path(&route, Some(index), a, b, tree)?;
+        // the links of a path are usable and joined, by how it was found
+        let links = path
+            .iter()
+            .filter_map(|&k| self.links[k].as_ref().ok())
+            .map(|l| l.link.clone())
+            .collect();
         Ok(Route {
-            geometry: Geometry::Chain(self.chain(&route, Some(index), &path)?),
+            geometry: Geometry::Chain(links),
             id,
             max_speed_mps: None,
         })
@@ -247,20 +299,40 @@ impl Network {
         a: &str,
         b: &str,
     ) -> Result<Vec<String>> {
-        let node = |id: &str| match self.stations.iter().find(|s| s.id == id) {
+        let path = self.path(route, index, a, b, &mut None)?;
+        Ok(path
+            .iter()
+            .filter_map(|&k| self.links[k].as_ref().ok())
+            .map(|l| l.link.id.clone())
+            .collect())
+    }
+
+    /// The shortest path from station `a` to station `b` as places in
+    /// `links`, through the shortest-path tree of `a`'s node (made, and left
+    /// in `tree`, unless it is there already).
+    fn path(
+        &self,
+        route: &RouteId,
+        index: Option<usize>,
+        a: &str,
+        b: &str,
+        tree: &mut Option<PathTree>,
+    ) -> Result<Vec<usize>> {
+        let node = |id: &str| match self.station_at.get(id).map(|&k| &self.stations[k]) {
             None => Err(Error::from(ErrorKind::UnknownStation {
                 route: route.clone(),
                 index,
                 station: id.to_owned(),
             })),
-            Some(s) if !s.node_known => Err(ErrorKind::StationAtUnknownNode {
-                route: route.clone(),
-                index,
-                station: s.id.clone(),
-                node: s.node.clone(),
-            }
-            .into()),
-            Some(s) => Ok(s.node.as_str()),
+            Some(s) => s.node_index.ok_or_else(|| {
+                ErrorKind::StationAtUnknownNode {
+                    route: route.clone(),
+                    index,
+                    station: s.id.clone(),
+                    node: s.node.clone(),
+                }
+                .into()
+            }),
         };
         let (start, goal) = (node(a)?, node(b)?);
         if start == goal {
@@ -269,83 +341,257 @@ impl Network {
                 index,
                 from_station: a.to_owned(),
                 to_station: b.to_owned(),
-                node: start.to_owned(),
+                node: self.nodes[start].clone(),
             }
             .into());
         }
-        // Dijkstra over nodes. Of equal-length ways into a node, the link
-        // listed first in "links" is kept: every way into a node is relaxed
-        // before the node is settled (links are longer than zero), so the
-        // rule holds at every node and the path does not depend on the
-        // order the heap settles nodes of equal distance.
-        let mut dist: HashMap<&str, f64> = HashMap::new();
-        // per node reached: the link into it, that link's from-node and its order
-        let mut via: HashMap<&str, (&str, &str, usize)> = HashMap::new();
-        let mut heap = BinaryHeap::new();
-        dist.insert(start, 0.0);
-        heap.push(Reverse((OrderedF64(0.0), start)));
-        while let Some(Reverse((OrderedF64(d), n))) = heap.pop() {
-            if n == goal {
-                break;
-            }
-            if dist.get(n).is_some_and(|&best| d > best) {
-                continue;
-            }
-            for lid in self.outgoing.get(n).into_iter().flatten() {
-                let Some(Ok(link)) = self.links.get(lid) else {
-                    continue;
-                };
-                let to = link.to.as_str();
-                let nd = d + link.length_m;
-                match dist.get(to) {
-                    Some(&old) if nd > old => {}
-                    Some(&old) if nd == old => {
-                        if via.get(to).is_some_and(|&(_, _, order)| link.order < order) {
-                            via.insert(to, (lid.as_str(), n, link.order));
-                        }
-                    }
-                    _ => {
-                        dist.insert(to, nd);
-                        via.insert(to, (lid.as_str(), n, link.order));
-                        heap.push(Reverse((OrderedF64(nd), to)));
-                    }
-                }
-            }
-        }
-        if !via.contains_key(goal) {
-            // the broken links that would have been on the way
-            let mut broken: Vec<(&String, &Error)> = self
-                .links
+        let tree = match tree {
+            Some(t) if t.start == start => t,
+            _ => tree.insert(self.tree_from(start)),
+        };
+        if tree.via[goal].is_none() {
+            // the broken links that would have been on the way: those leaving a node it reached
+            let unusable = self
+                .broken
                 .iter()
-                .filter_map(|(id, l)| l.as_ref().err().map(|e| (id, e)))
-                .filter(|(id, _)| {
-                    self.link_from
-                        .get(*id)
-                        .is_some_and(|f| dist.contains_key(f.as_str()))
-                })
+                .filter(|(_, from)| from.is_some_and(|n| tree.dist[n].is_finite()))
+                .filter_map(|&(k, _)| self.links[k].as_ref().err().cloned())
                 .collect();
-            broken.sort_by(|x, y| x.0.cmp(y.0));
             return Err(ErrorKind::NoPath {
                 route: route.clone(),
                 index,
                 from_station: a.to_owned(),
-                from_node: start.to_owned(),
+                from_node: self.nodes[start].clone(),
                 to_station: b.to_owned(),
-                to_node: goal.to_owned(),
-                unusable: broken.into_iter().map(|(_, e)| e.clone()).collect(),
+                to_node: self.nodes[goal].clone(),
+                unusable,
             }
             .into());
         }
         let mut path = Vec::new();
         let mut n = goal;
-        while let Some(&(lid, from, _)) = via.get(n).filter(|_| n != start) {
-            path.push(lid.to_owned());
-            n = from;
+        while n != start {
+            let Some(k) = tree.via[n] else { break };
+            let Ok(link) = &self.links[k] else { break };
+            path.push(k);
+            n = link.from_node;
         }
         path.reverse();
         Ok(path)
     }
+
+    /// The shortest paths from node `start` to every node it reaches.
+    ///
+    /// Dijkstra over nodes. Of equal-length ways into a node, the link
+    /// listed first in "links" is kept: every way into a node is relaxed
+    /// before the node is settled (links are longer than zero), so the rule
+    /// holds at every node, a node's way in is final once it is settled,
+    /// and the paths do not depend on the order the heap settles nodes of
+    /// equal distance. A search to one goal would stop at the goal; this one
+    /// goes on to every node, which changes no way into a node settled
+    /// before, so each path is the one a search to its goal finds.
+    fn tree_from(&self, start: usize) -> PathTree {
+        let mut dist = vec![f64::INFINITY; self.nodes.len()];
+        let mut via: Vec<Option<usize>> = vec![None; self.nodes.len()];
+        let mut heap = BinaryHeap::new();
+        dist[start] = 0.0;
+        heap.push(Reverse((OrderedF64(0.0), start)));
+        while let Some(Reverse((OrderedF64(d), n))) = heap.pop() {
+            if d > dist[n] {
+                continue;
+            }
+            for &k in &self.outgoing[n] {
+                let Ok(link) = &self.links[k] else { continue };
+                let to = link.to_node;
+                let nd = d + link.length_m;
+                if nd > dist[to] {
+                } else if nd == dist[to] {
+                    if via[to].is_some_and(|old| link.order < old) {
+                        via[to] = Some(k);
+                    }
+                } else {
+                    dist[to] = nd;
+                    via[to] = Some(k);
+                    heap.push(Reverse((OrderedF64(nd), to)));
+                }
+            }
+        }
+        PathTree { start, dist, via }
+    }
 }
+
+/// The shortest paths from one node: per node, its distance (infinite if
+/// not reached) and the link it is entered by (a place in `links`, which is
+/// also the link's order).
+#[derive(Debug, Clone)]
+struct PathTree {
+    start: usize,
+    dist: Vec<f64>,
+    via: Vec<Option<usize>>,
+}
+
+/// Which station pairs, in order, without the list of `"all"` of them.
+#[derive(Debug, Clone)]
+enum PairOrder {
+    /// Each station to every other, in the order of `"stations"`, from-major.
+    All,
+    List(Vec<[String; 2]>),
+}
+
+impl PairOrder {
+    fn of(pairs: StationPairs) -> Result<PairOrder> {
+        match pairs {
+            StationPairs::All(word) if word == "all" => Ok(PairOrder::All),
+            StationPairs::All(word) => Err(ErrorKind::UnknownStationPairs { found: word }.into()),
+            StationPairs::List(list) => Ok(PairOrder::List(list)),
+        }
+    }
+
+    fn len(&self, net: &Network) -> usize {
+        match self {
+            PairOrder::All => {
+                let n = net.stations.len();
+                n.saturating_mul(n.saturating_sub(1))
+            }
+            PairOrder::List(list) => list.len(),
+        }
+    }
+
+    /// The `k`-th pair's stations.
+    fn at<'a>(&'a self, net: &'a Network, k: usize) -> Option<(&'a str, &'a str)> {
+        match self {
+            PairOrder::All => {
+                let others = net.stations.len().checked_sub(1)?;
+                let (a, j) = (k.checked_div(others)?, k.checked_rem(others)?);
+                // every station but `a`, in order
+                let b = if j < a { j } else { j + 1 };
+                Some((
+                    net.stations.get(a)?.id.as_str(),
+                    net.stations.get(b)?.id.as_str(),
+                ))
+            }
+            PairOrder::List(list) => list.get(k).map(|[a, b]| (a.as_str(), b.as_str())),
+        }
+    }
+}
+
+/// A network's station-pair routes, made one at a time in pair order, as
+/// they are asked for: as an iterator, or a chunk at a time. Each is the
+/// route `"FROM->TO"` along the shortest path, or that pair's error, with
+/// its index in the input (the pairs follow the input's routes). Memory
+/// stays flat in the number of pairs: what is held is the network, the
+/// shortest paths from the current from-station, and for a list of pairs
+/// the list.
+#[derive(Debug, Clone)]
+pub struct PairRoutes {
+    net: Arc<Network>,
+    order: PairOrder,
+    len: usize,
+    next: usize,
+    first_index: usize,
+    tree: Option<PathTree>,
+}
+
+impl PairRoutes {
+    /// The routes of `pairs` over `net`, the first at index `first_index`
+    /// in the input. `"station_pairs"` other than `"all"` or a list is the
+    /// input's error ([`ErrorKind::UnknownStationPairs`]).
+    pub fn new(
+        net: impl Into<Arc<Network>>,
+        pairs: StationPairs,
+        first_index: usize,
+    ) -> Result<PairRoutes> {
+        let net = net.into();
+        let order = PairOrder::of(pairs)?;
+        Ok(PairRoutes {
+            len: order.len(&net),
+            net,
+            order,
+            next: 0,
+            first_index,
+            tree: None,
+        })
+    }
+
+    /// How many pairs in all.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// How many pairs are still to come.
+    pub fn remaining(&self) -> usize {
+        self.len - self.next
+    }
+
+    /// The index in the input of the first pair's route (the routes before
+    /// it are the input's own, or its JSON Lines).
+    pub fn set_first_index(&mut self, first_index: usize) {
+        self.first_index = first_index;
+    }
+
+    /// The next routes: at most `max` (at least one), fewer when they hold
+    /// more than [`MAX_CHUNK_GEOMETRY`] between them, and fewer when
+    /// `cancelled` returns true (it is asked before each route); empty at
+    /// the end, or when cancelled before the first.
+    pub fn next_chunk(&mut self, max: usize, cancelled: &dyn Fn() -> bool) -> Vec<ParsedRoute> {
+        let mut out = Vec::with_capacity(max.clamp(1, 4096).min(self.remaining()));
+        let mut held = 0usize;
+        while out.len() < max.max(1) && held < MAX_CHUNK_GEOMETRY && !cancelled() {
+            let Some(route) = self.next() else { break };
+            if let Ok(r) = &route {
+                held = held.saturating_add(self.weight(r));
+            }
+            out.push(route);
+        }
+        out
+    }
+
+    /// How much geometry a pair's route holds, as [`MAX_CHUNK_GEOMETRY`] counts it.
+    fn weight(&self, route: &Route) -> usize {
+        match &route.geometry {
+            Geometry::Chain(links) => links.iter().map(|l| 1 + geometry_items(&l.geometry)).sum(),
+            other => 1 + geometry_items(other),
+        }
+    }
+}
+
+/// The waypoints or elements of a geometry (a chain's links, and theirs).
+fn geometry_items(g: &Geometry) -> usize {
+    match g {
+        Geometry::Waypoints(points) => points.len(),
+        Geometry::Elements { elements, .. } => elements.len(),
+        Geometry::Chain(links) => links.iter().map(|l| 1 + geometry_items(&l.geometry)).sum(),
+    }
+}
+
+impl Iterator for PairRoutes {
+    type Item = ParsedRoute;
+
+    fn next(&mut self) -> Option<ParsedRoute> {
+        if self.next >= self.len {
+            return None;
+        }
+        let k = self.next;
+        self.next += 1;
+        let index = self.first_index + k;
+        let (a, b) = self.order.at(&self.net, k)?;
+        let route = self
+            .net
+            .pair_route_from(a, b, index, &mut self.tree)
+            .map_err(|e| (format!("{a}->{b}"), e));
+        Some(route)
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        (self.remaining(), Some(self.remaining()))
+    }
+}
+
+impl ExactSizeIterator for PairRoutes {}
 
 fn duplicate(kind: IdKind, id: &str) -> Error {
     ErrorKind::DuplicateId {
@@ -371,7 +617,7 @@ impl Ord for OrderedF64 {
 }
 
 /// The link ready to drive, or the error that keeps it from being driven.
-fn resolve_link(l: &LinkSpec, node_at: &HashMap<&str, [f64; 3]>) -> Result<ResolvedLink> {
+fn resolve_link(l: &LinkSpec, node_at: &HashMap<&str, (usize, [f64; 3])>) -> Result<ResolvedLink> {
     let who = RouteId::link(&l.id);
     let node = |end: LinkEnd, id: &str| {
         node_at.get(id).copied().ok_or_else(|| {
@@ -382,8 +628,8 @@ fn resolve_link(l: &LinkSpec, node_at: &HashMap<&str, [f64; 3]>) -> Result<Resol
             })
         })
     };
-    let from = node(LinkEnd::From, &l.from)?;
-    let to = node(LinkEnd::To, &l.to)?;
+    let (from_node, from) = node(LinkEnd::From, &l.from)?;
+    let (to_node, to) = node(LinkEnd::To, &l.to)?;
     if let Some(v) = l.max_speed_mps
         && !(v.is_finite() && v > 0.0)
     {
@@ -439,6 +685,8 @@ fn resolve_link(l: &LinkSpec, node_at: &HashMap<&str, [f64; 3]>) -> Result<Resol
         link,
         from: l.from.clone(),
         to: l.to.clone(),
+        from_node,
+        to_node,
         length_m,
         order: 0,
     })
@@ -915,5 +1163,119 @@ mod tests {
             ),
             "{err}"
         );
+    }
+
+    /// The network of an input text and its station pairs.
+    fn network_of(text: &str) -> (Network, StationPairs) {
+        let spec: InputSpec = serde_json::from_str(text).unwrap();
+        (
+            spec.network().unwrap().unwrap(),
+            spec.station_pairs.clone().unwrap(),
+        )
+    }
+
+    /// Each route as the one-pair-at-a-time API gives it (a search per pair).
+    fn one_by_one(net: &Network, pairs: &[(String, String)], first: usize) -> Vec<ParsedRoute> {
+        pairs
+            .iter()
+            .enumerate()
+            .map(|(k, (a, b))| {
+                net.pair_route(a, b, first + k)
+                    .map_err(|e| (format!("{a}->{b}"), e))
+            })
+            .collect()
+    }
+
+    fn same(x: &[ParsedRoute], y: &[ParsedRoute]) {
+        assert_eq!(x.len(), y.len());
+        for (a, b) in x.iter().zip(y) {
+            match (a, b) {
+                (Ok(a), Ok(b)) => assert_eq!(a, b),
+                (Err((ia, ea)), Err((ib, eb))) => {
+                    assert_eq!(ia, ib);
+                    assert_eq!(ea.to_string(), eb.to_string());
+                }
+                _ => panic!("{a:?} vs {b:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn pair_routes_stream_what_a_search_per_pair_gives() {
+        // a broken link and a dead end: errors per pair too
+        let extra = r#", {"id": "ax", "from": "a", "to": "c", "waypoints": [[0, 0], [50, 5]]},
+                        {"id": "gz", "from": "g", "to": "z", "waypoints": [[-10, 50], [-40, 50]]}"#;
+        let text = loop_network(extra)
+            .replace(r#"{"id": "h", "x": -10, "y": 10}"#, r#"{"id": "h", "x": -10, "y": 10}, {"id": "z", "x": -40, "y": 50}"#)
+            .replace(r#"{"id": "S3", "node": "e"}"#, r#"{"id": "S3", "node": "e"}, {"id": "Z", "node": "z"}, {"id": "Q", "node": "nowhere"}"#);
+        let (net, all) = network_of(&text);
+        let pairs = net.pairs(&all).unwrap();
+        assert_eq!(pairs.len(), 5 * 4);
+        let mut stream = PairRoutes::new(net.clone(), all, 7).unwrap();
+        assert_eq!((stream.len(), stream.remaining()), (20, 20));
+        // in chunks of 3, as a batch reads them
+        let mut got = Vec::new();
+        loop {
+            let chunk = stream.next_chunk(3, &|| false);
+            if chunk.is_empty() {
+                break;
+            }
+            assert!(chunk.len() <= 3);
+            got.extend(chunk);
+        }
+        assert_eq!(stream.remaining(), 0);
+        same(&got, &one_by_one(&net, &pairs, 7));
+        assert!(got.iter().any(|r| r.is_err()) && got.iter().any(|r| r.is_ok()));
+        let ids: Vec<String> = got
+            .iter()
+            .map(|r| match r {
+                Ok(r) => r.id.clone(),
+                Err((id, _)) => id.clone(),
+            })
+            .collect();
+        let expected: Vec<String> = pairs.iter().map(|(a, b)| format!("{a}->{b}")).collect();
+        assert_eq!(ids, expected);
+        // the index of each pair's error follows the first
+        let Err((_, e)) = &got[got.iter().position(|r| r.is_err()).unwrap()] else {
+            unreachable!()
+        };
+        assert!(e.to_string().contains("(#"), "{e}");
+
+        // a list whose from-station changes back and forth (each change a new search)
+        let list: Vec<[String; 2]> = [
+            ["S1", "S2"],
+            ["S2", "S1"],
+            ["S1", "S3"],
+            ["S1", "Q"],
+            ["Z", "S1"],
+            ["S1", "Z"],
+            ["S2", "S3"],
+        ]
+        .iter()
+        .map(|[a, b]| [a.to_string(), b.to_string()])
+        .collect();
+        let listed: Vec<(String, String)> =
+            list.iter().map(|[a, b]| (a.clone(), b.clone())).collect();
+        let stream = PairRoutes::new(net.clone(), StationPairs::List(list), 0).unwrap();
+        same(&stream.collect::<Vec<_>>(), &one_by_one(&net, &listed, 0));
+    }
+
+    #[test]
+    fn pair_routes_stop_when_cancelled() {
+        let (net, all) = network_of(&loop_network(""));
+        let mut stream = PairRoutes::new(net, all, 0).unwrap();
+        assert!(stream.next_chunk(10, &|| true).is_empty());
+        assert_eq!(stream.remaining(), 6);
+        let asked = std::cell::Cell::new(0);
+        let chunk = stream.next_chunk(10, &|| {
+            asked.set(asked.get() + 1);
+            asked.get() > 2
+        });
+        assert_eq!(chunk.len(), 2);
+        assert_eq!(stream.remaining(), 4);
+        // "all" pairs of one station, or of none, are none
+        let one = line(r#", "stations": [{"id": "A", "node": "a"}], "station_pairs": "all""#);
+        let (net, all) = network_of(&one);
+        assert!(PairRoutes::new(net, all, 0).unwrap().is_empty());
     }
 }

@@ -63,11 +63,46 @@ pub struct VehicleState {
     pub headwind_mps: f64,
 }
 
+/// The largest speed a vehicle state may have, m/s (360 km/h: no PRT
+/// vehicle comes near it; a loss map that extrapolates is not asked beyond it).
+pub const MAX_STATE_SPEED_MPS: f64 = 100.0;
+/// The largest acceleration or deceleration of a vehicle state, m/s² (about 10 g).
+pub const MAX_STATE_ACCEL_MPS2: f64 = 100.0;
+/// The largest curvature of a vehicle state, 1/m (a radius of 0.1 m; a loss
+/// map that does not extrapolate refuses far less).
+pub const MAX_STATE_CURVATURE_PER_M: f64 = 10.0;
+/// The largest rate of change of a vehicle state's curvature, 1/(m s).
+pub const MAX_STATE_CURVATURE_RATE_PER_M_S: f64 = 1000.0;
+/// The steepest grade of a vehicle state: 1 (1000 ‰, 45°), as for a route's elements.
+pub const MAX_STATE_GRADE: f64 = 1.0;
+/// The strongest head or tail wind of a vehicle state, m/s.
+pub const MAX_STATE_HEADWIND_MPS: f64 = 100.0;
+
+/// A state's value must be at most `max` in magnitude.
+fn plausible(field: &'static str, value: f64, max: f64, unit: &'static str) -> Result<()> {
+    if value.abs() <= max {
+        Ok(())
+    } else {
+        Err(ErrorKind::ImplausibleState {
+            field,
+            value,
+            max,
+            unit,
+        }
+        .into())
+    }
+}
+
 /// The power breakdown of one vehicle state, without a route.
 ///
 /// P_K = m k_W v a + J_Y ω ε with the yaw rate ω = v κ and the yaw
 /// acceleration ε = dω/dt = a κ + v dκ/dt (eq. 6 at an instant); the rest as
-/// for a route. Outside the loss map: an error naming the field and value.
+/// for a route. Every value must be finite and of a plausible magnitude
+/// (the `MAX_STATE_*` bounds: a grade of at most 1, 1000 ‰), the speed not
+/// negative, and inside the loss map (which is asked first, so a speed or
+/// curvature beyond it is named as outside the map); a breakdown that still
+/// comes out infinite (a vehicle of absurd numbers) is an error naming the
+/// power. Every error names the field and its value.
 pub fn power_breakdown(
     vehicle: &Vehicle,
     loss_map: &LossMap,
@@ -97,20 +132,44 @@ pub fn power_breakdown(
         return Err(ErrorKind::InvalidStateSpeed { value: v }.into());
     }
     vehicle.validate()?;
+    plausible("accel_mps2", a, MAX_STATE_ACCEL_MPS2, " m/s²")?;
+    plausible(
+        "curvature_rate_per_m_s",
+        k_dot,
+        MAX_STATE_CURVATURE_RATE_PER_M_S,
+        " 1/(m s)",
+    )?;
+    plausible("grade", grade, MAX_STATE_GRADE, " (1000 ‰)")?;
+    plausible("headwind_mps", headwind_mps, MAX_STATE_HEADWIND_MPS, " m/s")?;
+    let power_loss_w = loss_map.checked_loss_w(v, k)?;
+    // reached beyond the map's own bounds only where it extrapolates
+    plausible("speed_mps", v, MAX_STATE_SPEED_MPS, " m/s")?;
+    plausible("curvature_per_m", k, MAX_STATE_CURVATURE_PER_M, " 1/m")?;
     let omega = v * k;
     let epsilon = a * k + v * k_dot;
     let power_kinetic_w =
         vehicle.effective_mass_kg() * v * a + vehicle.yaw_inertia_kgm2 * omega * epsilon;
     let power_aero_w = aero_power_w(vehicle, v, headwind_mps);
-    let power_loss_w = loss_map.checked_loss_w(v, k)?;
     let power_grade_w = grade_power_w(vehicle, grade, v);
-    Ok(PowerBreakdown {
+    let breakdown = PowerBreakdown {
         power_kinetic_w,
         power_aero_w,
         power_loss_w,
         power_grade_w,
         power_traction_w: power_kinetic_w + power_aero_w + power_loss_w + power_grade_w,
-    })
+    };
+    for (field, value) in [
+        ("power_kinetic_w", breakdown.power_kinetic_w),
+        ("power_aero_w", breakdown.power_aero_w),
+        ("power_loss_w", breakdown.power_loss_w),
+        ("power_grade_w", breakdown.power_grade_w),
+        ("power_traction_w", breakdown.power_traction_w),
+    ] {
+        if !value.is_finite() {
+            return Err(ErrorKind::NonFiniteBreakdown { field, value }.into());
+        }
+    }
+    Ok(breakdown)
 }
 
 /// What one route costs: the figures of the paper's section 6, SI units.
@@ -294,7 +353,16 @@ pub(crate) fn evaluate_squared(
     headwind_mps: f64,
 ) -> Result<Summary> {
     let n = track.segment_count();
-    assert_eq!(v2.len(), n + 1, "one squared speed per sample");
+    if v2.len() != n + 1 {
+        // one squared speed per sample, as the profile's passes leave them
+        return Err(ErrorKind::ProfileLength {
+            route: RouteId::from(track.route_id.as_str()),
+            speeds: v2.len(),
+            times: v2.len(),
+            samples: n + 1,
+        }
+        .into());
+    }
     let driven = Squared {
         v2,
         twice_ds: 2.0 * track.step_m,
@@ -671,6 +739,142 @@ mod tests {
         );
     }
 
+    /// No state gives an infinite or NaN power: implausible values are
+    /// refused by name, and what the bounds let through is checked after.
+    #[test]
+    fn state_breakdown_is_finite_or_an_error() {
+        let vehicle = Vehicle::eco_mobility();
+        let map = LossMap::eco_mobility();
+        let wide = LossMap::eco_mobility().with_out_of_range(crate::OutOfRange::Extrapolate);
+        let s = VehicleState {
+            speed_mps: 5.0,
+            accel_mps2: 0.5,
+            curvature_per_m: 0.01,
+            curvature_rate_per_m_s: 0.0,
+            grade: 0.0,
+            headwind_mps: 0.0,
+        };
+        let err = |map: &LossMap, state: VehicleState| {
+            let e = power_breakdown(&vehicle, map, &state).unwrap_err();
+            (e.to_string(), e.field().map(str::to_owned), e.value())
+        };
+        assert_eq!(
+            err(&map, VehicleState { grade: 1e308, ..s }),
+            (
+                "grade = 1e308 must be at most 1 (1000 ‰) in magnitude".to_owned(),
+                Some("grade".to_owned()),
+                Some(1e308)
+            )
+        );
+        assert_eq!(
+            err(
+                &map,
+                VehicleState {
+                    accel_mps2: -1e308,
+                    ..s
+                }
+            )
+            .0,
+            "accel_mps2 = -1e308 must be at most 100 m/s² in magnitude"
+        );
+        assert_eq!(
+            err(&map, VehicleState { grade: 1000.0, ..s }).0,
+            "grade = 1000 must be at most 1 (1000 ‰) in magnitude"
+        );
+        assert_eq!(
+            err(
+                &map,
+                VehicleState {
+                    headwind_mps: 1e200,
+                    ..s
+                }
+            )
+            .1
+            .as_deref(),
+            Some("headwind_mps")
+        );
+        assert_eq!(
+            err(
+                &map,
+                VehicleState {
+                    curvature_rate_per_m_s: 1e308,
+                    ..s
+                }
+            )
+            .1
+            .as_deref(),
+            Some("curvature_rate_per_m_s")
+        );
+        // beyond the map: named by the map, unless it extrapolates
+        assert!(
+            err(
+                &map,
+                VehicleState {
+                    speed_mps: 1e300,
+                    ..s
+                }
+            )
+            .0
+            .contains("outside the loss map")
+        );
+        assert_eq!(
+            err(
+                &wide,
+                VehicleState {
+                    speed_mps: 1e300,
+                    ..s
+                }
+            )
+            .0,
+            "speed_mps = 1e300 must be at most 100 m/s in magnitude"
+        );
+        assert_eq!(
+            err(
+                &wide,
+                VehicleState {
+                    curvature_per_m: -1e300,
+                    ..s
+                }
+            )
+            .1
+            .as_deref(),
+            Some("curvature_per_m")
+        );
+        // a vehicle of absurd numbers: the power that overflowed is named
+        let heavy = Vehicle {
+            mass_kg: 1e308,
+            ..vehicle
+        };
+        let e = power_breakdown(&heavy, &map, &s).unwrap_err();
+        assert_eq!(e.field(), Some("power_kinetic_w"));
+        assert_eq!(
+            e.to_string(),
+            "power_kinetic_w = inf is not finite: the vehicle's or the state's numbers are too large to evaluate"
+        );
+        // the bounds themselves are accepted
+        let edge = VehicleState {
+            speed_mps: 15.0,
+            accel_mps2: -MAX_STATE_ACCEL_MPS2,
+            curvature_per_m: -1.0 / 3.0,
+            curvature_rate_per_m_s: MAX_STATE_CURVATURE_RATE_PER_M_S,
+            grade: -MAX_STATE_GRADE,
+            headwind_mps: MAX_STATE_HEADWIND_MPS,
+        };
+        let p = power_breakdown(&vehicle, &map, &edge).unwrap();
+        assert!(p.power_traction_w.is_finite());
+        let far = VehicleState {
+            speed_mps: MAX_STATE_SPEED_MPS,
+            curvature_per_m: MAX_STATE_CURVATURE_PER_M,
+            ..edge
+        };
+        assert!(
+            power_breakdown(&vehicle, &wide, &far)
+                .unwrap()
+                .power_traction_w
+                .is_finite()
+        );
+    }
+
     /// The yaw window's interior shortcut (the interpolation weights of its
     /// ends worked out once) is its clipped general formula
     /// (θ(hi) − θ(lo)) / (hi − lo), hi and lo the window's ends held to the
@@ -686,7 +890,7 @@ mod tests {
         use crate::synth::{self, SynthOptions};
         use crate::{Direction, Element, Route};
         let mut routes = synth::routes(
-            10,
+            14,
             17,
             &SynthOptions {
                 min_length_m: 30.0,

@@ -68,7 +68,8 @@ pub struct Profile {
 impl Profile {
     /// Trip time, s.
     pub fn total_time_s(&self) -> f64 {
-        *self.time_s.last().expect("a profile has samples")
+        // a profile has a sample at each end of its track
+        self.time_s.last().copied().unwrap_or(0.0)
     }
 }
 
@@ -316,7 +317,8 @@ pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
         dist.push(d);
         vel.push(speed[k]);
     }
-    let covered = *dist.last().unwrap();
+    // the trace has at least 2 points (checked above), so dist at least 1
+    let covered = dist.last().copied().unwrap_or(0.0);
     if !((covered - track.length_m).abs() <= TRACE_LENGTH_TOLERANCE * track.length_m) {
         return Err(ErrorKind::TraceDistance {
             route: route(),

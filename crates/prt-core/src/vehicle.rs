@@ -60,8 +60,17 @@ impl Vehicle {
     pub fn preset(name: &str) -> Result<Vehicle> {
         match name {
             "eco-mobility" => {
-                let file: PresetFile = serde_json::from_str(ECO_MOBILITY_JSON)
-                    .expect("the shipped vehicle preset is valid JSON");
+                // a unit test reads the shipped file; were it broken, this
+                // would be its error, not a panic
+                let file: PresetFile = serde_json::from_str(ECO_MOBILITY_JSON).map_err(|e| {
+                    ErrorKind::InvalidJson {
+                        source_name: "the eco-mobility vehicle preset".to_owned(),
+                        // the position is in the message
+                        line: 0,
+                        column: 0,
+                        message: e.to_string(),
+                    }
+                })?;
                 Ok(file.vehicle)
             }
             _ => Err(ErrorKind::UnknownPreset {
@@ -74,8 +83,11 @@ impl Vehicle {
     }
 
     /// The paper's vehicle (the "eco-mobility" preset).
+    #[allow(clippy::expect_used)]
     pub fn eco_mobility() -> Vehicle {
-        Vehicle::preset("eco-mobility").expect("the preset exists")
+        // cannot fail: the preset's name is its own, and its JSON, fixed at
+        // build time by include_str!, is read by the unit tests
+        Vehicle::preset("eco-mobility").expect("the shipped vehicle preset is valid")
     }
 
     /// This vehicle with the given fields replaced, validated.

@@ -114,6 +114,18 @@ pub fn input(msg: impl Into<String>) -> PyErr {
     )
 }
 
+/// [`input`] about one argument of the call, which `field` names.
+pub fn argument_input(field: &str, msg: impl Into<String>) -> PyErr {
+    with_attrs(
+        InputError::new_err(msg.into()),
+        &Attrs {
+            kind: "InvalidArgument",
+            field: Some(field),
+            ..Attrs::default()
+        },
+    )
+}
+
 /// [`input`] about one route.
 pub fn route_input(route_id: &str, msg: impl Into<String>) -> PyErr {
     with_attrs(

@@ -19,14 +19,17 @@ pub struct Route(pub CoreRoute);
 #[pymethods]
 impl Route {
     /// A route through waypoints: a list or an (n, 2) / (n, 3) array of
-    /// [x, y] or [x, y, z] in m.
+    /// [x, y] or [x, y, z] in m (real numbers: a complex, masked or
+    /// boolean array is refused).
     #[staticmethod]
     #[pyo3(signature = (points, *, id="route", max_speed_mps=None))]
     fn from_waypoints(
         py: Python<'_>,
         points: &Bound<'_, PyAny>,
         id: &str,
-        max_speed_mps: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::arg::or_none::max_speed_mps)] max_speed_mps: Option<
+            f64,
+        >,
     ) -> PyResult<Self> {
         let pts = crate::convert::points(py, points)?;
         Ok(Route(CoreRoute {
@@ -45,7 +48,9 @@ impl Route {
         py: Python<'_>,
         elements: &Bound<'_, PyAny>,
         id: &str,
-        max_speed_mps: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::arg::or_none::max_speed_mps)] max_speed_mps: Option<
+            f64,
+        >,
         start: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let serde_json::Value::Array(items) = to_json(py, elements, "elements")? else {
@@ -105,7 +110,11 @@ impl Route {
     /// The centerline sampled every ``step_m``: a dict of arrays s_m, x_m,
     /// y_m, z_m, heading_rad, curvature_per_m, limit_curvature_per_m, grade.
     #[pyo3(signature = (step_m=0.1))]
-    fn sample<'py>(&self, py: Python<'py>, step_m: f64) -> PyResult<Bound<'py, PyDict>> {
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        #[pyo3(from_py_with = crate::convert::arg::step_m)] step_m: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let route = self.0.clone();
         let t = py.detach(move || route.sample(step_m)).map_err(to_py)?;
         let d = PyDict::new(py);

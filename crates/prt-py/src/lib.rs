@@ -2,7 +2,13 @@
 //! modules mirror the core's: `vehicle`, `loss_map`, `geometry` (Route),
 //! `power` (evaluate, power_breakdown), `batch` (evaluate_many,
 //! evaluate_file, synth_routes); `convert` and `error` hold the one place
-//! each for conversions and exceptions.
+//! each for conversions and exceptions; `interrupt` runs the long calls so
+//! that a signal stops them.
+
+// no input may panic the interpreter: every fallible step is an error, and
+// any that cannot fail says why beside an `#[allow]`
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 use pyo3::prelude::*;
 
@@ -10,6 +16,7 @@ mod batch;
 mod convert;
 mod error;
 mod geometry;
+mod interrupt;
 mod loss_map;
 mod power;
 mod vehicle;

@@ -70,7 +70,11 @@ impl LossMap {
     }
 
     /// The additional power loss in W at a speed (m/s) and a curvature (1/m, either sign).
-    fn power_loss_w(&self, speed_mps: f64, curvature_per_m: f64) -> PyResult<f64> {
+    fn power_loss_w(
+        &self,
+        #[pyo3(from_py_with = crate::convert::arg::speed_mps)] speed_mps: f64,
+        #[pyo3(from_py_with = crate::convert::arg::curvature_per_m)] curvature_per_m: f64,
+    ) -> PyResult<f64> {
         self.0
             .checked_loss_w(speed_mps, curvature_per_m)
             .map_err(|outside| to_py(outside.into()))

@@ -88,8 +88,8 @@ pub fn evaluate(
     vehicle: Option<&Vehicle>,
     loss_map: Option<&LossMap>,
     limits: Option<&Limits>,
-    headwind_mps: f64,
-    step_m: f64,
+    #[pyo3(from_py_with = crate::convert::arg::headwind_mps)] headwind_mps: f64,
+    #[pyo3(from_py_with = crate::convert::arg::step_m)] step_m: f64,
     trace: bool,
 ) -> PyResult<RouteResult> {
     let s = checked_settings(vehicle, loss_map, limits, headwind_mps, step_m)?;
@@ -101,10 +101,16 @@ pub fn evaluate(
 }
 
 /// The power breakdown of vehicle states, for simulators that move vehicles
-/// themselves. Each argument is a number or a 1-D array; arrays must have
-/// equal lengths, numbers apply to every element. Returns a dict of
-/// power_kinetic_w, power_aero_w, power_loss_w, power_grade_w,
-/// power_traction_w: floats if every argument was a number, else arrays.
+/// themselves. Each argument is a number or a 1-D array of real numbers
+/// (float or integer: complex, masked, boolean, text and object arrays are
+/// refused); arrays must have equal lengths, numbers apply to every
+/// element. Returns a dict of power_kinetic_w, power_aero_w, power_loss_w,
+/// power_grade_w, power_traction_w: floats if every argument was a number,
+/// else arrays. A state must be plausible: speed at most 100 m/s (and
+/// inside the loss map), magnitudes of acceleration at most 100 m/s²,
+/// grade 1 (1000 ‰), head wind 100 m/s, curvature 10 1/m, its rate
+/// 1000 1/(m s); a state outside them, or whose breakdown is not finite,
+/// is an error naming the field (and, for arrays, the element).
 #[pyfunction]
 #[pyo3(signature = (speed_mps, accel_mps2, curvature_per_m, curvature_rate_per_m_s=None, grade=None, headwind_mps=None, *, vehicle=None, loss_map=None))]
 #[allow(clippy::too_many_arguments)]

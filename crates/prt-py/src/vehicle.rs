@@ -21,12 +21,17 @@ impl Vehicle {
                         frontal_area_m2=None, drag_coefficient=None, air_density_kgpm3=None, preset="eco-mobility"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        mass_kg: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::arg::or_none::mass_kg)] mass_kg: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::arg::or_none::rotating_mass_factor)]
         rotating_mass_factor: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::arg::or_none::yaw_inertia_kgm2)]
         yaw_inertia_kgm2: Option<f64>,
-        wheelbase_m: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::arg::or_none::wheelbase_m)] wheelbase_m: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::arg::or_none::frontal_area_m2)]
         frontal_area_m2: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::arg::or_none::drag_coefficient)]
         drag_coefficient: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::arg::or_none::air_density_kgpm3)]
         air_density_kgpm3: Option<f64>,
         preset: &str,
     ) -> PyResult<Self> {
@@ -117,10 +122,10 @@ impl Limits {
     #[new]
     #[pyo3(signature = (*, max_speed_mps=10.0, max_lateral_accel_mps2=1.5, max_accel_mps2=1.0, max_decel_mps2=1.0))]
     fn new(
-        max_speed_mps: f64,
-        max_lateral_accel_mps2: f64,
-        max_accel_mps2: f64,
-        max_decel_mps2: f64,
+        #[pyo3(from_py_with = crate::convert::arg::max_speed_mps)] max_speed_mps: f64,
+        #[pyo3(from_py_with = crate::convert::arg::max_lateral_accel_mps2)] max_lateral_accel_mps2: f64,
+        #[pyo3(from_py_with = crate::convert::arg::max_accel_mps2)] max_accel_mps2: f64,
+        #[pyo3(from_py_with = crate::convert::arg::max_decel_mps2)] max_decel_mps2: f64,
     ) -> PyResult<Self> {
         let limits = CoreLimits {
             max_speed_mps,

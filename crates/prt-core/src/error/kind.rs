@@ -1,29 +1,95 @@
 //! The kinds of [`Error`] and their messages.
+//!
+//! Numbers in messages go through one formatter, [`Num`]: the shortest
+//! digits that read back as the same `f64` (never more than 17 significant
+//! ones), in exponent form (`1e308`, `2.5e-12`) when the magnitude is very
+//! large or very small. Where a message sets a value beside the bound it
+//! broke ("above the largest speed 15 m/s"), [`num_vs`] prints the value
+//! with as many digits as it takes to differ from the bound
+//! (`15.0000001`), and no more than its usual rounding otherwise.
 
+use std::fmt;
 use std::path::PathBuf;
 
-use super::{Axis, Error, IdKind, IoCause, LinkEnd, RouteId};
+use super::{Axis, Error, GradeAt, IdKind, IoCause, LinkEnd, RouteId};
+
+/// A number for a message: Rust's shortest round-trip digits, positional
+/// for 1e-5 <= |x| < 1e16 (and for 0), exponent form otherwise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
 
 /// What bounds the loss map on `axis` where a state's `value` left it.
 fn loss_map_bound(axis: Axis, value: f64, bound: f64) -> String {
     match axis {
         Axis::Speed if value < 0.0 => "smallest speed is 0 m/s".to_owned(),
-        Axis::Speed => format!("largest speed is {bound} m/s"),
+        Axis::Speed => format!("largest speed is {} m/s", Num(bound)),
         Axis::Curvature => format!(
-            "largest curvature is {bound} 1/m (radius {} m)",
-            1.0 / bound
+            "largest curvature is {} 1/m (radius {} m)",
+            Num(bound),
+            Num(1.0 / bound)
         ),
     }
 }
 
-/// `x` with at most `decimals` decimals and no trailing zeros: 2.1, 34.25, 3.
-fn num(x: f64, decimals: usize) -> String {
+/// `x` with at most `decimals` decimals and no trailing zeros: 2.1, 34.25,
+/// 3; [`Num`]'s exponent form beyond 1e16.
+pub(crate) fn num(x: f64, decimals: usize) -> String {
+    if !(x.abs() < 1e16) {
+        return Num(x).to_string();
+    }
     let s = format!("{x:.decimals$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_owned()
     } else {
         s
     }
+}
+
+/// `x` with exactly `decimals` decimals (3.000); [`Num`]'s exponent form beyond 1e16.
+fn fixed(x: f64, decimals: usize) -> String {
+    if !(x.abs() < 1e16) {
+        return Num(x).to_string();
+    }
+    format!("{x:.decimals$}")
+}
+
+/// `value` rounded as [`num`] with `decimals`, or with more decimals where
+/// that rounding would land on `bound` or past it (15.0000001 beside 15,
+/// not 15): as printed, it compares with the bound as it does.
+pub(crate) fn num_vs(value: f64, decimals: usize, bound: f64) -> String {
+    digits_vs(value, decimals, bound, num)
+}
+
+/// [`num_vs`] for [`fixed`].
+fn fixed_vs(value: f64, decimals: usize, bound: f64) -> String {
+    digits_vs(value, decimals, bound, fixed)
+}
+
+fn digits_vs(
+    value: f64,
+    decimals: usize,
+    bound: f64,
+    print: impl Fn(f64, usize) -> String,
+) -> String {
+    let side = value.partial_cmp(&bound);
+    for d in decimals..=17 {
+        let text = print(value, d);
+        if text.parse::<f64>().ok().and_then(|p| p.partial_cmp(&bound)) == side {
+            return text;
+        }
+    }
+    Num(value).to_string()
 }
 
 fn at_index(index: Option<usize>) -> String {
@@ -66,18 +132,47 @@ fn off_node(
     node_at: &[f64; 3],
     gap_m: f64,
 ) -> String {
-    let [x, y, z] = *node_at;
+    let [x, y, z] = node_at.map(Num);
+    let gap = fixed_vs(gap_m, 3, crate::geometry::JOINT_GAP_TOLERANCE_M);
     match end {
         // a start off its node is a waypoint as given: printed as given
         LinkEnd::From => format!(
-            "its geometry starts at ({}, {}, {}), {gap_m:.3} m from its {end} {node:?} at ({x}, {y}, {z})",
-            geometry_at[0], geometry_at[1], geometry_at[2]
+            "its geometry starts at ({}, {}, {}), {gap} m from its {end} {node:?} at ({x}, {y}, {z})",
+            Num(geometry_at[0]),
+            Num(geometry_at[1]),
+            Num(geometry_at[2])
         ),
         LinkEnd::To => format!(
-            "its geometry ends at ({:.3}, {:.3}, {:.3}), {gap_m:.3} m from its {end} {node:?} at ({x}, {y}, {z})",
-            geometry_at[0], geometry_at[1], geometry_at[2]
+            "its geometry ends at ({}, {}, {}), {gap} m from its {end} {node:?} at ({x}, {y}, {z})",
+            fixed(geometry_at[0], 3),
+            fixed(geometry_at[1], 3),
+            fixed(geometry_at[2], 3)
         ),
     }
+}
+
+/// A joint's gap or kink beside its tolerance: with the digits to differ
+/// from it where it is beyond.
+fn joint_num(value: f64, decimals: usize, tolerance: f64) -> String {
+    if value > tolerance {
+        num_vs(value, decimals, tolerance)
+    } else {
+        num(value, decimals)
+    }
+}
+
+/// `" in <path>"` after a duplicate key, where the object is not the route itself.
+fn in_path(at: &str) -> String {
+    if at.is_empty() {
+        String::new()
+    } else {
+        format!(" in {at}")
+    }
+}
+
+/// `"line N: "` before a JSON Lines route's message.
+fn line_prefix(line: Option<usize>) -> String {
+    line.map_or_else(String::new, |l| format!("line {l}: "))
 }
 
 /// The broken links a path search reached, each after "; unusable: ".
@@ -92,7 +187,7 @@ pub enum ErrorKind {
     #[error("{route}: {count} waypoint(s) given, at least 2 are needed")]
     TooFewWaypoints { route: RouteId, count: usize },
 
-    #[error("{route}: waypoint {index} has a non-finite coordinate {axis} = {value}")]
+    #[error("{route}: waypoint {index} has a non-finite coordinate {axis} = {}", Num(*value))]
     NonFiniteWaypoint {
         route: RouteId,
         index: usize,
@@ -101,8 +196,9 @@ pub enum ErrorKind {
     },
 
     #[error(
-        "{route}: waypoint {index} ({x}, {y}) is {distance_m:e} m from waypoint {prev} in plan; \
-         consecutive waypoints must differ"
+        "{route}: waypoint {index} ({}, {}) is {distance_m:e} m from waypoint {prev} in plan; \
+         consecutive waypoints must differ",
+        Num(*x), Num(*y)
     )]
     DuplicateWaypoint {
         route: RouteId,
@@ -147,19 +243,36 @@ pub enum ErrorKind {
         message: String,
     },
 
-    /// A route's text that serde_json reads whole but not on its own (its
-    /// nesting meets the recursion limit): serde_json's message, at a
-    /// position in that route's text.
+    /// A route whose text is not a JSON value serde_json can hold (its
+    /// nesting meets the recursion limit, a number is beyond f64): that
+    /// route's error, with serde_json's message at a position in the
+    /// route's own text. `route` is its id if that can be read, else `#index`.
     #[error(
-        "{source_name}: routes[{index}]: {message}{} (of that route's text)",
+        "{route} (#{index}): {message}{} (in routes[{index}]'s own text)",
         json_at(*line, *column)
     )]
     InvalidRouteText {
-        source_name: String,
+        route: RouteId,
         index: usize,
         line: usize,
         column: usize,
         message: String,
+    },
+
+    /// A key given twice in one object of a route (or of a JSON Lines
+    /// line, whose number is `line`): `at` is the object's path in the
+    /// route (`elements[2]`), empty for the route object itself. `route` is
+    /// its id if that can be read (not when `id` is the key twice), else `#index`.
+    #[error(
+        "{route} (#{index}): {}duplicate key {key:?}{}: each key may be given once",
+        line_prefix(*line), in_path(at)
+    )]
+    DuplicateKey {
+        route: RouteId,
+        index: usize,
+        line: Option<usize>,
+        key: String,
+        at: String,
     },
 
     #[error("{source_name}: needs \"routes\", or a network with \"links\"")]
@@ -297,7 +410,7 @@ pub enum ErrorKind {
     },
 
     // The network as a whole: it cannot be built
-    #[error("network: node {node:?} (#{index}): {field} = {value} must be finite")]
+    #[error("network: node {node:?} (#{index}): {field} = {} must be finite", Num(*value))]
     NonFiniteNode {
         node: String,
         index: usize,
@@ -428,8 +541,11 @@ pub enum ErrorKind {
 
     #[error(
         "{route}: link {from_link:?} ends {} m and {}° away from where link {to_link:?} begins \
-         (at most 0.05 m and 3°)",
-        num(*gap_m, 3), num(*kink_deg, 2)
+         (at most {} m and {}°)",
+        joint_num(*gap_m, 3, crate::geometry::JOINT_GAP_TOLERANCE_M),
+        joint_num(*kink_deg, 2, crate::geometry::JOINT_KINK_TOLERANCE_DEG),
+        Num(crate::geometry::JOINT_GAP_TOLERANCE_M),
+        Num(crate::geometry::JOINT_KINK_TOLERANCE_DEG)
     )]
     LinkJoint {
         route: RouteId,
@@ -469,7 +585,10 @@ pub enum ErrorKind {
         ratio: f64,
     },
 
-    #[error("{route}: length {} m is not finite or above the {} km accepted", num(*length_m, 1), max_length_m / 1000.0)]
+    #[error(
+        "{route}: length {} m is not finite or above the {} km accepted",
+        num_vs(*length_m, 1, *max_length_m), Num(max_length_m / 1000.0)
+    )]
     RouteTooLong {
         route: RouteId,
         length_m: f64,
@@ -477,7 +596,8 @@ pub enum ErrorKind {
     },
 
     #[error(
-        "{route}: {field} = {value} is not finite: the input's numbers are too large to evaluate"
+        "{route}: {field} = {} is not finite: the input's numbers are too large to evaluate",
+        Num(*value)
     )]
     NonFiniteResult {
         route: RouteId,
@@ -485,7 +605,7 @@ pub enum ErrorKind {
         value: f64,
     },
 
-    #[error("step_m = {value} must be finite and positive")]
+    #[error("step_m = {} must be finite and positive", Num(*value))]
     InvalidSettingsStep { value: f64 },
 
     #[error(
@@ -496,10 +616,15 @@ pub enum ErrorKind {
     #[error("the evaluation was cancelled before this route ran")]
     Cancelled,
 
+    /// A read given up on its [`crate::Cancel`] (an interrupt) while the
+    /// file's open or read was blocked (a FIFO with no writer).
+    #[error("reading {path} was interrupted before it ended")]
+    ReadCancelled { path: PathBuf },
+
     #[error("{route}: no elements given")]
     NoElements { route: RouteId },
 
-    #[error("{route}: element {index} ({kind}): {field} = {value} {reason}")]
+    #[error("{route}: element {index} ({kind}): {field} = {} {reason}", Num(*value))]
     InvalidElement {
         route: RouteId,
         index: usize,
@@ -509,7 +634,10 @@ pub enum ErrorKind {
         reason: &'static str,
     },
 
-    #[error("{route}: step_m = {step_m} {reason} (route length {length_m:.3} m)")]
+    #[error(
+        "{route}: step_m = {} {reason} (route length {} m)",
+        Num(*step_m), fixed(*length_m, 3)
+    )]
     InvalidStep {
         route: RouteId,
         step_m: f64,
@@ -517,28 +645,46 @@ pub enum ErrorKind {
         reason: &'static str,
     },
 
-    #[error("{route}: max_speed_mps = {value} must be finite and positive")]
+    #[error("{route}: max_speed_mps = {} must be finite and positive", Num(*value))]
     InvalidRouteSpeed { route: RouteId, value: f64 },
 
-    #[error("limits: {field} = {value} must be finite and positive")]
+    #[error("limits: {field} = {} must be finite and positive", Num(*value))]
     InvalidLimit { field: &'static str, value: f64 },
 
-    #[error("vehicle: {field} = {value} {reason}")]
+    #[error("vehicle: {field} = {} {reason}", Num(*value))]
     InvalidVehicle {
         field: &'static str,
         value: f64,
         reason: &'static str,
     },
 
-    #[error("speed_mps = {value} must not be negative")]
+    #[error("speed_mps = {} must not be negative", Num(*value))]
     InvalidStateSpeed { value: f64 },
 
-    #[error("{field} = {value} must be finite")]
+    /// A vehicle state's value beyond what a PRT vehicle meets: its
+    /// magnitude must be at most `max` (`unit` follows it in the message).
+    #[error("{field} = {} must be at most {}{unit} in magnitude", Num(*value), Num(*max))]
+    ImplausibleState {
+        field: &'static str,
+        value: f64,
+        max: f64,
+        unit: &'static str,
+    },
+
+    /// A vehicle state's power breakdown that came out infinite or NaN:
+    /// `field` is the power (`power_kinetic_w`, ...).
+    #[error(
+        "{field} = {} is not finite: the vehicle's or the state's numbers are too large to evaluate",
+        Num(*value)
+    )]
+    NonFiniteBreakdown { field: &'static str, value: f64 },
+
+    #[error("{field} = {} must be finite", Num(*value))]
     InvalidParameter { field: &'static str, value: f64 },
 
     #[error(
-        "{route}: radius {} m at s = {} m is below the loss map's smallest radius {min_radius_m} m",
-        num(*radius_m, 3), num(*s_m, 1)
+        "{route}: radius {} m at s = {} m is below the loss map's smallest radius {} m",
+        num_vs(*radius_m, 3, *min_radius_m), num(*s_m, 1), Num(*min_radius_m)
     )]
     CurvatureOutsideLossMap {
         route: RouteId,
@@ -548,8 +694,8 @@ pub enum ErrorKind {
     },
 
     #[error(
-        "{route}: speed {} m/s at s = {} m is above the loss map's largest speed {max_speed_mps} m/s",
-        num(*speed_mps, 3), num(*s_m, 1)
+        "{route}: speed {} m/s at s = {} m is above the loss map's largest speed {} m/s",
+        num_vs(*speed_mps, 3, *max_speed_mps), num(*s_m, 1), Num(*max_speed_mps)
     )]
     SpeedOutsideLossMap {
         route: RouteId,
@@ -562,12 +708,15 @@ pub enum ErrorKind {
     /// its value there and the map's bound on that axis (the largest speed,
     /// m/s, or the largest curvature, 1/m).
     #[error(
-        "{} = {value} is outside the loss map, whose {}",
-        axis.field(), loss_map_bound(*axis, *value, *bound)
+        "{} = {} is outside the loss map, whose {}",
+        axis.field(), Num(*value), loss_map_bound(*axis, *value, *bound)
     )]
     StateOutsideLossMap { axis: Axis, value: f64, bound: f64 },
 
-    #[error("{route}: speed {speed_mps} m/s at s = {s_m:.1} m is negative or not finite")]
+    #[error(
+        "{route}: speed {} m/s at s = {} m is negative or not finite",
+        Num(*speed_mps), fixed(*s_m, 1)
+    )]
     InvalidSpeed {
         route: RouteId,
         s_m: f64,
@@ -611,7 +760,7 @@ pub enum ErrorKind {
     #[error("{route}: speed trace: {points} point(s) given, at least 2 are needed")]
     TraceTooShort { route: RouteId, points: usize },
 
-    #[error("{route}: speed trace: {field}[{index}] = {value} is not finite")]
+    #[error("{route}: speed trace: {field}[{index}] = {} is not finite", Num(*value))]
     TraceNonFinite {
         route: RouteId,
         field: &'static str,
@@ -619,14 +768,20 @@ pub enum ErrorKind {
         value: f64,
     },
 
-    #[error("{route}: speed trace: speed_mps[{index}] = {value} must be finite and not negative")]
+    #[error(
+        "{route}: speed trace: speed_mps[{index}] = {} must be finite and not negative",
+        Num(*value)
+    )]
     TraceSpeed {
         route: RouteId,
         index: usize,
         value: f64,
     },
 
-    #[error("{route}: speed trace: {field}[{index}] = {value} does not increase from {previous}")]
+    #[error(
+        "{route}: speed trace: {field}[{index}] = {} does not increase from {}",
+        Num(*value), Num(*previous)
+    )]
     TraceNotIncreasing {
         route: RouteId,
         field: &'static str,
@@ -636,9 +791,9 @@ pub enum ErrorKind {
     },
 
     #[error(
-        "{route}: speed trace: it covers {covered_m:.3} m, the route is {length_m:.3} m long \
+        "{route}: speed trace: it covers {} m, the route is {} m long \
          (at most {} % apart)",
-        tolerance * 100.0
+        fixed(*covered_m, 3), fixed(*length_m, 3), Num(tolerance * 100.0)
     )]
     TraceDistance {
         route: RouteId,
@@ -658,7 +813,10 @@ pub enum ErrorKind {
         samples: usize,
     },
 
-    #[error("{route}: the profile's time_s[{index}] = {value} does not increase from {previous}")]
+    #[error(
+        "{route}: the profile's time_s[{index}] = {} does not increase from {}",
+        Num(*value), Num(*previous)
+    )]
     ProfileNotIncreasing {
         route: RouteId,
         index: usize,
@@ -672,7 +830,7 @@ pub enum ErrorKind {
         problem: crate::batch::ThreadPoolProblem,
     },
 
-    #[error("synth: {field} = {value} {problem}")]
+    #[error("synth: {field} = {} {problem}", Num(*value))]
     InvalidSynthOption {
         field: &'static str,
         value: f64,
@@ -680,11 +838,91 @@ pub enum ErrorKind {
     },
 
     #[error(
-        "{route}: the vehicle stands still between s = {s0_m:.2} m and s = {s1_m:.2} m, so it never arrives"
+        "{route}: the vehicle stands still between s = {} m and s = {} m, so it never arrives",
+        fixed(*s0_m, 2), fixed(*s1_m, 2)
     )]
     Standstill {
         route: RouteId,
         s0_m: f64,
         s1_m: f64,
     },
+
+    /// A grade beyond [`crate::geometry::MAX_GRADE_PERMILLE`] either way: an
+    /// element's `grade_permille`, or the rise between two waypoints over
+    /// their distance in plan.
+    #[error(
+        "{route}: {at}: grade {} ‰ is steeper than the ±{} ‰ (45°) accepted",
+        num_vs(*grade_permille, 3, if *grade_permille < 0.0 { -max_permille } else { *max_permille }),
+        Num(*max_permille)
+    )]
+    GradeTooSteep {
+        route: RouteId,
+        at: GradeAt,
+        grade_permille: f64,
+        max_permille: f64,
+    },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_short_and_exponents_where_huge_or_tiny() {
+        for (x, want) in [
+            (1e308, "1e308"),
+            (-1e300, "-1e300"),
+            (2.5e-12, "2.5e-12"),
+            (0.0, "0"),
+            (0.1, "0.1"),
+            (15.0000001, "15.0000001"),
+            (1e15, "1000000000000000"),
+            (1e16, "1e16"),
+            (0.00001, "0.00001"),
+            (f64::INFINITY, "inf"),
+            (f64::NAN, "NaN"),
+        ] {
+            assert_eq!(Num(x).to_string(), want);
+        }
+        // never more than 17 significant digits, and always the same f64 back
+        let mut state = 7u64;
+        for _ in 0..10_000 {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let x = f64::from_bits(state >> 1);
+            if !x.is_finite() {
+                continue;
+            }
+            let text = Num(x).to_string();
+            assert_eq!(text.parse::<f64>().unwrap(), x, "{text}");
+            let digits = text
+                .split('e')
+                .next()
+                .unwrap()
+                .chars()
+                .filter(char::is_ascii_digit)
+                .collect::<String>();
+            assert!(digits.trim_start_matches('0').len() <= 17, "{text}");
+            assert!(text.len() <= 24, "{text}");
+        }
+        assert_eq!(num(1e308, 1), "1e308");
+        assert_eq!(fixed(1e308, 3), "1e308");
+        assert_eq!(fixed(3.0, 3), "3.000");
+    }
+
+    #[test]
+    fn a_value_beside_its_bound_differs_from_it_as_printed() {
+        assert_eq!(num_vs(15.0000001, 3, 15.0), "15.0000001");
+        assert_eq!(num_vs(15.4, 3, 15.0), "15.4");
+        assert_eq!(num_vs(2.1, 3, 3.0), "2.1");
+        assert_eq!(num_vs(2.99999999, 3, 3.0), "2.99999999");
+        assert_eq!(num_vs(-1000.0001, 3, -1000.0), "-1000.0001");
+        assert_eq!(num_vs(1e6, 1, 1e6 - 1.0), "1000000");
+        // the next f64 above 15: all its digits
+        let next = f64::from_bits(15f64.to_bits() + 1);
+        assert_eq!(num_vs(next, 3, 15.0), Num(next).to_string());
+        assert_eq!(fixed_vs(0.0500001, 3, 0.05), "0.0500001");
+        assert_eq!(fixed_vs(3.0, 3, 0.05), "3.000");
+    }
 }

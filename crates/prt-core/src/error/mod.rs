@@ -17,7 +17,8 @@ mod named;
 mod subject;
 
 pub use kind::ErrorKind;
-pub use subject::{Axis, IdKind, IoCause, LinkEnd, RouteId};
+pub(crate) use kind::Num;
+pub use subject::{Axis, GradeAt, IdKind, IoCause, LinkEnd, RouteId};
 
 /// `Result` with [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;

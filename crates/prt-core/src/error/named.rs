@@ -2,7 +2,7 @@
 //! over every kind, so that adding a kind without saying what it names
 //! does not compile.
 
-use super::{Error, ErrorKind, RouteId};
+use super::{Error, ErrorKind, GradeAt, RouteId};
 
 impl Error {
     /// The kind's name: `"NoPath"`, `"CurvatureOutsideLossMap"`, ...
@@ -82,7 +82,8 @@ impl Error {
             K::EmptyInput { .. } => n("EmptyInput"),
             K::InputNotObject { .. } => n("InputNotObject"),
             K::InvalidJson { .. } => n("InvalidJson"),
-            K::InvalidRouteText { .. } => n("InvalidRouteText"),
+            K::InvalidRouteText { route, .. } => n("InvalidRouteText").route(route),
+            K::DuplicateKey { route, key, .. } => n("DuplicateKey").route(route).field(key),
             K::NoRoutes { .. } => n("NoRoutes"),
             K::RoutesInConfig { .. } => n("RoutesInConfig"),
             K::InvalidRouteJson { route, .. } => n("InvalidRouteJson").route(route),
@@ -182,6 +183,7 @@ impl Error {
             }
             K::Panicked { .. } => n("Panicked"),
             K::Cancelled => n("Cancelled"),
+            K::ReadCancelled { .. } => n("ReadCancelled"),
             K::NoElements { route } => n("NoElements").route(route).field("elements"),
             K::InvalidElement {
                 route,
@@ -202,6 +204,12 @@ impl Error {
             }
             K::InvalidStateSpeed { value } => {
                 n("InvalidStateSpeed").field("speed_mps").value(*value)
+            }
+            K::ImplausibleState { field, value, .. } => {
+                n("ImplausibleState").field(field).value(*value)
+            }
+            K::NonFiniteBreakdown { field, value } => {
+                n("NonFiniteBreakdown").field(field).value(*value)
             }
             K::InvalidParameter { field, value } => {
                 n("InvalidParameter").field(field).value(*value)
@@ -286,6 +294,18 @@ impl Error {
                 n("InvalidSynthOption").field(field).value(*value)
             }
             K::Standstill { route, s0_m, .. } => n("Standstill").route(route).s_m(*s0_m),
+            K::GradeTooSteep {
+                route,
+                at,
+                grade_permille,
+                ..
+            } => {
+                let named = n("GradeTooSteep").route(route).value(*grade_permille);
+                match at {
+                    GradeAt::Element { .. } => named.field("grade_permille"),
+                    GradeAt::Waypoints { .. } => named.field("waypoints"),
+                }
+            }
         }
     }
 }

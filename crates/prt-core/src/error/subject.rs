@@ -102,6 +102,23 @@ impl fmt::Display for IdKind {
     }
 }
 
+/// Where a grade too steep was given: an element, or the span between two
+/// waypoints (`from` and `from + 1`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GradeAt {
+    Element { index: usize, kind: &'static str },
+    Waypoints { from: usize },
+}
+
+impl fmt::Display for GradeAt {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            GradeAt::Element { index, kind } => write!(f, "element {index} ({kind})"),
+            GradeAt::Waypoints { from } => write!(f, "waypoints {from} to {}", from + 1),
+        }
+    }
+}
+
 /// Why a file could not be read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
@@ -121,6 +138,15 @@ pub enum IoCause {
     NotRegularFile,
     /// A JSON (not JSON Lines) input above [`crate::input::MAX_JSON_BYTES`].
     JsonTooLarge { bytes: u64, max_bytes: u64 },
+    /// A JSON input that is not a regular file (a FIFO, a device) and gave
+    /// more than [`crate::input::MAX_JSON_BYTES`]: it was read that far.
+    JsonStreamTooLarge { max_bytes: u64 },
+    /// A loss map above [`crate::loss_map::MAX_LOSS_MAP_BYTES`]: its size if
+    /// it is a regular file, else read that far.
+    LossMapTooLarge { bytes: Option<u64>, max_bytes: u64 },
+    /// A JSON Lines line that ran on past `max_bytes` with no line end: the
+    /// file is not JSON Lines (`/dev/zero`), and is not read further.
+    EndlessLine { max_bytes: u64 },
 }
 
 impl From<std::io::Error> for IoCause {
@@ -152,6 +178,36 @@ impl fmt::Display for IoCause {
                  (.jsonl, one route per line), which is streamed",
                 bytes / 1_000_000,
                 max_bytes / 1_000_000
+            ),
+            IoCause::JsonStreamTooLarge { max_bytes } => write!(
+                f,
+                "gave more than {} MB (it is not a regular file, so it was read that far); \
+                 a JSON input is read whole, so above {} MB give JSON Lines \
+                 (.jsonl, one route per line), which is streamed",
+                max_bytes / 1_000_000,
+                max_bytes / 1_000_000
+            ),
+            IoCause::LossMapTooLarge {
+                bytes: Some(bytes),
+                max_bytes,
+            } => write!(
+                f,
+                "is {bytes} bytes, more than the {} MiB a loss map may have (one is a few KB)",
+                max_bytes >> 20
+            ),
+            IoCause::LossMapTooLarge {
+                bytes: None,
+                max_bytes,
+            } => write!(
+                f,
+                "gave more than the {} MiB a loss map may have (one is a few KB; \
+                 it is not a regular file, so it was read that far)",
+                max_bytes >> 20
+            ),
+            IoCause::EndlessLine { max_bytes } => write!(
+                f,
+                "a line runs on past {} MiB without a line end: this is not JSON Lines",
+                max_bytes >> 20
             ),
         }
     }

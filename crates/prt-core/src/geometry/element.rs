@@ -3,7 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, ErrorKind, Result, RouteId};
+use super::MAX_GRADE_PERMILLE;
+use crate::error::{Error, ErrorKind, GradeAt, Result, RouteId};
 
 /// Which way a curve turns, seen in the direction of travel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -43,7 +44,8 @@ pub enum ElementKind {
 pub struct Element {
     pub kind: ElementKind,
     pub length_m: f64,
-    /// Rise per 1000 m of run along this element (positive uphill).
+    /// Rise per 1000 m of run along this element (positive uphill), at
+    /// most [`MAX_GRADE_PERMILLE`] either way.
     pub grade_permille: f64,
 }
 
@@ -119,6 +121,15 @@ impl Element {
         }
         if !self.grade_permille.is_finite() {
             return Err(bad("grade_permille", self.grade_permille, "must be finite"));
+        }
+        if self.grade_permille.abs() > MAX_GRADE_PERMILLE {
+            return Err(ErrorKind::GradeTooSteep {
+                route: route.clone(),
+                at: GradeAt::Element { index, kind },
+                grade_permille: self.grade_permille,
+                max_permille: MAX_GRADE_PERMILLE,
+            }
+            .into());
         }
         let radius_ok = |r: f64| r.is_finite() && r > 0.0;
         match self.kind {

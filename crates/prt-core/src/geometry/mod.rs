@@ -41,6 +41,15 @@ pub use track::Track;
 /// precision a 0.1 m step needs).
 pub const MAX_COORDINATE_M: f64 = 1e8;
 
+/// The steepest grade accepted either way, ‰: 1000 ‰ is a rise of 1 m per
+/// metre of run, 45°. A guideway climbs a few per cent; anything steeper
+/// than this is a unit mistake (per cent or metres for per mille), and gives
+/// grade powers no vehicle has (1e6 ‰ gives 58 MW on 20 m). An element's
+/// `grade_permille` and the rise between two waypoints over their distance
+/// in plan are held to it; a spline between waypoints within it may still
+/// overshoot it a little between them.
+pub const MAX_GRADE_PERMILLE: f64 = 1000.0;
+
 /// The most waypoints in one route: a spline through more would take
 /// gigabytes; at 1 m spacing this is 1000 km, the longest route accepted.
 pub const MAX_WAYPOINTS: usize = 1_000_000;

@@ -18,8 +18,11 @@
 //! ```
 //!
 //! Every key is optional except `routes`; `description` is free text for people. Unknown keys are errors, so a typo
-//! never falls back to a default. Each route is read on its own: a bad route
-//! gives an error for that route (with its id and index) and the others
+//! never falls back to a default, and so is a key given twice in any object
+//! (serde_json would keep the last). Each route is read on its own: a bad
+//! route (a wrong key or type, a key twice, a number beyond f64, nesting
+//! past serde_json's recursion limit) gives an error for that route (with
+//! its id, where its text lets it be read, and its index) and the others
 //! still run.
 //!
 //! An element's keys are those of its `"type"` ([`ElementSpec`]): `line`
@@ -33,24 +36,27 @@
 //! settings from a config) is read a chunk at a time by [`LineRoutes`].
 
 mod jsonl;
+mod source;
 mod spec;
+mod strict;
 
 use std::path::{Path, PathBuf};
 
-use serde_json::Value;
-
 use crate::Settings;
-use crate::error::{Error, ErrorKind, IoCause, Result};
+use crate::error::{Error, ErrorKind, IoCause, Result, RouteId};
 use crate::geometry::Route;
+use crate::read::{Cancel, Expect};
 
 pub use jsonl::{LineRoutes, MAX_LINE_BYTES};
+pub use source::RouteSource;
 pub(crate) use spec::geometry_of;
 pub use spec::{
     ElementSpec, InputSpec, LinkSpec, NodeSpec, RouteSpec, SettingsSpec, StartSpec, StationPairs,
     StationSpec, VehicleSpec,
 };
 
-use jsonl::{pair_route, parse_route};
+use crate::network::PairRoutes;
+use jsonl::parse_route;
 
 /// A parsed input: settings, and each route or the error that keeps it from running.
 #[derive(Debug, Clone)]
@@ -64,46 +70,27 @@ impl Input {
     /// its name ends in `.jsonl` or `.ndjson`; `config` holds settings (and a
     /// network) as a JSON file without routes. Keys in the input override the
     /// config's. Paths in either are relative to the file they are in.
+    ///
+    /// Every file is read by bytes actually read, at most its limit
+    /// ([`MAX_JSON_BYTES`] for JSON and a config, a loss map's, a JSON Lines
+    /// line's), and a read that blocks (a FIFO with no writer) waits for
+    /// ever: [`Input::from_path_cancellable`] can give it up.
     pub fn from_path(path: impl AsRef<Path>, config: Option<&Path>) -> Result<Input> {
-        let path = path.as_ref();
-        let base = |p: &Path| {
-            p.parent()
-                .map(Path::to_path_buf)
-                .unwrap_or_else(|| PathBuf::from("."))
-        };
-        let (spec, base_dir) = match config {
-            Some(cfg) => read_config(cfg)?,
-            None => (InputSpec::default(), base(path)),
-        };
-        let name = path.display().to_string();
-        if is_json_lines(path) {
-            let mut lines = LineRoutes::from_spec(path, spec, &base_dir)?;
-            let mut routes = Vec::new();
-            loop {
-                let chunk = lines.next_chunk(65_536)?;
-                if chunk.is_empty() {
-                    break;
-                }
-                routes.extend(chunk);
-            }
-            return Ok(Input {
-                settings: lines.settings,
-                routes,
-            });
-        }
-        let text = read_text(path)?;
-        let own = parse_spec(&text, &name)?;
-        let own_has_map = own.loss_map.is_some();
-        let merged = merge(spec, own);
-        Input::from_spec(
-            merged,
-            &name,
-            &if own_has_map || config.is_none() {
-                base(path)
-            } else {
-                base_dir
-            },
-        )
+        Input::from_path_cancellable(path, config, &Cancel::never())
+    }
+
+    /// [`Input::from_path`], given up as [`ErrorKind::ReadCancelled`] once
+    /// `cancel` says so: while a file (a FIFO, a device) blocks its open or
+    /// read, asked every [`crate::read::CANCEL_POLL`], and between the
+    /// chunks of the routes' parse.
+    pub fn from_path_cancellable(
+        path: impl AsRef<Path>,
+        config: Option<&Path>,
+        cancel: &Cancel,
+    ) -> Result<Input> {
+        // one reading of inputs: the routes and station pairs as RouteSource
+        // makes them a chunk at a time, here all at once
+        RouteSource::open_cancellable(path, config, cancel)?.into_input_cancellable(cancel)
     }
 
     /// Parses JSON text; `source_name` names it in errors.
@@ -112,55 +99,59 @@ impl Input {
     }
 
     /// Builds settings, the network and the routes from a parsed input.
+    ///
+    /// Each route's text is read on its own: one that is not a JSON value
+    /// serde_json can hold (a number beyond f64, nesting past its recursion
+    /// limit of 128) or that gives a key twice is that route's error, under
+    /// its id where the text lets it be read, and the others run.
     pub fn from_spec(spec: InputSpec, source_name: &str, base_dir: &Path) -> Result<Input> {
+        RouteSource::from_spec(spec, source_name, base_dir)?.into_input()
+    }
+
+    /// [`Input::from_spec`]; the routes not yet parsed when `cancel` says so
+    /// are not parsed, and the whole is [`ErrorKind::Cancelled`].
+    fn from_spec_cancellable(
+        spec: InputSpec,
+        source_name: &str,
+        base_dir: &Path,
+        cancel: &Cancel,
+    ) -> Result<(Input, Option<PairRoutes>)> {
         if spec.routes.is_none() && spec.links.is_none() {
             return Err(ErrorKind::NoRoutes {
                 source_name: source_name.to_owned(),
             }
             .into());
         }
-        let settings = spec.settings().resolve(base_dir)?;
+        let settings = spec.settings().resolve_cancellable(base_dir, cancel)?;
         let network = spec.network()?;
         // on the current rayon pool: a big batch's routes parse side by side
         use rayon::prelude::*;
-        let parsed: Vec<_> = spec
+        let stopped = std::sync::atomic::AtomicBool::new(false);
+        let routes: Vec<_> = spec
             .routes
             .unwrap_or_default()
             .par_iter()
             .enumerate()
             .map(|(index, raw)| {
-                // the text is valid JSON, but only here does its nesting meet
-                // serde_json's recursion limit: that refuses the whole input,
-                // as a parse of the whole file at once did
-                serde_json::from_str::<Value>(raw.get())
-                    .map(|value| parse_route(value, index, network.as_ref()))
-                    .map_err(|e| (index, e))
-            })
-            .collect();
-        let mut routes = Vec::with_capacity(parsed.len());
-        for route in parsed {
-            match route {
-                Ok(route) => routes.push(route),
-                Err((index, e)) => {
-                    let (line, column, message) = split_json_error(&e);
-                    return Err(ErrorKind::InvalidRouteText {
-                        source_name: source_name.to_owned(),
-                        index,
-                        line,
-                        column,
-                        message,
-                    }
-                    .into());
+                if stopped.load(std::sync::atomic::Ordering::Relaxed) {
+                    return None;
                 }
-            }
-        }
-        if let (Some(net), Some(pairs)) = (&network, &spec.station_pairs) {
-            for (a, b) in net.pairs(pairs)? {
-                let index = routes.len();
-                routes.push(pair_route(net, &a, &b, index));
-            }
-        }
-        Ok(Input { settings, routes })
+                if index % 1024 == 0 && cancel.is_cancelled() {
+                    stopped.store(true, std::sync::atomic::Ordering::Relaxed);
+                    return None;
+                }
+                // the top level read each route's text without building it
+                // (and without recursion): only here is it read as a value
+                Some(route_from_text(raw.get(), index, None, network.as_ref()))
+            })
+            .collect::<Option<_>>()
+            .ok_or(ErrorKind::Cancelled)?;
+        // the station pairs follow the routes, made as they are needed
+        let pairs = match (network, spec.station_pairs) {
+            (Some(net), Some(pairs)) => Some(PairRoutes::new(net, pairs, routes.len())?),
+            _ => None,
+        };
+        Ok((Input { settings, routes }, pairs))
     }
 }
 
@@ -176,8 +167,8 @@ pub fn is_json_lines(path: &Path) -> bool {
 }
 
 /// A config file: settings and a network, no routes, and the folder its paths are relative to.
-fn read_config(cfg: &Path) -> Result<(InputSpec, PathBuf)> {
-    let spec = parse_spec(&read_text(cfg)?, &cfg.display().to_string())?;
+fn read_config(cfg: &Path, cancel: &Cancel) -> Result<(InputSpec, PathBuf)> {
+    let spec = parse_spec(&read_text(cfg, cancel)?, &cfg.display().to_string())?;
     if spec.routes.is_some() {
         return Err(ErrorKind::RoutesInConfig {
             path: cfg.to_owned(),
@@ -191,25 +182,79 @@ fn read_config(cfg: &Path) -> Result<(InputSpec, PathBuf)> {
     Ok((spec, base))
 }
 
-/// A JSON input file's text.
-fn read_text(path: &Path) -> Result<String> {
-    let io = |cause: IoCause| {
-        Error::from(ErrorKind::Io {
-            path: path.to_owned(),
-            cause,
-        })
+/// A JSON input file's text, at most [`MAX_JSON_BYTES`] by bytes actually
+/// read; refused at its first bytes when they cannot begin a JSON object.
+fn read_text(path: &Path, cancel: &Cancel) -> Result<String> {
+    crate::read::read_text(path, MAX_JSON_BYTES, Expect::JsonObject, cancel).map_err(|e| {
+        Error::from(e.into_kind(path, |size| match size {
+            Some(bytes) => IoCause::JsonTooLarge {
+                bytes,
+                max_bytes: MAX_JSON_BYTES,
+            },
+            None => IoCause::JsonStreamTooLarge {
+                max_bytes: MAX_JSON_BYTES,
+            },
+        }))
+    })
+}
+
+/// One route's JSON text (a `routes` entry, or a JSON Lines line: `line`),
+/// parsed, or the error that keeps it from running with the id to report
+/// it under. Text serde_json cannot hold as a value, and a key given twice,
+/// are the route's own error, named by its id if the text lets it be read.
+pub(super) fn route_from_text(
+    text: &str,
+    index: usize,
+    line: Option<usize>,
+    network: Option<&crate::network::Network>,
+) -> std::result::Result<Route, (String, Error)> {
+    let fault = match strict::from_str(text) {
+        Ok(value) if line.is_none() || value.is_object() => {
+            return parse_route(value, index, network);
+        }
+        Ok(_) => {
+            let id = format!("#{index}");
+            let route = RouteId::route(id.as_str());
+            let line = line.unwrap_or(0);
+            return Err((id, ErrorKind::LineNotObject { route, index, line }.into()));
+        }
+        Err(fault) => fault,
     };
-    let meta = std::fs::metadata(path).map_err(|e| io(e.into()))?;
-    if meta.is_dir() {
-        return Err(io(IoCause::IsDirectory));
-    }
-    if meta.len() > MAX_JSON_BYTES {
-        return Err(io(IoCause::JsonTooLarge {
-            bytes: meta.len(),
-            max_bytes: MAX_JSON_BYTES,
-        }));
-    }
-    std::fs::read_to_string(path).map_err(|e| io(e.into()))
+    // (when the id is the key given twice, it is not read)
+    let id = strict::id_of(text).unwrap_or_else(|| format!("#{index}"));
+    let route = RouteId::route(id.as_str());
+    let kind = match (fault, line) {
+        (strict::StrictError::Repeated(strict::Repeated { key, at }), line) => {
+            ErrorKind::DuplicateKey {
+                route,
+                index,
+                line,
+                key,
+                at,
+            }
+        }
+        (strict::StrictError::Json(e), None) => {
+            let (line, column, message) = split_json_error(&e);
+            ErrorKind::InvalidRouteText {
+                route,
+                index,
+                line,
+                column,
+                message,
+            }
+        }
+        (strict::StrictError::Json(e), Some(line)) => {
+            let (_, column, message) = split_json_error(&e);
+            ErrorKind::InvalidLineJson {
+                route,
+                index,
+                line,
+                column,
+                message,
+            }
+        }
+    };
+    Err((id, kind.into()))
 }
 
 fn parse_spec(text: &str, source_name: &str) -> Result<InputSpec> {

@@ -4,6 +4,7 @@ use serde::de::{Deserializer, Error as _};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use super::strict::StrictValue;
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::geometry::{Direction, Element, ElementKind, Geometry, Pose, Route};
 use crate::loss_map::LossMap;
@@ -27,7 +28,8 @@ pub enum VehicleSpec {
 // "data did not match any variant": a typo in a field must be named.
 impl<'de> Deserialize<'de> for VehicleSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        match Value::deserialize(d)? {
+        // keys given once, as in the derived types
+        match StrictValue::deserialize(d)?.0 {
             Value::String(name) => Ok(VehicleSpec::Preset(name)),
             Value::Object(mut fields) => {
                 let preset = match fields.remove("preset") {
@@ -498,6 +500,16 @@ pub(crate) fn geometry_of(
 impl SettingsSpec {
     /// The settings, with a loss-map path resolved against `base_dir`.
     pub fn resolve(&self, base_dir: &std::path::Path) -> Result<Settings> {
+        self.resolve_cancellable(base_dir, &crate::Cancel::never())
+    }
+
+    /// [`SettingsSpec::resolve`], the loss map's read given up when `cancel`
+    /// says so while it blocks (see [`crate::read`]).
+    pub fn resolve_cancellable(
+        &self,
+        base_dir: &std::path::Path,
+        cancel: &crate::Cancel,
+    ) -> Result<Settings> {
         let mut settings = Settings::default();
         if let Some(spec) = &self.vehicle {
             settings.vehicle = match spec {
@@ -515,7 +527,7 @@ impl SettingsSpec {
             settings.loss_map = match LossMap::preset(map) {
                 Ok(m) => m,
                 Err(_) if map.ends_with(".csv") || map.contains('/') => {
-                    LossMap::from_csv_path(base_dir.join(map))?
+                    LossMap::from_csv_path_cancellable(base_dir.join(map), cancel)?
                 }
                 Err(e) => return Err(e),
             };
@@ -606,9 +618,11 @@ pub struct LinkSpec {
 fn link_elements<'de, D: Deserializer<'de>>(
     d: D,
 ) -> std::result::Result<Option<Vec<Value>>, D::Error> {
-    let Some(items) = Option::<Vec<Value>>::deserialize(d)? else {
+    // keys given once, as in the derived types
+    let Some(items) = Option::<Vec<StrictValue>>::deserialize(d)? else {
         return Ok(None);
     };
+    let items: Vec<Value> = items.into_iter().map(|v| v.0).collect();
     for item in &items {
         AnyElement::deserialize(item).map_err(D::Error::custom)?;
     }
@@ -649,7 +663,7 @@ pub enum StationPairs {
 // Read by hand for a message that says what the key takes.
 impl<'de> Deserialize<'de> for StationPairs {
     fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        match Value::deserialize(d)? {
+        match StrictValue::deserialize(d)?.0 {
             Value::String(word) => Ok(StationPairs::All(word)),
             v @ Value::Array(_) => serde_json::from_value(v)
                 .map(StationPairs::List)

@@ -14,12 +14,12 @@ mod walk;
 #[cfg(target_arch = "x86_64")]
 use crate::arith;
 use crate::arith::{Arith, Fused, Plain, fmax};
-use crate::error::{ErrorKind, Result, RouteId};
+use crate::error::{ErrorKind, GradeAt, Result, RouteId};
 use crate::numeric::{grow, integrate};
 
 use super::sampler::{JointSample, PartGrid, Point, Sink, Want};
 use super::track::Track;
-use super::{MAX_COORDINATE_M, MAX_WAYPOINTS};
+use super::{MAX_COORDINATE_M, MAX_GRADE_PERMILLE, MAX_WAYPOINTS};
 use walk::{Heading, Walk};
 
 /// A spline span whose plan speed |dp/du| (about 1 for chord-length
@@ -103,6 +103,17 @@ impl Spline {
                     x: b[0],
                     y: b[1],
                     distance_m: d,
+                }
+                .into());
+            }
+            // the rise over the distance in plan, held to the bound
+            let grade_permille = (b[2] - a[2]) / d * 1000.0;
+            if grade_permille.abs() > MAX_GRADE_PERMILLE {
+                return Err(ErrorKind::GradeTooSteep {
+                    route: rid(),
+                    at: GradeAt::Waypoints { from: j },
+                    grade_permille,
+                    max_permille: MAX_GRADE_PERMILLE,
                 }
                 .into());
             }

@@ -1,0 +1,294 @@
+//! Bounded, interruptible reads of the files prt-core is given: a JSON
+//! input, a `--config` file, a loss map, JSON Lines.
+//!
+//! Two guards hold for every one of them:
+//!
+//! - **Bytes actually read are bounded.** A file's size says nothing for a
+//!   device (`/dev/zero`), a FIFO or a socket, so a read stops at its limit
+//!   plus one byte and refuses the file, whatever the size said. A regular
+//!   file above the limit is refused before it is read.
+//! - **A read that blocks can be given up.** Opening a FIFO blocks until a
+//!   writer opens it, and reading one blocks until the writer writes. Such a
+//!   file (anything but a regular file) is opened and read on a helper
+//!   thread while the caller waits on a channel in slices of
+//!   [`CANCEL_POLL`], asking its [`Cancel`] between them; when that says so,
+//!   the read is refused as [`ErrorKind::ReadCancelled`]. The helper thread
+//!   stays blocked until the other end opens or closes (or the process
+//!   ends), and what it reads then is dropped. A regular file is read on
+//!   the caller's thread: its open and read do not wait on anyone.
+
+use std::fmt;
+use std::io::Read;
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::mpsc;
+use std::time::Duration;
+
+use crate::error::{ErrorKind, IoCause};
+
+/// How often a wait on a blocked open or read asks its [`Cancel`].
+pub const CANCEL_POLL: Duration = Duration::from_millis(50);
+
+/// Asks a blocked read to give up: a test called every [`CANCEL_POLL`]
+/// while a FIFO or a device is opened or read, true once the read should
+/// stop (the CLI's interrupt flag, Python's pending signals).
+///
+/// ```
+/// use std::sync::atomic::{AtomicBool, Ordering};
+/// static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// let cancel = prt_core::Cancel::new(|| INTERRUPTED.load(Ordering::SeqCst));
+/// assert!(!cancel.is_cancelled());
+/// assert!(!prt_core::Cancel::never().is_cancelled());
+/// ```
+#[derive(Clone, Default)]
+pub struct Cancel(Option<Arc<dyn Fn() -> bool + Send + Sync>>);
+
+impl Cancel {
+    /// A read that is never given up.
+    pub fn never() -> Cancel {
+        Cancel(None)
+    }
+
+    /// A read given up once `cancelled` returns true. It is called on the
+    /// thread that asked for the read (the one waiting), never on a helper.
+    pub fn new(cancelled: impl Fn() -> bool + Send + Sync + 'static) -> Cancel {
+        Cancel(Some(Arc::new(cancelled)))
+    }
+
+    /// Whether the read should stop now.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.as_ref().is_some_and(|f| f())
+    }
+}
+
+impl fmt::Debug for Cancel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self.0 {
+            None => "Cancel::never()",
+            Some(_) => "Cancel::new(..)",
+        })
+    }
+}
+
+/// Why a bounded read gave no text.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum ReadError {
+    /// The system's error, a directory, or text that is not UTF-8.
+    Io(IoCause),
+    /// More than the limit: `size` is a regular file's size, known before
+    /// the read; `None` for a stream, read up to the limit.
+    TooLarge { size: Option<u64> },
+    /// The text does not begin with `{` (only when asked to check).
+    NotObject,
+    /// The [`Cancel`] said so while the read was blocked.
+    Cancelled,
+}
+
+impl From<std::io::Error> for ReadError {
+    fn from(e: std::io::Error) -> ReadError {
+        ReadError::Io(e.into())
+    }
+}
+
+impl ReadError {
+    /// The crate's error for a read of `path`, `too_large` naming the limit.
+    pub(crate) fn into_kind(
+        self,
+        path: &Path,
+        too_large: impl FnOnce(Option<u64>) -> IoCause,
+    ) -> ErrorKind {
+        let path = path.to_owned();
+        match self {
+            ReadError::Io(cause) => ErrorKind::Io { path, cause },
+            ReadError::TooLarge { size } => ErrorKind::Io {
+                path,
+                cause: too_large(size),
+            },
+            ReadError::NotObject => ErrorKind::InputNotObject {
+                source_name: path.display().to_string(),
+            },
+            ReadError::Cancelled => ErrorKind::ReadCancelled { path },
+        }
+    }
+}
+
+/// What a whole read checks as the bytes come, to refuse a file at its
+/// first bytes rather than after the limit (`/dev/urandom`, `/dev/zero`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Expect {
+    /// UTF-8 text.
+    Text,
+    /// UTF-8 text whose first byte other than JSON white space is `{`.
+    JsonObject,
+}
+
+/// The text of `path`, read whole: at most `max_bytes` of it (a byte more is
+/// [`ReadError::TooLarge`]), given up when `cancel` says so while a FIFO or
+/// a device blocks the open or the read.
+pub(crate) fn read_text(
+    path: &Path,
+    max_bytes: u64,
+    expect: Expect,
+    cancel: &Cancel,
+) -> Result<String, ReadError> {
+    let meta = std::fs::metadata(path)?;
+    if meta.is_dir() {
+        return Err(ReadError::Io(IoCause::IsDirectory));
+    }
+    let bytes = if meta.is_file() {
+        if meta.len() > max_bytes {
+            return Err(ReadError::TooLarge {
+                size: Some(meta.len()),
+            });
+        }
+        let file = std::fs::File::open(path)?;
+        read_limited(file, max_bytes, meta.len(), expect)?
+    } else {
+        let owned = path.to_owned();
+        on_helper(cancel, move || {
+            let file = std::fs::File::open(&owned)?;
+            read_limited(file, max_bytes, 0, expect)
+        })?
+    };
+    // checked as it came; checked again here, as cheaply, without unsafe
+    String::from_utf8(bytes).map_err(|_| ReadError::Io(IoCause::NotUtf8))
+}
+
+/// Runs `work` (an open, a read) on a helper thread, waiting for it in
+/// slices of [`CANCEL_POLL`] and giving it up when `cancel` says so.
+pub(crate) fn on_helper<T: Send + 'static>(
+    cancel: &Cancel,
+    work: impl FnOnce() -> Result<T, ReadError> + Send + 'static,
+) -> Result<T, ReadError> {
+    let (tx, rx) = mpsc::sync_channel(1);
+    std::thread::Builder::new()
+        .name("prt-core-read".to_owned())
+        .spawn(move || {
+            // the waiter may be gone (cancelled): then the result is dropped
+            let _ = tx.send(work());
+        })?;
+    loop {
+        match rx.recv_timeout(CANCEL_POLL) {
+            Ok(result) => return result,
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                if cancel.is_cancelled() {
+                    return Err(ReadError::Cancelled);
+                }
+            }
+            // the helper ended without a word: it panicked
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(ReadError::Io(IoCause::Os {
+                    kind: std::io::ErrorKind::Other,
+                    code: None,
+                }));
+            }
+        }
+    }
+}
+
+/// Bytes read a chunk at a time, at most `max_bytes` (`size_hint` of them
+/// reserved up front), checked as they come against `expect`.
+fn read_limited(
+    reader: impl Read,
+    max_bytes: u64,
+    size_hint: u64,
+    expect: Expect,
+) -> Result<Vec<u8>, ReadError> {
+    const CHUNK: u64 = 1 << 20;
+    let mut limited = reader.take(max_bytes.saturating_add(1));
+    let mut data = Vec::with_capacity(usize::try_from(size_hint.min(max_bytes)).unwrap_or(0));
+    // the UTF-8 checked so far, and whether the first non-blank byte was seen
+    let (mut valid_to, mut started) = (0usize, expect == Expect::Text);
+    loop {
+        let before = data.len();
+        let n = match (&mut limited).take(CHUNK).read_to_end(&mut data) {
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e.into()),
+        };
+        if data.len() as u64 > max_bytes {
+            return Err(ReadError::TooLarge { size: None });
+        }
+        if !started && let Some(&b) = data[before..].iter().find(|b| !is_json_blank(**b)) {
+            if b != b'{' {
+                return Err(ReadError::NotObject);
+            }
+            started = true;
+        }
+        // UTF-8 up to the last whole character; one cut at the chunk's end
+        // is completed by the next chunk
+        match std::str::from_utf8(&data[valid_to..]) {
+            Ok(_) => valid_to = data.len(),
+            Err(e) if e.error_len().is_some() => return Err(ReadError::Io(IoCause::NotUtf8)),
+            Err(e) => valid_to += e.valid_up_to(),
+        }
+        if n == 0 {
+            return Ok(data);
+        }
+    }
+}
+
+/// JSON's white space.
+fn is_json_blank(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | b'\r')
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(bytes: &[u8], max: u64, expect: Expect) -> Result<Vec<u8>, ReadError> {
+        read_limited(bytes, max, 0, expect)
+    }
+
+    #[test]
+    fn reads_stop_at_the_limit_by_bytes_read() {
+        assert_eq!(read(b"{}", 2, Expect::JsonObject), Ok(b"{}".to_vec()));
+        assert_eq!(
+            read(b"{} ", 2, Expect::JsonObject),
+            Err(ReadError::TooLarge { size: None })
+        );
+        // an endless stream stops a byte past the limit
+        let zeros = std::io::repeat(b' ');
+        assert_eq!(
+            read_limited(zeros, 3 << 20, 0, Expect::Text),
+            Err(ReadError::TooLarge { size: None })
+        );
+    }
+
+    #[test]
+    fn the_first_bytes_refuse_what_cannot_be_an_input() {
+        let zeros = std::io::repeat(0);
+        assert_eq!(
+            read_limited(zeros, 1 << 40, 0, Expect::JsonObject),
+            Err(ReadError::NotObject)
+        );
+        let bad = std::io::repeat(0xff);
+        assert_eq!(
+            read_limited(bad, 1 << 40, 0, Expect::Text),
+            Err(ReadError::Io(IoCause::NotUtf8))
+        );
+        assert_eq!(
+            read(b" \n[1]", 100, Expect::JsonObject),
+            Err(ReadError::NotObject)
+        );
+        assert_eq!(read(b"", 100, Expect::JsonObject), Ok(Vec::new()));
+        assert_eq!(read(b"  ", 100, Expect::JsonObject), Ok(b"  ".to_vec()));
+        // a character cut between two chunks is whole
+        let mut text = vec![b'{'; (1 << 20) - 1];
+        text.extend_from_slice("é}".as_bytes());
+        assert_eq!(read(&text, 1 << 30, Expect::JsonObject), Ok(text.clone()));
+    }
+
+    #[test]
+    fn a_blocked_helper_is_given_up() {
+        let start = std::time::Instant::now();
+        let result: Result<(), _> = on_helper(&Cancel::new(move || true), || {
+            std::thread::sleep(Duration::from_secs(5));
+            Ok(())
+        });
+        assert_eq!(result, Err(ReadError::Cancelled));
+        assert!(start.elapsed() < Duration::from_secs(1));
+        assert_eq!(on_helper(&Cancel::never(), || Ok(5)), Ok(5));
+    }
+}
