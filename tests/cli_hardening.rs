@@ -21,6 +21,14 @@ fn entries(dir: &Path) -> Vec<String> {
     names
 }
 
+/// How many trace files `dir` holds so far (none while it does not exist).
+fn traces_written(dir: &Path) -> usize {
+    if !dir.exists() {
+        return 0;
+    }
+    entries(dir).iter().filter(|n| n.ends_with(".csv")).count()
+}
+
 const GOOD: &str = r#"{"id": "good", "elements": [{"type": "line", "length_m": 60}]}"#;
 
 fn one_route() -> String {
@@ -549,14 +557,7 @@ fn a_signal_while_traces_are_written_stops_at_once_and_removes_them() {
         csv.as_os_str(),
     ]);
     // once some traces are in place
-    wait_until(&mut child, || {
-        traces.exists()
-            && entries(&traces)
-                .iter()
-                .filter(|n| n.ends_with(".csv"))
-                .count()
-                > 20
-    });
+    wait_until(&mut child, || traces_written(&traces) > 20);
     let (status, stopped_in, err) = stop(&mut child, "INT");
     assert_eq!(status.and_then(|s| s.code()), Some(130), "{err}");
     assert!(stopped_in < LATENCY, "stopping took {stopped_in:?}");
@@ -633,14 +634,7 @@ fn a_second_signal_leaves_no_partial_file_either() {
             "--mcap".as_ref(),
             mcap.as_os_str(),
         ]);
-        wait_until(&mut child, || {
-            traces.exists()
-                && entries(&traces)
-                    .iter()
-                    .filter(|n| n.ends_with(".csv"))
-                    .count()
-                    > 5
-        });
+        wait_until(&mut child, || traces_written(&traces) > 5);
         send(&child, "INT");
         std::thread::sleep(Duration::from_millis(gap));
         let (status, stopped_in, err) = stop(&mut child, "INT");
