@@ -114,13 +114,8 @@ fn evaluate_guarded(
     budget: &MemoryBudget,
 ) -> Result<Evaluation> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        crate::evaluate::evaluate_within(
-            route,
-            settings,
-            &Driving::MinimumTime,
-            with_trace,
-            Some(budget),
-        )
+        let driving = Driving::of(route, &settings.driving)?;
+        crate::evaluate::evaluate_within(route, settings, &driving, with_trace, Some(budget))
     }))
     .unwrap_or_else(|payload| {
         let message = payload

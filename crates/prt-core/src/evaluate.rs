@@ -1,17 +1,20 @@
 //! Evaluating one route under one set of settings.
 
+use crate::driving::{BatchDriving, DrivingReport, DrivingSpec, Mode};
 use crate::error::{ErrorKind, Result};
 use crate::geometry::Route;
 use crate::loss_map::LossMap;
 use crate::memory::{self, MemoryBudget};
 use crate::power::{self, Evaluation};
-use crate::profile::{self, Limits, SpeedTrace};
+use crate::profile::{self, Limits, Profile};
+
+pub use crate::driving::Driving;
 use crate::vehicle::Vehicle;
 
 /// Default sampling step along the track, m.
 pub const DEFAULT_STEP_M: f64 = 0.1;
 
-/// Everything but the route: vehicle, loss map, limits, wind, step.
+/// Everything but the route: vehicle, loss map, limits, wind, step, driving.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
     pub vehicle: Vehicle,
@@ -20,6 +23,8 @@ pub struct Settings {
     /// Head wind (positive against the direction of travel), m/s.
     pub headwind_mps: f64,
     pub step_m: f64,
+    /// How the routes are driven, unless a route says otherwise (see [`crate::driving`]).
+    pub driving: BatchDriving,
 }
 
 impl Default for Settings {
@@ -31,6 +36,7 @@ impl Default for Settings {
             limits: Limits::default(),
             headwind_mps: 0.0,
             step_m: DEFAULT_STEP_M,
+            driving: BatchDriving::default(),
         }
     }
 }
@@ -44,6 +50,12 @@ pub struct SettingsOverrides {
     pub limits: Option<Limits>,
     pub headwind_mps: Option<f64>,
     pub step_m: Option<f64>,
+    /// A mode for every route, with the file's parameters for it where the
+    /// file's mode is the same, else its defaults (`--driving`).
+    pub driving_mode: Option<Mode>,
+    /// A mode and its parameters for every route (Python's `driving=`);
+    /// given beside `driving_mode`, this one counts.
+    pub driving: Option<DrivingSpec>,
 }
 
 impl Settings {
@@ -61,6 +73,7 @@ impl Settings {
             .into());
         }
         self.limits.validate()?;
+        self.driving.spec.validate()?;
         self.vehicle.validate()
     }
 
@@ -73,6 +86,8 @@ impl Settings {
             limits,
             headwind_mps,
             step_m,
+            driving_mode,
+            driving,
         } = overrides;
         if let Some(vehicle) = vehicle {
             self.vehicle = vehicle;
@@ -89,22 +104,23 @@ impl Settings {
         if let Some(step_m) = step_m {
             self.step_m = step_m;
         }
+        if let Some(mode) = driving_mode {
+            if self.driving.spec.mode() != mode {
+                self.driving.spec = mode.default_spec();
+            }
+            self.driving.overrides_routes = true;
+        }
+        if let Some(spec) = driving {
+            self.driving.spec = spec;
+            self.driving.overrides_routes = true;
+        }
         self.validate()?;
         Ok(self)
     }
 }
 
-/// How the route is driven.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub enum Driving {
-    /// The minimum-time ("strenuous") profile under the limits.
-    #[default]
-    MinimumTime,
-    /// A given speed trace.
-    Trace(SpeedTrace),
-}
-
-/// Samples the route, drives it and returns its summary (and trace if asked).
+/// Samples the route, drives it as `driving` says and returns its summary
+/// (and trace if asked), with what the driving reports.
 pub fn evaluate_route(
     route: &Route,
     settings: &Settings,
@@ -112,6 +128,12 @@ pub fn evaluate_route(
     with_trace: bool,
 ) -> Result<Evaluation> {
     evaluate_within(route, settings, driving, with_trace, None)
+}
+
+/// [`evaluate_route`], driven as the route and the settings say ([`Driving::of`]).
+pub fn evaluate_as_given(route: &Route, settings: &Settings, with_trace: bool) -> Result<Evaluation> {
+    let driving = Driving::of(route, &settings.driving)?;
+    evaluate_within(route, settings, &driving, with_trace, None)
 }
 
 /// [`evaluate_route`], holding its working memory from `budget` while it runs.
@@ -151,21 +173,44 @@ pub(crate) fn evaluate_within(
         return Ok(Evaluation {
             summary,
             trace: None,
+            driving: DrivingReport::MinimumTime,
         });
     }
     let track = prepared.sample_without_positions(settings.step_m)?;
-    let profile = match driving {
-        Driving::MinimumTime => profile::minimum_time(&track, &settings.limits)?,
-        Driving::Trace(trace) => profile::from_trace(&track, trace)?,
+    let powers = |profile: &Profile, with_trace: bool| {
+        power::evaluate(
+            &track,
+            profile,
+            &settings.vehicle,
+            &settings.loss_map,
+            settings.headwind_mps,
+            with_trace,
+        )
     };
-    power::evaluate(
-        &track,
-        &profile,
-        &settings.vehicle,
-        &settings.loss_map,
-        settings.headwind_mps,
-        with_trace,
-    )
+    match driving {
+        Driving::MinimumTime => powers(&profile::minimum_time(&track, &settings.limits)?, with_trace),
+        Driving::Trace(trace) => {
+            let profile = profile::from_trace(&track, trace)?;
+            let mut evaluation = powers(&profile, with_trace)?;
+            evaluation.driving = DrivingReport::SpeedTrace {
+                samples_over_speed_limit: samples_over_speed_limit(
+                    &track,
+                    &settings.limits,
+                    &profile,
+                ),
+            };
+            Ok(evaluation)
+        }
+    }
+}
+
+/// How many samples of `profile` are above the speed limit there.
+fn samples_over_speed_limit(track: &crate::geometry::Track, limits: &Limits, profile: &Profile) -> usize {
+    profile::speed_limit_squared(track, limits)
+        .iter()
+        .zip(&profile.speed_mps)
+        .filter(|&(&limit2, &v)| v * v > limit2)
+        .count()
 }
 
 #[cfg(test)]

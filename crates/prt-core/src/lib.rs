@@ -41,10 +41,12 @@
 //! | --- | --- |
 //! | [`geometry`] | the centerline: [`Route`], [`Element`], the sampled [`Track`]; `element`, `route`, `track`, `sampler` (the grid and its joints), `alignment` (elements), `spline` (waypoints: the tridiagonal solve and the arc-length walk, whose file opens with its mathematics) |
 //! | `numeric`, `arith` | quadrature, angle unwrapping and binary search; plain and fused multiply-add builds of the hot loops |
-//! | [`profile`] | [`Limits`], the minimum-time passes, speed traces |
+//! | [`profile`] | [`Limits`], the [`Profile`] on a track's samples, the minimum-time passes |
+//! | [`speed_trace`] | a [`SpeedTrace`] given from outside: its checks, and its mapping onto a track |
 //! | [`loss_map`] | [`LossMap`], Tables 1–2, the bilinear lookup and its one checked form |
 //! | [`vehicle`] | [`Vehicle`] and its presets |
 //! | [`power`] | the breakdown P_T = P_K + P_V + P_D along a track, the [`Summary`], one state's [`power_breakdown`] |
+//! | [`driving`] | how a route is driven: the modes, a route's own mode and trace, the rules between them, each mode's report |
 //! | [`mod@evaluate`] | [`Settings`] (and their overrides), [`Driving`], [`evaluate_route`] |
 //! | [`batch`] | the worker pool and [`batch::evaluate_all`] |
 //! | [`memory`] | the memory policies: the working-memory budget, reused buffers, traces held for writing |
@@ -63,6 +65,7 @@
 
 mod arith;
 pub mod batch;
+pub mod driving;
 pub mod error;
 pub mod evaluate;
 pub mod geometry;
@@ -74,11 +77,14 @@ mod numeric;
 pub mod power;
 pub mod profile;
 pub mod read;
+pub mod speed_trace;
 pub mod synth;
 pub mod vehicle;
 
 pub use error::{Error, ErrorKind, Result};
-pub use evaluate::{DEFAULT_STEP_M, Driving, Settings, SettingsOverrides, evaluate_route};
+pub use evaluate::{
+    DEFAULT_STEP_M, Driving, Settings, SettingsOverrides, evaluate_as_given, evaluate_route,
+};
 pub use geometry::{Direction, Element, ElementKind, Geometry, Pose, Route, SpeedZone, Track};
 pub use loss_map::{LossMap, OutOfRange};
 pub use power::{

@@ -287,6 +287,7 @@ impl Network {
             geometry: Geometry::Chain(links),
             id,
             max_speed_mps: None,
+            driving: Default::default(),
         })
     }
 

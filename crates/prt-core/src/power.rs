@@ -260,6 +260,9 @@ impl Trace {
 pub struct Evaluation {
     pub summary: Summary,
     pub trace: Option<Trace>,
+    /// What the driving reports beside the summary (the caller that chose
+    /// the driving fills it in; [`evaluate`] knows only the profile).
+    pub driving: crate::driving::DrivingReport,
 }
 
 /// The yaw-rate factor ω / v at each sample: the heading change across the
@@ -337,7 +340,11 @@ pub fn evaluate(
         headwind_mps,
         trace.as_mut(),
     )?;
-    Ok(Evaluation { summary, trace })
+    Ok(Evaluation {
+        summary,
+        trace,
+        driving: Default::default(),
+    })
 }
 
 /// The summary of a track driven with the speeds whose squares are `v2`

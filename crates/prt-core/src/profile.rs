@@ -1,5 +1,5 @@
-//! The speed profile along a track: the minimum-time ("strenuous") driving
-//! under the limits, or a driving given from outside as a speed trace.
+//! The speed profile along a track, and the minimum-time ("strenuous")
+//! driving under the limits.
 
 use serde::{Deserialize, Serialize};
 
@@ -7,6 +7,8 @@ use crate::arith::fmin;
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::geometry::Track;
 use crate::numeric::partition_index;
+
+pub use crate::speed_trace::{SpeedTrace, from_trace};
 
 /// The driving limits.
 ///
@@ -206,7 +208,7 @@ fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
 }
 
 /// Cumulative times for speeds at the samples: 2 ds / (v[i] + v[i+1]) per segment.
-fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>> {
+pub(crate) fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>> {
     let ds = track.step_m;
     let mut time_s = Vec::with_capacity(speed_mps.len());
     let mut t = 0.0;
@@ -225,122 +227,6 @@ fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>> {
         time_s.push(t);
     }
     Ok(time_s)
-}
-
-/// A driving given from outside: a simulator's or a measurement's speed trace.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged, deny_unknown_fields)]
-pub enum SpeedTrace {
-    /// Speed against distance travelled from the first stop.
-    Distance { s_m: Vec<f64>, speed_mps: Vec<f64> },
-    /// Speed against time; the distance is its trapezoidal integral.
-    Time { t_s: Vec<f64>, speed_mps: Vec<f64> },
-}
-
-/// How far a trace's distance may differ from the route length, relative.
-pub const TRACE_LENGTH_TOLERANCE: f64 = 0.01;
-
-/// Maps a speed trace onto the track's samples.
-///
-/// The trace's distance axis (from its first point) must cover the route
-/// length to within 1 % and is stretched to it exactly; the speed at each
-/// sample is interpolated linearly in distance. Times come from the speeds
-/// (`2 ds / (v[i] + v[i+1])`), so standing time inside the trace is not part of
-/// `time_s`: at standstill there is no traction power in this model.
-pub fn from_trace(track: &Track, trace: &SpeedTrace) -> Result<Profile> {
-    let route = || RouteId::from(track.route_id.as_str());
-    let (axis_name, axis, speed) = match trace {
-        SpeedTrace::Distance { s_m, speed_mps } => ("s_m", s_m, speed_mps),
-        SpeedTrace::Time { t_s, speed_mps } => ("t_s", t_s, speed_mps),
-    };
-    if axis.len() != speed.len() {
-        return Err(ErrorKind::TraceLength {
-            route: route(),
-            axis: axis_name,
-            axis_values: axis.len(),
-            speed_values: speed.len(),
-        }
-        .into());
-    }
-    if axis.len() < 2 {
-        return Err(ErrorKind::TraceTooShort {
-            route: route(),
-            points: axis.len(),
-        }
-        .into());
-    }
-    for (k, (&x, &v)) in axis.iter().zip(speed.iter()).enumerate() {
-        if !x.is_finite() {
-            return Err(ErrorKind::TraceNonFinite {
-                route: route(),
-                field: axis_name,
-                index: k,
-                value: x,
-            }
-            .into());
-        }
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(ErrorKind::TraceSpeed {
-                route: route(),
-                index: k,
-                value: v,
-            }
-            .into());
-        }
-        if k > 0 && x <= axis[k - 1] {
-            return Err(ErrorKind::TraceNotIncreasing {
-                route: route(),
-                field: axis_name,
-                index: k,
-                value: x,
-                previous: axis[k - 1],
-            }
-            .into());
-        }
-    }
-    // distance from the first point, with runs at standstill collapsed to one point
-    let mut dist = Vec::with_capacity(axis.len());
-    let mut vel = Vec::with_capacity(axis.len());
-    let mut d = 0.0;
-    for k in 0..axis.len() {
-        if k > 0 {
-            d = match trace {
-                SpeedTrace::Distance { .. } => axis[k] - axis[0],
-                SpeedTrace::Time { .. } => {
-                    d + 0.5 * (speed[k - 1] + speed[k]) * (axis[k] - axis[k - 1])
-                }
-            };
-        }
-        if dist.last() == Some(&d) {
-            continue;
-        }
-        dist.push(d);
-        vel.push(speed[k]);
-    }
-    // the trace has at least 2 points (checked above), so dist at least 1
-    let covered = dist.last().copied().unwrap_or(0.0);
-    if !((covered - track.length_m).abs() <= TRACE_LENGTH_TOLERANCE * track.length_m) {
-        return Err(ErrorKind::TraceDistance {
-            route: route(),
-            covered_m: covered,
-            length_m: track.length_m,
-            tolerance: TRACE_LENGTH_TOLERANCE,
-        }
-        .into());
-    }
-    let stretch = track.length_m / covered;
-    let mut speed_mps = Vec::with_capacity(track.sample_count());
-    let mut k = 0;
-    for &s in &track.s_m {
-        let x = s / stretch;
-        while k + 2 < dist.len() && dist[k + 1] <= x {
-            k += 1;
-        }
-        let t = ((x - dist[k]) / (dist[k + 1] - dist[k])).clamp(0.0, 1.0);
-        speed_mps.push((1.0 - t) * vel[k] + t * vel[k + 1]);
-    }
-    let time_s = arrival_times(track, &speed_mps)?;
-    Ok(Profile { speed_mps, time_s })
 }
 
 #[cfg(test)]
@@ -520,84 +406,5 @@ mod tests {
             let err = minimum_time(&track, &l).unwrap_err().to_string();
             assert_eq!(err, format!("limits: {field} must be finite and positive"));
         }
-    }
-
-    #[test]
-    fn a_distance_trace_maps_onto_the_samples() {
-        let track = straight(100.0, 0.1);
-        // a constant 5 m/s, recorded every 2 m, with a 0.5 % short distance axis
-        let s_m: Vec<f64> = (0..=50).map(|k| k as f64 * 2.0 * 0.995).collect();
-        let speed_mps = vec![5.0; 51];
-        let p = from_trace(&track, &SpeedTrace::Distance { s_m, speed_mps }).unwrap();
-        assert!(p.speed_mps.iter().all(|&v| (v - 5.0).abs() < 1e-12));
-        assert_relative_eq!(p.total_time_s(), 20.0, max_relative = 1e-12);
-    }
-
-    #[test]
-    fn a_time_trace_integrates_to_distance() {
-        let track = straight(100.0, 0.1);
-        // the minimum-time trapezoid, as a simulator would log it at 10 ms, standing 3 s at the start
-        let mut t_s = vec![];
-        let mut speed_mps = vec![];
-        let t_total = 100.0 / 10.0 + 10.0; // 20 s
-        for k in 0..=2300 {
-            let t = k as f64 * 0.01;
-            let tt = (t - 3.0).max(0.0);
-            let v = if tt < 10.0 {
-                tt
-            } else {
-                (t_total - tt).clamp(0.0, 10.0)
-            };
-            t_s.push(t);
-            speed_mps.push(v);
-        }
-        let p = from_trace(&track, &SpeedTrace::Time { t_s, speed_mps }).unwrap();
-        let q = minimum_time(&track, &Limits::default()).unwrap();
-        assert_relative_eq!(p.total_time_s(), q.total_time_s(), max_relative = 1e-3);
-        for (a, b) in p.speed_mps.iter().zip(&q.speed_mps).skip(10).take(980) {
-            assert!((a - b).abs() < 0.02, "{a} vs {b}");
-        }
-    }
-
-    #[test]
-    fn bad_traces_are_named() {
-        let track = straight(100.0, 0.1);
-        let err = |tr: SpeedTrace| from_trace(&track, &tr).unwrap_err().to_string();
-        assert_eq!(
-            err(SpeedTrace::Distance {
-                s_m: vec![0.0, 50.0],
-                speed_mps: vec![1.0]
-            }),
-            "route \"s\": speed trace: s_m has 2 values, speed_mps has 1"
-        );
-        assert_eq!(
-            err(SpeedTrace::Distance {
-                s_m: vec![0.0, 50.0, 40.0],
-                speed_mps: vec![1.0; 3]
-            }),
-            "route \"s\": speed trace: s_m[2] = 40 does not increase from 50"
-        );
-        assert_eq!(
-            err(SpeedTrace::Time {
-                t_s: vec![0.0, 10.0],
-                speed_mps: vec![1.0, -1.0]
-            }),
-            "route \"s\": speed trace: speed_mps[1] = -1 must be finite and not negative"
-        );
-        assert_eq!(
-            err(SpeedTrace::Distance {
-                s_m: vec![0.0, 50.0],
-                speed_mps: vec![1.0; 2]
-            }),
-            "route \"s\": speed trace: it covers 50.000 m, the route is 100.000 m long (at most 1 % apart)"
-        );
-        let e = err(SpeedTrace::Distance {
-            s_m: vec![0.0, 50.0, 100.0],
-            speed_mps: vec![0.0, 0.0, 0.0],
-        });
-        assert_eq!(
-            e,
-            "route \"s\": the vehicle stands still between s = 0.00 m and s = 0.10 m, so it never arrives"
-        );
     }
 }

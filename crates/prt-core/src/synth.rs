@@ -677,7 +677,7 @@ mod tests {
             let value: serde_json::Value =
                 serde_json::from_str(&text).map_err(|e| e.to_string())?;
             let back = crate::input::RouteSpec::from_value(value, 0)
-                .and_then(|s| s.to_route(0, None))
+                .and_then(|s| s.to_route(0, None, std::path::Path::new(".")))
                 .map_err(|e| e.to_string())?;
             if back != r {
                 return Err(format!("{} does not read back identical", r.id));

@@ -27,6 +27,7 @@ pub fn checked_settings(
             limits: limits.map(|l| l.0),
             headwind_mps: Some(headwind_mps),
             step_m: Some(step_m),
+            ..Default::default()
         })
         .map_err(to_py)
 }

@@ -748,6 +748,41 @@ pub enum ErrorKind {
         known: &'static str,
     },
 
+    #[error(
+        "driving: unknown mode {name:?}; the modes are {}",
+        crate::driving::Mode::ALL.map(|m| m.name()).join(", ")
+    )]
+    UnknownDrivingMode { name: String },
+
+    #[error(
+        "{route}: has a speed_trace and its own driving mode {mode}, which makes its own \
+         profile; drop one, or use the drive_loop mode to follow the trace"
+    )]
+    TraceBesideMode { route: RouteId, mode: &'static str },
+
+    /// An error of a route's own part that does not know the route (its
+    /// `"driving"` object), with the route's name put in front.
+    #[error("{route}: {inner}")]
+    InRoute { route: RouteId, inner: Error },
+
+    #[error("{route}: speed_trace: {problem}")]
+    TraceForm { route: RouteId, problem: String },
+
+    #[error("{route}: speed_trace file {path}: {cause}")]
+    TraceFile {
+        route: RouteId,
+        path: PathBuf,
+        cause: IoCause,
+    },
+
+    #[error("{route}: speed_trace file {path}, line {line}: {problem}")]
+    TraceCsv {
+        route: RouteId,
+        path: PathBuf,
+        line: u64,
+        problem: String,
+    },
+
     #[error("{route}: speed trace: {axis} has {axis_values} values, speed_mps has {speed_values}")]
     TraceLength {
         route: RouteId,
@@ -792,15 +827,15 @@ pub enum ErrorKind {
 
     #[error(
         "{route}: speed trace: it covers {} m, the route is {} m long \
-         (at most {} % apart)",
-        fixed(*covered_m, 3), fixed(*length_m, 3), Num(tolerance * 100.0)
+         (at most {} m apart)",
+        fixed(*covered_m, 3), fixed(*length_m, 3), fixed(*tolerance_m, 3)
     )]
     TraceDistance {
         route: RouteId,
         covered_m: f64,
         length_m: f64,
-        /// Relative: 0.01 is 1 %.
-        tolerance: f64,
+        /// [`crate::speed_trace::trace_length_tolerance_m`] of the length.
+        tolerance_m: f64,
     },
 
     #[error(

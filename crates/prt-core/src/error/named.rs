@@ -260,6 +260,15 @@ impl Error {
                     _ => named,
                 }
             }
+            K::UnknownDrivingMode { .. } => n("UnknownDrivingMode").field("mode"),
+            K::TraceBesideMode { route, .. } => n("TraceBesideMode").route(route).field("driving"),
+            K::InRoute { route, inner } => Named {
+                route: Some(route),
+                ..inner.named()
+            },
+            K::TraceForm { route, .. } => n("TraceForm").route(route).field("speed_trace"),
+            K::TraceFile { route, .. } => n("TraceFile").route(route).field("speed_trace"),
+            K::TraceCsv { route, .. } => n("TraceCsv").route(route).field("speed_trace"),
             K::TraceLength { route, axis, .. } => n("TraceLength").route(route).field(axis),
             K::TraceTooShort { route, .. } => n("TraceTooShort").route(route),
             K::TraceNonFinite {

@@ -144,6 +144,9 @@ pub enum IoCause {
     /// A loss map above [`crate::loss_map::MAX_LOSS_MAP_BYTES`]: its size if
     /// it is a regular file, else read that far.
     LossMapTooLarge { bytes: Option<u64>, max_bytes: u64 },
+    /// A speed trace's CSV above [`crate::input::MAX_TRACE_BYTES`]: its size
+    /// if it is a regular file, else read that far.
+    TraceTooLarge { bytes: Option<u64>, max_bytes: u64 },
     /// A JSON Lines line that ran on past `max_bytes` with no line end: the
     /// file is not JSON Lines (`/dev/zero`), and is not read further.
     EndlessLine { max_bytes: u64 },
@@ -204,6 +207,13 @@ impl fmt::Display for IoCause {
                  it is not a regular file, so it was read that far)",
                 max_bytes >> 20
             ),
+            IoCause::TraceTooLarge { bytes, max_bytes } => {
+                match bytes {
+                    Some(bytes) => write!(f, "is {bytes} bytes"),
+                    None => f.write_str("is not a regular file and gave"),
+                }?;
+                write!(f, " more than the {} MiB a speed trace may have", max_bytes >> 20)
+            }
             IoCause::EndlessLine { max_bytes } => write!(
                 f,
                 "a line runs on past {} MiB without a line end: this is not JSON Lines",

@@ -4,6 +4,7 @@
 use super::element::Element;
 use super::sampler::{Prepared, sample_parts};
 use super::track::{Track, segment_count};
+use crate::driving::RouteDriving;
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::numeric::unwrap_angle;
 
@@ -51,6 +52,8 @@ pub struct Route {
     pub geometry: Geometry,
     /// Overrides the limits' top speed along the whole route when lower.
     pub max_speed_mps: Option<f64>,
+    /// The route's own driving mode and speed trace, if it has them.
+    pub driving: RouteDriving,
 }
 
 impl Route {
@@ -61,6 +64,7 @@ impl Route {
             id: id.into(),
             geometry: Geometry::Waypoints(points),
             max_speed_mps: None,
+            driving: Default::default(),
         }
     }
 
@@ -70,6 +74,7 @@ impl Route {
             id: id.into(),
             geometry: Geometry::Waypoints(points),
             max_speed_mps: None,
+            driving: Default::default(),
         }
     }
 
@@ -82,6 +87,7 @@ impl Route {
                 elements,
             },
             max_speed_mps: None,
+            driving: Default::default(),
         }
     }
 

@@ -657,6 +657,7 @@ mod tests {
                 id: format!("chain-{c}"),
                 geometry: Geometry::Chain(links),
                 max_speed_mps: None,
+                driving: Default::default(),
             };
             if route.prepare().is_ok() {
                 out.push(route);
@@ -709,6 +710,7 @@ mod tests {
                 line("c", 2.35, 10.0),
             ]),
             max_speed_mps: None,
+            driving: Default::default(),
         };
         assert_summary_is_general(&route, &[1.0]);
     }
@@ -755,6 +757,7 @@ mod tests {
                 id: "r".into(),
                 geometry: Geometry::Chain(vec![spline, line]),
                 max_speed_mps: None,
+                driving: Default::default(),
             }
         };
         let (across, turned) = (layout(0.0), layout(-1.0));

@@ -35,6 +35,8 @@ pub struct LineRoutes {
     network: Option<Network>,
     reader: std::io::BufReader<Source>,
     path: PathBuf,
+    /// The directory of the file, which speed-trace paths are relative to.
+    dir: PathBuf,
     line_no: usize,
     index: usize,
     pairs: Option<Vec<(String, String)>>,
@@ -108,6 +110,9 @@ impl LineRoutes {
             network,
             reader: std::io::BufReader::with_capacity(1 << 20, source),
             path: path.to_owned(),
+            dir: path
+                .parent()
+                .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
             line_no: 0,
             index: 0,
             pairs,
@@ -177,6 +182,7 @@ impl LineRoutes {
                 index,
                 Some(line_no),
                 self.network.as_ref(),
+                &self.dir,
             ));
         }
         if let (Some(net), Some(pairs)) = (&self.network, &self.pairs) {
@@ -417,6 +423,7 @@ pub(super) fn parse_route(
     value: Value,
     index: usize,
     network: Option<&Network>,
+    dir: &Path,
 ) -> std::result::Result<Route, (String, Error)> {
     let id = value
         .get("id")
@@ -424,7 +431,7 @@ pub(super) fn parse_route(
         .filter(|s| !s.is_empty())
         .map_or_else(|| format!("#{index}"), str::to_owned);
     RouteSpec::from_value(value, index)
-        .and_then(|r| r.to_route(index, network))
+        .and_then(|r| r.to_route(index, network, dir))
         .map_err(|e| (id, e))
 }
 

@@ -39,6 +39,7 @@ mod jsonl;
 mod source;
 mod spec;
 mod strict;
+mod trace;
 
 use std::path::{Path, PathBuf};
 
@@ -49,6 +50,7 @@ use crate::read::{Cancel, Expect};
 
 pub use jsonl::{LineRoutes, MAX_LINE_BYTES};
 pub use source::RouteSource;
+pub use trace::{MAX_TRACE_BYTES, from_csv_path as speed_trace_from_csv_path};
 pub(crate) use spec::geometry_of;
 pub use spec::{
     ElementSpec, InputSpec, LinkSpec, NodeSpec, RouteSpec, SettingsSpec, StartSpec, StationPairs,
@@ -110,10 +112,12 @@ impl Input {
 
     /// [`Input::from_spec`]; the routes not yet parsed when `cancel` says so
     /// are not parsed, and the whole is [`ErrorKind::Cancelled`].
+    /// (`base_dir` is the loss map's, `routes_dir` the speed traces'.)
     fn from_spec_cancellable(
         spec: InputSpec,
         source_name: &str,
         base_dir: &Path,
+        routes_dir: &Path,
         cancel: &Cancel,
     ) -> Result<(Input, Option<PairRoutes>)> {
         if spec.routes.is_none() && spec.links.is_none() {
@@ -142,7 +146,7 @@ impl Input {
                 }
                 // the top level read each route's text without building it
                 // (and without recursion): only here is it read as a value
-                Some(route_from_text(raw.get(), index, None, network.as_ref()))
+                Some(route_from_text(raw.get(), index, None, network.as_ref(), routes_dir))
             })
             .collect::<Option<_>>()
             .ok_or(ErrorKind::Cancelled)?;
@@ -207,10 +211,11 @@ pub(super) fn route_from_text(
     index: usize,
     line: Option<usize>,
     network: Option<&crate::network::Network>,
+    dir: &Path,
 ) -> std::result::Result<Route, (String, Error)> {
     let fault = match strict::from_str(text) {
         Ok(value) if line.is_none() || value.is_object() => {
-            return parse_route(value, index, network);
+            return parse_route(value, index, network, dir);
         }
         Ok(_) => {
             let id = format!("#{index}");
@@ -296,6 +301,7 @@ fn merge(base: InputSpec, over: InputSpec) -> InputSpec {
         loss_map: over.loss_map.or(base.loss_map),
         limits: over.limits.or(base.limits),
         headwind_mps: over.headwind_mps.or(base.headwind_mps),
+        driving: over.driving.or(base.driving),
         step_m: over.step_m.or(base.step_m),
         routes: over.routes.or(base.routes),
         nodes: over.nodes.or(base.nodes),
@@ -426,7 +432,7 @@ mod tests {
             let spec = RouteSpec::from_route(&route);
             let json = serde_json::to_string(&spec).unwrap();
             let back: RouteSpec = serde_json::from_str(&json).unwrap();
-            assert_eq!(back.to_route(0, None).unwrap(), route);
+            assert_eq!(back.to_route(0, None, Path::new(".")).unwrap(), route);
         }
     }
 

@@ -120,7 +120,7 @@ impl RouteSource {
         } else {
             base_dir
         };
-        match RouteSource::from_spec_cancellable(merged, &name, &base_dir, cancel) {
+        match RouteSource::from_spec_cancellable(merged, &name, &base_dir, &base(path), cancel) {
             Ok(source) => Ok(RouteSource {
                 path: path.to_owned(),
                 ..source
@@ -138,17 +138,20 @@ impl RouteSource {
     /// and a loss-map path is relative to `base_dir`), as
     /// [`Input::from_spec`] builds them, with the station pairs still to make.
     pub fn from_spec(spec: InputSpec, source_name: &str, base_dir: &Path) -> Result<RouteSource> {
-        RouteSource::from_spec_cancellable(spec, source_name, base_dir, &Cancel::never())
+        RouteSource::from_spec_cancellable(spec, source_name, base_dir, base_dir, &Cancel::never())
     }
 
+    /// (`base_dir` is the loss map's, `routes_dir` the speed traces'.)
     fn from_spec_cancellable(
         spec: InputSpec,
         source_name: &str,
         base_dir: &Path,
+        routes_dir: &Path,
         cancel: &Cancel,
     ) -> Result<RouteSource> {
         let loss_map_path = loss_map_path(&spec, base_dir);
-        let (input, pairs) = Input::from_spec_cancellable(spec, source_name, base_dir, cancel)?;
+        let (input, pairs) =
+            Input::from_spec_cancellable(spec, source_name, base_dir, routes_dir, cancel)?;
         Ok(RouteSource {
             settings: input.settings,
             routes: Routes::Whole(input.routes.into_iter()),

@@ -3,8 +3,10 @@
 use serde::de::{Deserializer, Error as _};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use std::path::Path;
 
 use super::strict::StrictValue;
+use crate::driving::{DrivingSpec, RouteDriving};
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::geometry::{Direction, Element, ElementKind, Geometry, Pose, Route};
 use crate::loss_map::LossMap;
@@ -67,6 +69,8 @@ pub struct SettingsSpec {
     pub headwind_mps: Option<f64>,
     #[serde(default)]
     pub step_m: Option<f64>,
+    #[serde(default)]
+    pub driving: Option<DrivingSpec>,
 }
 
 /// One alignment element as written in JSON, by its `"type"`.
@@ -328,6 +332,12 @@ pub struct RouteSpec {
     pub start: Option<StartSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_speed_mps: Option<f64>,
+    /// The route's own driving mode ([`crate::driving`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub driving: Option<DrivingSpec>,
+    /// Columns, or a CSV path relative to the input file ([`super::trace`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_trace: Option<Value>,
 }
 
 impl RouteSpec {
@@ -336,6 +346,8 @@ impl RouteSpec {
         let mut spec = RouteSpec {
             id: route.id.clone(),
             max_speed_mps: route.max_speed_mps,
+            driving: route.driving.spec.clone(),
+            speed_trace: route.driving.speed_trace.as_ref().map(super::trace::to_value),
             ..Default::default()
         };
         match &route.geometry {
@@ -367,8 +379,9 @@ impl RouteSpec {
     }
 
     /// The route, or an error naming it and its index in the input; routes
-    /// that follow links look them up in `network`.
-    pub fn to_route(&self, index: usize, network: Option<&Network>) -> Result<Route> {
+    /// that follow links look them up in `network`, and a speed trace's
+    /// CSV path is read from `dir`.
+    pub fn to_route(&self, index: usize, network: Option<&Network>, dir: &Path) -> Result<Route> {
         let route = RouteId::route(self.id.as_str());
         let geometry = if let Some(ids) = &self.links {
             if self.waypoints.is_some() || self.elements.is_some() || self.start.is_some() {
@@ -396,10 +409,28 @@ impl RouteSpec {
                 None,
             )?
         };
+        if let Some(spec) = &self.driving {
+            spec.validate().map_err(|inner| ErrorKind::InRoute {
+                route: route.clone(),
+                inner,
+            })?;
+        }
+        let speed_trace = match &self.speed_trace {
+            Some(value) => {
+                let trace = super::trace::speed_trace_of(value, &route, dir)?;
+                trace.validate(&self.id)?;
+                Some(trace)
+            }
+            None => None,
+        };
         Ok(Route {
             id: self.id.clone(),
             geometry,
             max_speed_mps: self.max_speed_mps,
+            driving: RouteDriving {
+                spec: self.driving.clone(),
+                speed_trace,
+            },
         })
     }
 
@@ -547,6 +578,9 @@ impl SettingsSpec {
             settings.headwind_mps = w;
         }
         settings.step_m = self.step_m.unwrap_or(DEFAULT_STEP_M);
+        if let Some(driving) = &self.driving {
+            settings.driving.spec = driving.clone();
+        }
         settings.validate()?;
         Ok(settings)
     }
@@ -567,6 +601,9 @@ impl SettingsSpec {
         }
         if other.step_m.is_some() {
             self.step_m = other.step_m;
+        }
+        if other.driving.is_some() {
+            self.driving = other.driving;
         }
         self
     }
@@ -698,6 +735,8 @@ pub struct InputSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step_m: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub driving: Option<DrivingSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     /// Each route's JSON text, parsed into a route on its own (in parallel,
     /// and so that one bad route is that route's error).
     pub routes: Option<Vec<Box<serde_json::value::RawValue>>>,
@@ -720,6 +759,7 @@ impl InputSpec {
             limits: self.limits,
             headwind_mps: self.headwind_mps,
             step_m: self.step_m,
+            driving: self.driving.clone(),
         }
     }
 

@@ -1,0 +1,275 @@
+//! How a route is driven: the mode chosen for a batch or for one route, a
+//! speed trace given with the route, and what each mode reports beside the
+//! summary.
+//!
+//! Which driving a route gets, in order:
+//! 1. a mode set from outside the file (`--driving`, Python's `driving=`)
+//!    applies to every route. Its parameters are the route's own where the
+//!    route names the same mode, else the file's, else the defaults. A
+//!    drive loop follows the route's trace where it has one; the other
+//!    modes make their own profile, so that one switch compares a whole
+//!    batch on one footing;
+//! 2. else the route's own `"driving"`: a drive loop follows its trace where
+//!    it has one; the minimum-time and comfort modes beside a trace
+//!    contradict it and are that route's error;
+//! 3. else a trace given with the route is driven as it is, unless the
+//!    file's mode is the drive loop, which follows it;
+//! 4. else the file's `"driving"`, by default the minimum-time profile.
+
+use std::borrow::Cow;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ErrorKind, Result, RouteId};
+use crate::geometry::Route;
+use crate::speed_trace::SpeedTrace;
+
+/// A driving mode as the input names it, with its parameters: the file's
+/// `"driving"` object, or a route's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DrivingSpec {
+    /// The minimum-time ("strenuous") profile under the limits. (Braces,
+    /// so that serde refuses keys beside its mode as it does for the others.)
+    MinimumTime {},
+}
+
+/// The name of a driving mode, as `--driving` gives it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Mode {
+    MinimumTime,
+}
+
+impl Mode {
+    /// Every mode, in the order the documentation lists them.
+    pub const ALL: [Mode; 1] = [Mode::MinimumTime];
+
+    /// The mode's name in the input and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::MinimumTime => "minimum_time",
+        }
+    }
+
+    /// The mode of `name`, or an error listing the modes.
+    pub fn from_name(name: &str) -> Result<Mode> {
+        Mode::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| {
+                ErrorKind::UnknownDrivingMode {
+                    name: name.to_owned(),
+                }
+                .into()
+            })
+    }
+
+    /// The mode with its default parameters.
+    pub fn default_spec(self) -> DrivingSpec {
+        match self {
+            Mode::MinimumTime => DrivingSpec::MinimumTime {},
+        }
+    }
+}
+
+impl Default for DrivingSpec {
+    fn default() -> Self {
+        DrivingSpec::MinimumTime {}
+    }
+}
+
+impl DrivingSpec {
+    pub fn mode(&self) -> Mode {
+        match self {
+            DrivingSpec::MinimumTime {} => Mode::MinimumTime,
+        }
+    }
+
+    /// Checks the mode's parameters; the error names the field and value.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            DrivingSpec::MinimumTime {} => Ok(()),
+        }
+    }
+}
+
+/// How one route asks to be driven: its own mode, its own speed trace.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RouteDriving {
+    pub spec: Option<DrivingSpec>,
+    pub speed_trace: Option<SpeedTrace>,
+}
+
+impl RouteDriving {
+    /// True when the route asks nothing of its own.
+    pub fn is_empty(&self) -> bool {
+        self.spec.is_none() && self.speed_trace.is_none()
+    }
+}
+
+/// The driving of a batch: the file's mode, and whether it was set from
+/// outside the file and so applies to every route (see the module's rules).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BatchDriving {
+    pub spec: DrivingSpec,
+    pub overrides_routes: bool,
+}
+
+/// How a route is driven, resolved.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Driving {
+    /// The minimum-time ("strenuous") profile under the limits.
+    #[default]
+    MinimumTime,
+    /// A given speed trace.
+    Trace(SpeedTrace),
+}
+
+impl Driving {
+    /// The driving of `route` under the batch's, by the module's rules;
+    /// borrowed where nothing of the route's is needed.
+    pub fn of<'a>(route: &'a Route, batch: &'a BatchDriving) -> Result<Cow<'a, Driving>> {
+        const PLAIN: Driving = Driving::MinimumTime;
+        let own = &route.driving;
+        if own.is_empty() && matches!(batch.spec, DrivingSpec::MinimumTime {}) {
+            return Ok(Cow::Borrowed(&PLAIN));
+        }
+        let spec = if batch.overrides_routes {
+            match &own.spec {
+                Some(s) if s.mode() == batch.spec.mode() => s,
+                _ => &batch.spec,
+            }
+        } else if let Some(s) = &own.spec {
+            if let Some(trace) = &own.speed_trace {
+                return Driving::with_trace(route, s, trace, true).map(Cow::Owned);
+            }
+            s
+        } else if let Some(trace) = &own.speed_trace {
+            return Driving::with_trace(route, &batch.spec, trace, false).map(Cow::Owned);
+        } else {
+            &batch.spec
+        };
+        spec.validate()?;
+        Ok(Cow::Owned(match spec {
+            DrivingSpec::MinimumTime {} => Driving::MinimumTime,
+        }))
+    }
+
+    /// A route's trace under `spec`: followed by a drive loop, driven as it
+    /// is under the file's other modes, and a contradiction beside the
+    /// route's own mode that is not a drive loop.
+    fn with_trace(
+        route: &Route,
+        spec: &DrivingSpec,
+        trace: &SpeedTrace,
+        routes_own: bool,
+    ) -> Result<Driving> {
+        spec.validate()?;
+        match spec {
+            DrivingSpec::MinimumTime {} if routes_own => Err(ErrorKind::TraceBesideMode {
+                route: RouteId::route(route.id.as_str()),
+                mode: spec.mode().name(),
+            }
+            .into()),
+            DrivingSpec::MinimumTime {} => Ok(Driving::Trace(trace.clone())),
+        }
+    }
+
+    pub fn mode_name(&self) -> &'static str {
+        match self {
+            Driving::MinimumTime => "minimum_time",
+            Driving::Trace(_) => "speed_trace",
+        }
+    }
+}
+
+/// What a driving reports beside the summary: the JSON record's and the
+/// Python summary's figures of its mode.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum DrivingReport {
+    #[default]
+    MinimumTime,
+    /// A given trace, whose limits are data, not enforced.
+    SpeedTrace {
+        /// Samples where the trace's speed is above the speed limit there
+        /// (top speed, zone or centripetal).
+        samples_over_speed_limit: usize,
+    },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Element;
+
+    fn trace() -> SpeedTrace {
+        SpeedTrace::Distance {
+            s_m: vec![0.0, 50.0],
+            speed_mps: vec![1.0, 1.0],
+        }
+    }
+
+    fn route(spec: Option<DrivingSpec>, speed_trace: Option<SpeedTrace>) -> Route {
+        let mut r = Route::from_elements("r", vec![Element::line(50.0)]);
+        r.driving = RouteDriving { spec, speed_trace };
+        r
+    }
+
+    /// The plain case borrows; a route's trace is driven under the file's
+    /// minimum-time mode, and contradicts the route's own.
+    #[test]
+    fn the_rules_pick_the_driving() {
+        let batch = BatchDriving::default();
+        let plain = route(None, None);
+        assert!(matches!(
+            Driving::of(&plain, &batch).unwrap(),
+            Cow::Borrowed(Driving::MinimumTime)
+        ));
+        let traced = route(None, Some(trace()));
+        assert_eq!(
+            *Driving::of(&traced, &batch).unwrap(),
+            Driving::Trace(trace())
+        );
+        let both = route(Some(DrivingSpec::MinimumTime {}), Some(trace()));
+        let e = Driving::of(&both, &batch).unwrap_err();
+        assert_eq!(e.kind_name(), "TraceBesideMode");
+        assert_eq!(
+            e.to_string(),
+            "route \"r\": has a speed_trace and its own driving mode minimum_time, \
+             which makes its own profile; drop one, or use the drive_loop mode to follow the trace"
+        );
+        // a mode set from outside makes every route's own profile
+        let forced = BatchDriving {
+            spec: DrivingSpec::MinimumTime {},
+            overrides_routes: true,
+        };
+        assert_eq!(*Driving::of(&both, &forced).unwrap(), Driving::MinimumTime);
+        assert_eq!(
+            *Driving::of(&traced, &forced).unwrap(),
+            Driving::MinimumTime
+        );
+    }
+
+    #[test]
+    fn modes_are_named() {
+        for m in Mode::ALL {
+            assert_eq!(Mode::from_name(m.name()).unwrap(), m);
+            assert_eq!(m.default_spec().mode(), m);
+        }
+        let e = Mode::from_name("fastest").unwrap_err();
+        assert_eq!(e.kind_name(), "UnknownDrivingMode");
+        assert!(e.to_string().contains("\"fastest\""), "{e}");
+    }
+
+    /// The JSON form: `{"mode": ...}` with the mode's own keys only.
+    #[test]
+    fn the_json_form_is_tagged_by_mode() {
+        let spec: DrivingSpec = serde_json::from_str(r#"{"mode": "minimum_time"}"#).unwrap();
+        assert_eq!(spec, DrivingSpec::MinimumTime {});
+        assert!(serde_json::from_str::<DrivingSpec>(r#"{"mode": "fast"}"#).is_err());
+        assert!(
+            serde_json::from_str::<DrivingSpec>(r#"{"mode": "minimum_time", "dt_s": 1}"#).is_err()
+        );
+    }
+}
