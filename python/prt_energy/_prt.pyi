@@ -34,6 +34,10 @@ _ArrayLike = Union[float, Sequence[float], npt.NDArray[Any]]
 _Summary = dict[str, Any]
 # trace: s_m, t_s, speed_mps, accel_mps2, curvature_per_m, grade, power_*_w
 _Trace = dict[str, npt.NDArray[np.float64]]
+# speed_trace: {"t_s" or "s_m": array, "speed_mps": array}
+_SpeedTrace = dict[str, Union[Sequence[float], npt.NDArray[Any]]]
+# driving: a mode's name, or {"mode": name, **its parameters}
+_Driving = Union[str, dict[str, Any]]
 
 class PrtEnergyError(ValueError):
     # the core's error kind, e.g. "NoPath", "CurvatureOutsideLossMap"
@@ -155,6 +159,9 @@ def evaluate(
     headwind_mps: float = 0.0,
     step_m: float = 0.1,
     trace: bool = True,
+    *,
+    speed_trace: Optional[_SpeedTrace] = None,
+    driving: Optional[_Driving] = None,
 ) -> Result: ...
 def power_breakdown(
     speed_mps: _ArrayLike,
@@ -175,6 +182,8 @@ def evaluate_many(
     headwind_mps: float = 0.0,
     step_m: float = 0.1,
     threads: Optional[int] = None,
+    *,
+    driving: Optional[_Driving] = None,
 ) -> list[_Summary]: ...
 def evaluate_file(
     path: Union[str, PathLike[str]],
@@ -183,6 +192,7 @@ def evaluate_file(
     step_m: Optional[float] = None,
     headwind_mps: Optional[float] = None,
     threads: Optional[int] = None,
+    driving: Optional[_Driving] = None,
 ) -> list[_Summary]: ...
 def synth_routes(
     count: int,

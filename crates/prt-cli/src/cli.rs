@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+use prt_core::driving::Mode;
 
 /// Traction power and energy of PRT vehicles on candidate routes.
 #[derive(Debug, Parser)]
@@ -49,6 +50,11 @@ pub struct EvalArgs {
     /// Head wind in m/s, overriding the file.
     #[arg(long, value_name = "V", allow_negative_numbers = true)]
     pub headwind: Option<f64>,
+    /// Drive every route this way, overriding the file and the routes' own
+    /// modes: minimum_time, drive_loop or comfort (with the file's
+    /// parameters for that mode where it gives them).
+    #[arg(long, value_name = "MODE", value_parser = driving_mode)]
+    pub driving: Option<Mode>,
     /// Print no table.
     #[arg(long, short)]
     pub quiet: bool,
@@ -71,4 +77,9 @@ pub struct SynthArgs {
     /// Output JSON file (JSON Lines, one route per line, if it ends in .jsonl).
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
+}
+
+/// A driving mode by its name, as the core lists them.
+fn driving_mode(name: &str) -> Result<Mode, String> {
+    Mode::from_name(name).map_err(|e| e.to_string())
 }

@@ -5,6 +5,7 @@ use std::borrow::Cow;
 use std::fmt::Write as _;
 
 use prt_core::batch::Outcome;
+use prt_core::driving::DrivingReport;
 use prt_core::{Summary, Trace};
 use serde::Serialize;
 
@@ -102,6 +103,28 @@ impl Record {
 
     pub fn ok(&self) -> bool {
         self.error.is_empty()
+    }
+}
+
+/// One `--json` record: the CSV's fields, then the driving's own figures
+/// (its `mode` and what the mode reports) where the route ran.
+#[derive(Debug, Serialize)]
+pub struct JsonRecord<'a> {
+    #[serde(flatten)]
+    pub record: &'a Record,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub driving: Option<&'a DrivingReport>,
+}
+
+impl<'a> JsonRecord<'a> {
+    /// The record of `outcome`; a record turned into an error after the
+    /// run (its trace refused) carries no driving figures.
+    pub fn new(record: &'a Record, outcome: &'a Outcome) -> JsonRecord<'a> {
+        let driving = match &outcome.result {
+            Ok(e) if record.ok() => Some(&e.driving),
+            _ => None,
+        };
+        JsonRecord { record, driving }
     }
 }
 

@@ -39,7 +39,7 @@ fn outcomes_to_list<'py>(py: Python<'py>, outcomes: &[Outcome]) -> PyResult<Boun
     let list = PyList::empty(py);
     for (k, o) in outcomes.iter().enumerate() {
         let item: Bound<'py, PyDict> = match &o.result {
-            Ok(e) => summary_dict(py, &e.summary)?,
+            Ok(e) => summary_dict(py, e)?,
             Err(err) => failure_dict(py, &o.route_id, &err.to_string())?,
         };
         list.append(item)?;
@@ -58,7 +58,7 @@ const CONVERT_CHECK: usize = 10_000;
 /// with its route_id, its ``error`` text and None elsewhere, in its place.
 /// Ctrl-C stops it within a route and raises KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (routes, vehicle=None, loss_map=None, limits=None, headwind_mps=0.0, step_m=0.1, threads=None))]
+#[pyo3(signature = (routes, vehicle=None, loss_map=None, limits=None, headwind_mps=0.0, step_m=0.1, threads=None, *, driving=None))]
 #[allow(clippy::too_many_arguments)] // the Python keywords
 pub fn evaluate_many<'py>(
     py: Python<'py>,
@@ -69,8 +69,9 @@ pub fn evaluate_many<'py>(
     #[pyo3(from_py_with = crate::convert::arg::headwind_mps)] headwind_mps: f64,
     #[pyo3(from_py_with = crate::convert::arg::step_m)] step_m: f64,
     threads: Option<usize>,
+    driving: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let s = checked_settings(vehicle, loss_map, limits, headwind_mps, step_m)?;
+    let s = checked_settings(py, vehicle, loss_map, limits, headwind_mps, step_m, driving)?;
     let routes: Vec<_> = routes.iter().map(|r| Ok(r.0.clone())).collect();
     let pool = pool(threads)?;
     let outcomes = evaluate_interruptible(py, &pool, &routes, &s)?;
@@ -79,11 +80,13 @@ pub fn evaluate_many<'py>(
 
 /// Evaluates an input file of the CLI's format (JSON, or ``.jsonl`` with one
 /// route per line and settings from ``config``), like ``prt-energy eval``;
-/// ``step_m`` and ``headwind_mps`` override the file. Returns the summaries
+/// ``step_m``, ``headwind_mps`` and ``driving`` (a mode's name, for every
+/// route, as ``--driving``) override the file. Returns the summaries
 /// in input order, failed routes in place. Ctrl-C stops it (the read, the
 /// parse or the evaluation) within a route and raises KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (path, *, config=None, step_m=None, headwind_mps=None, threads=None))]
+#[pyo3(signature = (path, *, config=None, step_m=None, headwind_mps=None, threads=None, driving=None))]
+#[allow(clippy::too_many_arguments)] // the Python keywords
 pub fn evaluate_file<'py>(
     py: Python<'py>,
     path: std::path::PathBuf,
@@ -91,13 +94,17 @@ pub fn evaluate_file<'py>(
     #[pyo3(from_py_with = crate::convert::arg::or_none::step_m)] step_m: Option<f64>,
     #[pyo3(from_py_with = crate::convert::arg::or_none::headwind_mps)] headwind_mps: Option<f64>,
     threads: Option<usize>,
+    driving: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let pool = pool(threads)?;
+    let (driving_mode, driving) = crate::convert::driving_arg(py, driving)?;
     let outcomes = interrupt::run(py, |stop| {
         let parsed = Input::from_path_cancellable(&path, config.as_deref(), &stop.as_cancel())?;
         let settings = parsed.settings.with_overrides(SettingsOverrides {
             step_m,
             headwind_mps,
+            driving_mode,
+            driving,
             ..SettingsOverrides::default()
         })?;
         Ok::<_, prt_core::Error>(pool.install(|| {

@@ -275,12 +275,85 @@ pub fn from_json<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bo
 /// A summary as a dict of SI fields with `"error": None`.
 pub fn summary_dict<'py>(
     py: Python<'py>,
-    summary: &prt_core::Summary,
+    evaluation: &prt_core::Evaluation,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let value = serde_json::to_value(summary).map_err(|e| input(e.to_string()))?;
+    let value = serde_json::to_value(&evaluation.summary).map_err(|e| input(e.to_string()))?;
     let dict = from_json(py, &value)?.cast_into::<PyDict>()?;
+    // the driving's mode and its own figures, as the CLI's JSON record has them
+    let driving = serde_json::to_value(&evaluation.driving).map_err(|e| input(e.to_string()))?;
+    for (key, value) in driving.as_object().into_iter().flatten() {
+        dict.set_item(key, from_json(py, value)?)?;
+    }
     dict.set_item("error", py.None())?;
     Ok(dict)
+}
+
+/// The `driving=` argument: a mode's name, or a dict of a mode and its
+/// parameters as the input's `"driving"` object has them.
+pub fn driving_arg(
+    py: Python<'_>,
+    obj: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(Option<prt_core::driving::Mode>, Option<prt_core::driving::DrivingSpec>)> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok((None, None));
+    };
+    if let Ok(name) = obj.extract::<String>() {
+        let mode = prt_core::driving::Mode::from_name(&name).map_err(crate::error::to_py)?;
+        return Ok((Some(mode), None));
+    }
+    let value = to_json(py, obj, "driving")?;
+    let spec = serde_json::from_value(value)
+        .map_err(|e| argument_input("driving", format!("driving: {e}")))?;
+    Ok((None, Some(spec)))
+}
+
+/// The `speed_trace=` argument: a dict of ``t_s`` (or ``s_m``) and
+/// ``speed_mps``, each an array or sequence of numbers.
+pub fn speed_trace_arg(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+) -> PyResult<prt_core::SpeedTrace> {
+    let dict = obj.cast::<PyDict>().map_err(|_| {
+        argument_input(
+            "speed_trace",
+            "speed_trace: expected a dict of t_s (or s_m) and speed_mps arrays",
+        )
+    })?;
+    for key in dict.keys() {
+        let key: String = key.extract().unwrap_or_default();
+        if !["t_s", "s_m", "speed_mps"].contains(&key.as_str()) {
+            return Err(argument_input(
+                "speed_trace",
+                format!("speed_trace: unknown key {key:?}; the keys are t_s or s_m, and speed_mps"),
+            ));
+        }
+    }
+    let column = |key: &str| -> PyResult<Vec<f64>> {
+        let Some(item) = dict.get_item(key)? else {
+            return Err(argument_input(
+                "speed_trace",
+                format!("speed_trace: {key} is missing"),
+            ));
+        };
+        let array = f64_array(py, &item, key)?;
+        let values = array.readonly();
+        Ok(values.as_array().iter().copied().collect())
+    };
+    let speed_mps = column("speed_mps")?;
+    match (dict.contains("t_s")?, dict.contains("s_m")?) {
+        (true, false) => Ok(prt_core::SpeedTrace::Time {
+            t_s: column("t_s")?,
+            speed_mps,
+        }),
+        (false, true) => Ok(prt_core::SpeedTrace::Distance {
+            s_m: column("s_m")?,
+            speed_mps,
+        }),
+        _ => Err(argument_input(
+            "speed_trace",
+            "speed_trace: give exactly one of t_s (against time) and s_m (against distance)",
+        )),
+    }
 }
 
 /// A failed route: every summary key None but the id, and the error text.
@@ -298,6 +371,7 @@ pub fn failure_dict<'py>(
         dict.set_item(key, py.None())?;
     }
     dict.set_item("route_id", route_id)?;
+    dict.set_item("mode", py.None())?;
     dict.set_item("error", error)?;
     Ok(dict)
 }

@@ -1,11 +1,11 @@
 //! `evaluate`, its `Result`, and `power_breakdown` for simulators.
 
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
-use prt_core::{Driving, Evaluation, Settings, SettingsOverrides, VehicleState};
+use prt_core::{Evaluation, Settings, SettingsOverrides, VehicleState};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{f64_array, summary_dict, trace_dict};
+use crate::convert::{driving_arg, f64_array, speed_trace_arg, summary_dict, trace_dict};
 use crate::error::{input, to_py};
 use crate::geometry::Route;
 use crate::loss_map::LossMap;
@@ -14,12 +14,15 @@ use crate::vehicle::{Limits, Vehicle};
 /// The settings from the optional Python arguments over the defaults (the
 /// paper's vehicle and map, default limits), checked once for the whole call.
 pub fn checked_settings(
+    py: Python<'_>,
     vehicle: Option<&Vehicle>,
     loss_map: Option<&LossMap>,
     limits: Option<&Limits>,
     headwind_mps: f64,
     step_m: f64,
+    driving: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Settings> {
+    let (driving_mode, driving) = driving_arg(py, driving)?;
     Settings::default()
         .with_overrides(SettingsOverrides {
             vehicle: vehicle.map(|v| v.0),
@@ -27,7 +30,8 @@ pub fn checked_settings(
             limits: limits.map(|l| l.0),
             headwind_mps: Some(headwind_mps),
             step_m: Some(step_m),
-            ..Default::default()
+            driving_mode,
+            driving,
         })
         .map_err(to_py)
 }
@@ -45,7 +49,7 @@ impl RouteResult {
     /// peak_power_w, mean_power_w, peak_factor, … and error (None).
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        summary_dict(py, &self.0.summary)
+        summary_dict(py, &self.0)
     }
 
     /// s_m, t_s, speed_mps, accel_mps2, curvature_per_m, grade and the
@@ -78,10 +82,14 @@ impl RouteResult {
     }
 }
 
-/// Drives a route by the minimum-time profile and splits its traction power
-/// into kinetic, aerodynamic, loss-map and grade parts (eq. 5–8).
+/// Drives a route and splits its traction power into kinetic, aerodynamic,
+/// loss-map and grade parts (eq. 5–8). By default it is driven by the
+/// minimum-time profile; ``speed_trace`` (a dict of ``t_s`` or ``s_m``, and
+/// ``speed_mps``, numpy arrays or sequences) drives it as given, and
+/// ``driving`` (a mode's name, or a dict of ``mode`` and its parameters as
+/// the input file's ``"driving"``) chooses another mode.
 #[pyfunction]
-#[pyo3(signature = (route, vehicle=None, loss_map=None, limits=None, headwind_mps=0.0, step_m=0.1, trace=true))]
+#[pyo3(signature = (route, vehicle=None, loss_map=None, limits=None, headwind_mps=0.0, step_m=0.1, trace=true, *, speed_trace=None, driving=None))]
 #[allow(clippy::too_many_arguments)] // the Python keywords
 pub fn evaluate(
     py: Python<'_>,
@@ -92,11 +100,22 @@ pub fn evaluate(
     #[pyo3(from_py_with = crate::convert::arg::headwind_mps)] headwind_mps: f64,
     #[pyo3(from_py_with = crate::convert::arg::step_m)] step_m: f64,
     trace: bool,
+    speed_trace: Option<&Bound<'_, PyAny>>,
+    driving: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<RouteResult> {
-    let s = checked_settings(vehicle, loss_map, limits, headwind_mps, step_m)?;
-    let r = &route.0;
+    let s = checked_settings(py, vehicle, loss_map, limits, headwind_mps, step_m, driving)?;
+    let r = match speed_trace.filter(|t| !t.is_none()) {
+        Some(t) => {
+            let trace = speed_trace_arg(py, t)?;
+            trace.validate(&route.0.id).map_err(to_py)?;
+            let mut r = route.0.clone();
+            r.driving.speed_trace = Some(trace);
+            std::borrow::Cow::Owned(r)
+        }
+        None => std::borrow::Cow::Borrowed(&route.0),
+    };
     let eval = py
-        .detach(|| prt_core::evaluate_route(r, &s, &Driving::MinimumTime, trace))
+        .detach(|| prt_core::evaluate_as_given(&r, &s, trace))
         .map_err(to_py)?;
     Ok(RouteResult(eval, std::sync::OnceLock::new()))
 }

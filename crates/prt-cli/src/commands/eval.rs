@@ -29,7 +29,7 @@ use prt_core::memory::held_parts;
 use prt_core::network::RouteSource;
 
 use crate::cli::EvalArgs;
-use crate::format::{self, ErrorsAt, Record, TableStats};
+use crate::format::{self, ErrorsAt, JsonRecord, Record, TableStats};
 use crate::mcap_out::McapSink;
 use crate::output::{AtomicFile, Out, stale_partials, stale_trace_partials};
 use crate::stop::{self, Stoppable, Written};
@@ -140,6 +140,7 @@ fn evaluate(args: &EvalArgs, done: &mut usize) -> Result<Option<TableStats>> {
     let overrides = SettingsOverrides {
         step_m: args.step,
         headwind_mps: args.headwind,
+        driving_mode: args.driving,
         ..SettingsOverrides::default()
     };
     let settings = match source.settings.clone().with_overrides(overrides) {
@@ -476,10 +477,11 @@ impl Sinks {
             }
         }
         if let Some((p, out, count)) = &mut self.json {
-            for r in &records {
+            for (o, r) in outcomes.iter().zip(&records) {
                 let sep = if *count == 0 { "\n" } else { ",\n" };
+                let record = JsonRecord::new(r, o);
                 out.write_all(sep.as_bytes())
-                    .and_then(|()| Ok(serde_json::to_writer_pretty(&mut *out, r)?))
+                    .and_then(|()| Ok(serde_json::to_writer_pretty(&mut *out, &record)?))
                     .with_context(|| format!("cannot write {}", p.display()))?;
                 *count += 1;
             }

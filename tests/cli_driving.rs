@@ -1,0 +1,187 @@
+//! The driving modes and given speed traces through `prt-energy eval`: the
+//! three forms of a trace, its errors naming the route and the sample, the
+//! JSON record's per-mode figures, and `--driving` over the file.
+
+mod cli_support;
+
+use cli_support::{bin, run, write};
+use serde_json::{Value, json};
+
+/// The minimum-time trace of a 100 m straight, as the CLI writes it.
+fn minimum_time_trace(dir: &std::path::Path) -> (Vec<f64>, Vec<f64>) {
+    let input = write(
+        dir,
+        "plain.json",
+        r#"{"routes": [{"id": "r", "elements": [{"type": "line", "length_m": 100}]}]}"#,
+    );
+    let traces = dir.join("traces");
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&input)
+        .arg("--traces")
+        .arg(&traces)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let mut reader = csv::Reader::from_path(traces.join("r.csv")).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    let (t, v) = (col("t_s"), col("speed_mps"));
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            (r[t].parse::<f64>().unwrap(), r[v].parse::<f64>().unwrap())
+        })
+        .unzip()
+}
+
+fn records(path: &std::path::Path) -> Vec<Value> {
+    serde_json::from_str::<Value>(&std::fs::read_to_string(path).unwrap())
+        .unwrap()
+        .as_array()
+        .unwrap()
+        .clone()
+}
+
+fn by_id<'a>(records: &'a [Value], id: &str) -> &'a Value {
+    records.iter().find(|r| r["route_id"] == id).unwrap()
+}
+
+/// A trace in the JSON, against time or distance, or in a CSV beside the
+/// input, gives the summary of the minimum-time profile it was taken from.
+#[test]
+fn the_three_trace_forms_reproduce_the_minimum_time_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let (t_s, speed_mps) = minimum_time_trace(dir.path());
+    let mut csv = String::from("t_s,speed_mps\n");
+    for (t, v) in t_s.iter().zip(&speed_mps) {
+        csv.push_str(&format!("{t:e},{v:e}\n"));
+    }
+    std::fs::create_dir(dir.path().join("logs")).unwrap();
+    write(&dir.path().join("logs"), "r.csv", &csv);
+    let line = json!([{"type": "line", "length_m": 100}]);
+    let input = json!({"routes": [
+        {"id": "plain", "elements": line},
+        {"id": "json", "elements": line, "speed_trace": {"t_s": t_s, "speed_mps": speed_mps}},
+        {"id": "csv", "elements": line, "speed_trace": "logs/r.csv"},
+    ]});
+    let path = write(dir.path(), "in.json", &input.to_string());
+    let out = dir.path().join("out.json");
+    let (code, _, err) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let recs = records(&out);
+    let plain = by_id(&recs, "plain");
+    assert_eq!(plain["mode"], "minimum_time");
+    for id in ["json", "csv"] {
+        let r = by_id(&recs, id);
+        assert_eq!(r["mode"], "speed_trace", "{id}");
+        assert_eq!(r["samples_over_speed_limit"], 0, "{id}");
+        for key in ["time_s", "energy_net_kj", "energy_aero_kj", "peak_power_kw"] {
+            let (a, b) = (r[key].as_f64().unwrap(), plain[key].as_f64().unwrap());
+            assert!((a - b).abs() <= 1e-6 * b.abs(), "{id} {key}: {a} vs {b}");
+        }
+    }
+}
+
+/// The limits are counted on a trace, not enforced: 12 m/s against a top
+/// speed of 10 m/s is reported, and the trace still runs.
+#[test]
+fn a_trace_over_the_limits_runs_and_is_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = json!({"routes": [{
+        "id": "fast", "elements": [{"type": "line", "length_m": 120}],
+        "speed_trace": {"s_m": [0, 10, 110, 120], "speed_mps": [0, 12, 12, 0]}
+    }]});
+    let path = write(dir.path(), "in.json", &input.to_string());
+    let out = dir.path().join("out.json");
+    let (code, _, err) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let r = &records(&out)[0];
+    assert!((r["max_speed_mps"].as_f64().unwrap() - 12.0).abs() < 1e-9);
+    // samples at 0.1 m: the speed passes 10 m/s at s = 10·10/12 m and falls
+    // below it again at 120 − 10·10/12 m
+    let over = r["samples_over_speed_limit"].as_u64().unwrap();
+    assert!((1031..=1035).contains(&over), "{over}");
+}
+
+/// Each bad trace fails its own route, named with the sample or the lengths;
+/// the others run, and the exit code says some failed.
+#[test]
+fn bad_traces_fail_their_route_only() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "header.csv", "time,v\n0,0\n");
+    let line = json!([{"type": "line", "length_m": 100}]);
+    let input = json!({"routes": [
+        {"id": "ok", "elements": line},
+        {"id": "back", "elements": line, "speed_trace": {"t_s": [0, 2, 1], "speed_mps": [0, 1, 1]}},
+        {"id": "neg", "elements": line, "speed_trace": {"s_m": [0, 100], "speed_mps": [1, -1]}},
+        {"id": "one", "elements": line, "speed_trace": {"s_m": [0], "speed_mps": [1]}},
+        {"id": "far", "elements": line, "speed_trace": {"s_m": [0, 98.5], "speed_mps": [1, 1]}},
+        {"id": "header", "elements": line, "speed_trace": "header.csv"},
+        {"id": "missing", "elements": line, "speed_trace": "none.csv"},
+        {"id": "both", "elements": line, "driving": {"mode": "minimum_time"},
+         "speed_trace": {"s_m": [0, 100], "speed_mps": [1, 1]}},
+    ]});
+    let path = write(dir.path(), "in.json", &input.to_string());
+    let out = dir.path().join("out.json");
+    let (code, _, _) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+    assert_eq!(code, 1);
+    let recs = records(&out);
+    assert_eq!(by_id(&recs, "ok")["error"], "");
+    let error = |id: &str| by_id(&recs, id)["error"].as_str().unwrap().to_owned();
+    assert_eq!(
+        error("back"),
+        "route \"back\": speed trace: t_s[2] = 1 does not increase from 2"
+    );
+    assert_eq!(
+        error("neg"),
+        "route \"neg\": speed trace: speed_mps[1] = -1 must be finite and not negative"
+    );
+    assert_eq!(
+        error("one"),
+        "route \"one\": speed trace: 1 point(s) given, at least 2 are needed"
+    );
+    assert_eq!(
+        error("far"),
+        "route \"far\": speed trace: it covers 98.500 m, the route is 100.000 m long (at most 1.000 m apart)"
+    );
+    assert!(error("header").contains("header.csv, line 1: the header is \"time,v\""));
+    assert!(error("missing").starts_with("route \"missing\": speed_trace file "));
+    assert!(error("both").contains("has a speed_trace and its own driving mode minimum_time"));
+}
+
+/// `--driving` drives every route one way, given traces or not; an unknown
+/// mode, on the command line or in the file, is refused with the modes.
+#[test]
+fn driving_on_the_command_line_overrides_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = json!([{"type": "line", "length_m": 100}]);
+    let input = json!({"routes": [
+        {"id": "traced", "elements": line, "speed_trace": {"s_m": [0, 100], "speed_mps": [5, 5]}},
+    ]});
+    let path = write(dir.path(), "in.json", &input.to_string());
+    let out = dir.path().join("out.json");
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&path)
+        .args(["--driving", "minimum_time", "-q", "--json"])
+        .arg(&out));
+    assert_eq!(code, 0, "{err}");
+    let r = &records(&out)[0];
+    assert_eq!(r["mode"], "minimum_time");
+    assert!((r["time_s"].as_f64().unwrap() - 20.0).abs() < 1e-9);
+
+    let (code, _, err) = run(bin().arg("eval").arg(&path).args(["--driving", "fastest"]));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown mode \"fastest\"; the modes are minimum_time"), "{err}");
+
+    let bad = write(
+        dir.path(),
+        "bad.json",
+        &json!({"driving": {"mode": "fastest"}, "routes": [{"id": "a", "elements": line}]})
+            .to_string(),
+    );
+    let (code, _, err) = run(bin().arg("eval").arg(&bad));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown variant `fastest`"), "{err}");
+}
