@@ -361,23 +361,47 @@ pub const TRACE_COLUMNS: [&str; 11] = [
     "power_traction_kw",
 ];
 
-/// One trace row per sample, powers in kW.
-pub fn trace_rows(trace: &Trace) -> impl Iterator<Item = [f64; 11]> + '_ {
-    (0..trace.len()).map(move |i| {
-        [
-            trace.s_m[i],
-            trace.t_s[i],
-            trace.speed_mps[i],
-            trace.accel_mps2[i],
-            trace.curvature_per_m[i],
-            trace.grade[i],
-            trace.power_kinetic_w[i] / 1000.0,
-            trace.power_aero_w[i] / 1000.0,
-            trace.power_loss_w[i] / 1000.0,
-            trace.power_grade_w[i] / 1000.0,
-            trace.power_traction_w[i] / 1000.0,
-        ]
-    })
+/// A trace's header: [`TRACE_COLUMNS`], then its extra columns, named as
+/// [`extra_column`] writes them.
+pub fn trace_header(trace: &Trace) -> Vec<Cow<'static, str>> {
+    TRACE_COLUMNS
+        .iter()
+        .map(|&c| Cow::Borrowed(c))
+        .chain(trace.extra.iter().map(|c| extra_column(c.name).0))
+        .collect()
+}
+
+/// How an extra column is written: powers (`_w`) in kW and energies (`_j`)
+/// in kJ, named so, as the fixed columns are; anything else as it is.
+pub fn extra_column(name: &'static str) -> (Cow<'static, str>, f64) {
+    if let Some(stem) = name.strip_suffix("_w") {
+        (Cow::Owned(format!("{stem}_kw")), 1e-3)
+    } else if let Some(stem) = name.strip_suffix("_j") {
+        (Cow::Owned(format!("{stem}_kj")), 1e-3)
+    } else {
+        (Cow::Borrowed(name), 1.0)
+    }
+}
+
+/// Sample `i` of a trace into `row`, in the order of [`trace_header`].
+pub fn trace_row_into(trace: &Trace, i: usize, row: &mut Vec<f64>) {
+    row.clear();
+    row.extend_from_slice(&[
+        trace.s_m[i],
+        trace.t_s[i],
+        trace.speed_mps[i],
+        trace.accel_mps2[i],
+        trace.curvature_per_m[i],
+        trace.grade[i],
+        trace.power_kinetic_w[i] / 1000.0,
+        trace.power_aero_w[i] / 1000.0,
+        trace.power_loss_w[i] / 1000.0,
+        trace.power_grade_w[i] / 1000.0,
+        trace.power_traction_w[i] / 1000.0,
+    ]);
+    for c in &trace.extra {
+        row.push(c.values[i] * extra_column(c.name).1);
+    }
 }
 
 /// A file name for a route's trace: the id with anything but letters,
@@ -423,6 +447,43 @@ pub fn error_line(route_id: &str, index: usize, error: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Extra columns follow the fixed ones, powers and energies in kW and
+    /// kJ named so, other units as they are.
+    #[test]
+    fn extra_trace_columns_are_named_and_scaled() {
+        let mut trace = Trace {
+            s_m: vec![0.0],
+            t_s: vec![0.0],
+            speed_mps: vec![1.0],
+            accel_mps2: vec![0.0],
+            curvature_per_m: vec![0.0],
+            grade: vec![0.0],
+            power_kinetic_w: vec![2000.0],
+            power_aero_w: vec![0.0],
+            power_loss_w: vec![0.0],
+            power_grade_w: vec![0.0],
+            power_traction_w: vec![2000.0],
+            extra: Vec::new(),
+        };
+        for (name, value) in [("force_n", 250.0), ("supply_power_w", 5000.0), ("sc_deficit_j", 3000.0)] {
+            trace.extra.push(prt_core::power::TraceColumn {
+                name,
+                values: vec![value],
+            });
+        }
+        let header = trace_header(&trace);
+        assert_eq!(&header[..TRACE_COLUMNS.len()], TRACE_COLUMNS.map(Cow::Borrowed));
+        assert_eq!(
+            &header[TRACE_COLUMNS.len()..],
+            ["force_n", "supply_power_kw", "sc_deficit_kj"]
+        );
+        let mut row = Vec::new();
+        trace_row_into(&trace, 0, &mut row);
+        assert_eq!(row.len(), header.len());
+        assert_eq!(row[6], 2.0);
+        assert_eq!(&row[TRACE_COLUMNS.len()..], [250.0, 5.0, 3.0]);
+    }
 
     fn summary(id: &str, energy_j: f64) -> Summary {
         Summary {

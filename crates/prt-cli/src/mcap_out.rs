@@ -23,16 +23,19 @@ pub fn trace_schema() -> Result<String> {
         kind: &'static str,
         properties: NumberProperties,
         required: [&'static str; TRACE_COLUMNS.len()],
+        /// a driving's own columns (a drive loop's reference speed and force)
+        #[serde(rename = "additionalProperties")]
+        additional_properties: Number,
+    }
+    #[derive(Serialize)]
+    struct Number {
+        #[serde(rename = "type")]
+        kind: &'static str,
     }
     /// `{"s_m": {"type": "number"}, ...}` in the columns' order.
     struct NumberProperties;
     impl Serialize for NumberProperties {
         fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-            #[derive(Serialize)]
-            struct Number {
-                #[serde(rename = "type")]
-                kind: &'static str,
-            }
             let mut map = serializer.serialize_map(Some(TRACE_COLUMNS.len()))?;
             for c in TRACE_COLUMNS {
                 map.serialize_entry(c, &Number { kind: "number" })?;
@@ -46,19 +49,23 @@ pub fn trace_schema() -> Result<String> {
         kind: "object",
         properties: NumberProperties,
         required: TRACE_COLUMNS,
+        additional_properties: Number { kind: "number" },
     };
     Ok(serde_json::to_string(&schema)?)
 }
 
 /// One trace message: the trace columns by name, a non-finite value as null.
-struct TraceMessage([f64; TRACE_COLUMNS.len()]);
+struct TraceMessage<'a> {
+    names: &'a [std::borrow::Cow<'static, str>],
+    values: &'a [f64],
+}
 
-impl Serialize for TraceMessage {
+impl Serialize for TraceMessage<'_> {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut map = serializer.serialize_map(Some(TRACE_COLUMNS.len()))?;
-        for (name, value) in TRACE_COLUMNS.iter().zip(self.0) {
+        let mut map = serializer.serialize_map(Some(self.names.len()))?;
+        for (name, value) in self.names.iter().zip(self.values) {
             // serde_json writes a non-finite f64 as null
-            map.serialize_entry(name, &value)?;
+            map.serialize_entry(name.as_ref(), value)?;
         }
         map.end()
     }
@@ -103,12 +110,21 @@ impl<W: Write + Seek> McapSink<W> {
             "json",
             &meta,
         )?;
-        for (i, row) in format::trace_rows(trace).enumerate() {
+        let names = format::trace_header(trace);
+        let mut row = Vec::with_capacity(names.len());
+        for i in 0..trace.len() {
             if i.is_multiple_of(rows_per_check.max(1)) {
                 crate::stop::check_io()?;
             }
+            format::trace_row_into(trace, i, &mut row);
             self.message.clear();
-            serde_json::to_writer(&mut self.message, &TraceMessage(row))?;
+            serde_json::to_writer(
+                &mut self.message,
+                &TraceMessage {
+                    names: &names,
+                    values: &row,
+                },
+            )?;
             let log_time = (trace.t_s[i] * 1e9).round() as u64;
             self.writer.write_to_known_channel(
                 &MessageHeader {
@@ -173,7 +189,13 @@ mod tests {
         }
         row[4] = f64::NAN;
         row[7] = f64::INFINITY;
-        let text = serde_json::to_string(&TraceMessage(row)).unwrap();
+        let names: Vec<std::borrow::Cow<'static, str>> =
+            TRACE_COLUMNS.iter().map(|&c| c.into()).collect();
+        let text = serde_json::to_string(&TraceMessage {
+            names: &names,
+            values: &row,
+        })
+        .unwrap();
         let back: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text).unwrap();
         assert_eq!(back.len(), TRACE_COLUMNS.len());
         for (k, c) in TRACE_COLUMNS.iter().enumerate() {

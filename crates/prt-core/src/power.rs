@@ -226,6 +226,17 @@ pub struct Trace {
     pub power_loss_w: Vec<f64>,
     pub power_grade_w: Vec<f64>,
     pub power_traction_w: Vec<f64>,
+    /// Columns a driving or a later analysis adds (a drive loop's reference
+    /// speed and force), one value a sample like the others, SI.
+    pub extra: Vec<TraceColumn>,
+}
+
+/// A named column of a [`Trace`] beyond the fixed ones; the name carries
+/// the unit (`reference_speed_mps`, `force_n`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct TraceColumn {
+    pub name: &'static str,
+    pub values: Vec<f64>,
 }
 
 impl Trace {
@@ -243,6 +254,7 @@ impl Trace {
             power_loss_w: v(),
             power_grade_w: v(),
             power_traction_w: v(),
+            extra: Vec::new(),
         }
     }
 

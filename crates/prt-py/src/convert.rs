@@ -395,5 +395,9 @@ pub fn trace_dict<'py>(py: Python<'py>, trace: &prt_core::Trace) -> PyResult<Bou
     for (name, column) in columns {
         dict.set_item(name, PyArray1::from_slice(py, column))?;
     }
+    // a driving's own columns, in SI like the rest
+    for column in &trace.extra {
+        dict.set_item(column.name, PyArray1::from_slice(py, &column.values))?;
+    }
     Ok(dict)
 }

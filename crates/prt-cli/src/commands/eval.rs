@@ -640,11 +640,13 @@ impl TraceFolder {
         };
         let filled = (|| -> Result<()> {
             let mut csv = csv::Writer::from_writer(&mut file);
-            csv.write_record(format::TRACE_COLUMNS)?;
-            for (k, row) in format::trace_rows(trace).enumerate() {
+            csv.write_record(format::trace_header(trace).iter().map(|c| c.as_ref()))?;
+            let mut row = Vec::new();
+            for k in 0..trace.len() {
                 if k.is_multiple_of(ROWS_PER_CHECK) {
                     stop::check_io()?;
                 }
+                format::trace_row_into(trace, k, &mut row);
                 csv.write_record(row.iter().map(|x| x.to_string()))?;
             }
             csv.flush()?;
