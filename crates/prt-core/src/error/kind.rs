@@ -651,6 +651,43 @@ pub enum ErrorKind {
     #[error("limits: {field} = {} must be finite and positive", Num(*value))]
     InvalidLimit { field: &'static str, value: f64 },
 
+    /// A [`crate::drive_loop::DriveLoop`] parameter out of its range.
+    #[error("drive loop: {field} = {} {reason}", Num(*value))]
+    InvalidDriveLoop {
+        field: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
+
+    /// The drive loop's time step too long beside the motor's lag: the
+    /// run would be exact per step but sample the loop too coarsely.
+    #[error(
+        "drive loop: dt_s = {} must be at most {} × motor_lag_s = {} s",
+        Num(*dt_s), Num(*max_ratio), Num(max_ratio * motor_lag_s)
+    )]
+    DriveLoopStepTooLong {
+        dt_s: f64,
+        motor_lag_s: f64,
+        max_ratio: f64,
+    },
+
+    /// The drive loop's pod did not come to rest at the route's end within
+    /// its step budget (a drive too weak for the resistance, or a pod held
+    /// at rest short of the end).
+    #[error(
+        "{route}: drive loop: the pod did not arrive within {steps} steps ({} s); \
+         it is at s = {} m of {} m at {} m/s",
+        num(*time_s, 2), fixed(*s_m, 3), fixed(*length_m, 3), num(*speed_mps, 3)
+    )]
+    DriveLoopNoArrival {
+        route: RouteId,
+        steps: usize,
+        time_s: f64,
+        s_m: f64,
+        speed_mps: f64,
+        length_m: f64,
+    },
+
     #[error("vehicle: {field} = {} {reason}", Num(*value))]
     InvalidVehicle {
         field: &'static str,

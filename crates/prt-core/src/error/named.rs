@@ -199,6 +199,15 @@ impl Error {
                 .field("max_speed_mps")
                 .value(*value),
             K::InvalidLimit { field, value } => n("InvalidLimit").field(field).value(*value),
+            K::InvalidDriveLoop { field, value, .. } => {
+                n("InvalidDriveLoop").field(field).value(*value)
+            }
+            K::DriveLoopStepTooLong { dt_s, .. } => {
+                n("DriveLoopStepTooLong").field("dt_s").value(*dt_s)
+            }
+            K::DriveLoopNoArrival { route, s_m, .. } => {
+                n("DriveLoopNoArrival").route(route).s_m(*s_m)
+            }
             K::InvalidVehicle { field, value, .. } => {
                 n("InvalidVehicle").field(field).value(*value)
             }
