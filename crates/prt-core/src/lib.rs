@@ -44,6 +44,7 @@
 //! | [`profile`] | [`Limits`], the minimum-time passes, speed traces |
 //! | [`loss_map`] | [`LossMap`], Tables 1–2, the bilinear lookup and its one checked form |
 //! | [`vehicle`] | [`Vehicle`] and its presets |
+//! | [`drive_loop`] | the paper's Fig. 6b loop (speed controller, force controller, linear motor) driving a pod along a reference: [`drive_loop::DriveLoop`], [`drive_loop::drive`], the [`drive_loop::LoopRun`] and its profile for [`power::evaluate`] |
 //! | [`power`] | the breakdown P_T = P_K + P_V + P_D along a track, the [`Summary`], one state's [`power_breakdown`] |
 //! | [`mod@evaluate`] | [`Settings`] (and their overrides), [`Driving`], [`evaluate_route`] |
 //! | [`batch`] | the worker pool and [`batch::evaluate_all`] |
@@ -63,6 +64,7 @@
 
 mod arith;
 pub mod batch;
+pub mod drive_loop;
 pub mod error;
 pub mod evaluate;
 pub mod geometry;
