@@ -2,12 +2,14 @@
 //!
 //! `cargo bench -p prt-core --bench core` (add `-- <filter>` for one group).
 //! Fixtures are the synthesized routes the tests use (prt_core::synth), at
-//! the default step of 0.1 m, summary-only unless the name says trace.
+//! the default step of 0.1 m, summary-only unless the name says trace. The
+//! drive loop reads in simulated steps/s.
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use prt_core::batch::{Settings, evaluate_all};
+use prt_core::drive_loop::{self, DriveLoop};
 use prt_core::synth::{self, SynthOptions};
 use prt_core::{
     Direction, Driving, Element, Geometry, Route, evaluate, evaluate_route, minimum_time,
@@ -134,6 +136,34 @@ fn whole_route(c: &mut Criterion) {
     g.finish();
 }
 
+/// The Fig. 6b drive loop at dt_s 0.01 along the minimum-time profile of a
+/// 1.5 km synthesized route, in simulated steps/s (the issue asks for at
+/// least a million on one core).
+fn drive_loop(c: &mut Criterion) {
+    let s = Settings::default();
+    let (el, _) = pair(1500.0, 7);
+    let track = el.sample_without_positions(STEP_M).unwrap();
+    let reference = minimum_time(&track, &s.limits).unwrap();
+    let params = DriveLoop::default();
+    let go = || {
+        drive_loop::drive(
+            black_box(&track),
+            &reference,
+            &s.vehicle,
+            &s.loss_map,
+            s.headwind_mps,
+            &s.limits,
+            &params,
+        )
+        .unwrap()
+    };
+    let steps = go().steps;
+    let mut g = c.benchmark_group("drive_loop");
+    g.throughput(Throughput::Elements(steps as u64));
+    g.bench_function(BenchmarkId::new("steps", 1500), |b| b.iter(go));
+    g.finish();
+}
+
 fn batch(c: &mut Criterion) {
     let s = Settings::default();
     let routes: Vec<_> = synth::routes(10_000, 1, &SynthOptions::default())
@@ -162,5 +192,12 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, geometry, profile_and_power, whole_route, batch);
+criterion_group!(
+    benches,
+    geometry,
+    profile_and_power,
+    whole_route,
+    drive_loop,
+    batch
+);
 criterion_main!(benches);
