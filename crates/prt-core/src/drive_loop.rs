@@ -54,7 +54,11 @@
 //! `v(τ)`, `dv/dτ = (F(τ) − W_C) / (m k_W)`, in a bracket). If the pod is then
 //! in the reference's final braking (from the last sample where the
 //! reference stops falling, to the end and beyond) that is the arrival and
-//! the run ends; elsewhere the pod stands and the loop goes on. Past the end
+//! the run ends; elsewhere the pod stands and the loop goes on. A pod at
+//! rest on a segment whose reference ends at zero (a stop inside the
+//! route, which it reached a hair short) takes the feed-forward of the
+//! segment after it and departs; without that the braking feed-forward
+//! would hold it until the integrator wound up. Past the end
 //! every lookup takes the last segment and the reference is 0, so a pod that
 //! overruns brakes to a stop; [`LoopRun::stop_error_m`] says where.
 
@@ -490,8 +494,14 @@ pub fn drive(
         // the held inputs, at the step's predicted middle
         let s_mid = s0 + 0.5 * v0 * dt;
         let i = reference_on.segment(s_mid);
-        let a_ref = reference_on.accel_mps2(i);
         let r = reference_on.speed_mps(s_mid, i);
+        let a_ref = if v0 == 0.0 && i + 1 < n && v_ref[i + 1] == 0.0 {
+            // at rest just short of a stop inside the route: the stop is
+            // made, and the pod departs as the reference does from it
+            reference_on.accel_mps2(i + 1)
+        } else {
+            reference_on.accel_mps2(i)
+        };
         let v_mid = (v0 + 0.5 * a_ref * dt).max(0.0);
         let w = resistance.force_n(v_mid, i).map_err(|axis| {
             loss_map
@@ -1031,6 +1041,119 @@ mod tests {
         let r = out.unwrap();
         assert!(r.max_speed_error_mps > 1.0, "{}", r.max_speed_error_mps);
         force_within(&r, &params, 1.0 + 1e-12);
+    }
+
+    /// The stop inside a step is the root of the exact solution: braking
+    /// at a held force, v(τ) = v0 − (F + W) τ / m k_W.
+    #[test]
+    fn the_stop_inside_a_step_is_exact() {
+        let params = DriveLoop::default();
+        let mass = 1414.584;
+        let system = Continuous::of(&params, mass, true);
+        let (w, f) = (100.0, -2000.0);
+        let x = Vector4::new(0.01, f, 0.0, 7.0);
+        let u = Vector3::new(w, f, 0.0);
+        let (tau, state) = stop_within(&system, &x, &u, params.dt_s, mass);
+        let decel = (w - f) / mass;
+        let want = 0.01 / decel;
+        assert!(want < params.dt_s);
+        assert_relative_eq!(tau, want, max_relative = 1e-10);
+        assert!(state[V].abs() <= 1e-12, "{}", state[V]);
+        assert_relative_eq!(state[S], 7.0 + 0.01 * want / 2.0, max_relative = 1e-12);
+        // and a run ends on a cut step: its time is not a whole number of steps
+        let (_, _, out) = run(&straight(), &params);
+        let r = out.unwrap();
+        let whole = r.time_s / params.dt_s;
+        assert!((whole - whole.round()).abs() > 1e-6, "{}", r.time_s);
+        assert!(r.t_s[r.steps] - r.t_s[r.steps - 1] < params.dt_s);
+    }
+
+    /// A reference that stops at 50 m of 100 m: the pod stops there, departs
+    /// again without waiting, and arrives at the end.
+    #[test]
+    fn a_stop_inside_the_route_is_made_and_left() {
+        let s = Settings::default();
+        let (track, _) = track_and_reference(
+            &Route::from_elements("twice", vec![Element::line(100.0)]),
+            &s,
+        );
+        // two triangles of 1 m/s², each 50 m: v² = 2 min(d, 50 − d)
+        let speed_mps: Vec<f64> = track
+            .s_m
+            .iter()
+            .map(|&x| {
+                let d = x % 50.0;
+                (2.0 * d.min(50.0 - d)).max(0.0).sqrt()
+            })
+            .collect();
+        let mut speed_mps = speed_mps;
+        speed_mps[500] = 0.0;
+        *speed_mps.last_mut().unwrap() = 0.0;
+        let reference = profile::from_trace(
+            &track,
+            &SpeedTrace::Distance {
+                s_m: track.s_m.clone(),
+                speed_mps,
+            },
+        )
+        .unwrap();
+        assert_eq!(reference.speed_mps[500], 0.0);
+        let r = drive(
+            &track,
+            &reference,
+            &s.vehicle,
+            &s.loss_map,
+            0.0,
+            &s.limits,
+            &DriveLoop::default(),
+        )
+        .unwrap();
+        assert!(r.max_speed_error_mps < 0.1, "{}", r.max_speed_error_mps);
+        assert!(r.stop_error_m.abs() < 0.05, "{}", r.stop_error_m);
+        // it came to rest once near 50 m, and not for long
+        let resting: Vec<usize> = (1..r.steps).filter(|&k| r.speed_mps[k] == 0.0).collect();
+        assert!(!resting.is_empty());
+        assert!(
+            resting.iter().all(|&k| (r.s_m[k] - 50.0).abs() < 0.01),
+            "{resting:?}"
+        );
+        assert!(resting.len() < 5, "{} steps at rest", resting.len());
+        assert!(
+            (r.time_s - reference.total_time_s()).abs() < 0.1,
+            "{}",
+            r.time_s
+        );
+    }
+
+    /// A speed beyond the loss map is an error naming the route and where.
+    #[test]
+    fn leaving_the_loss_map_names_the_route() {
+        let s = Settings::default();
+        let limits = Limits {
+            max_speed_mps: 16.0,
+            ..Limits::default()
+        };
+        let (track, reference) = track_and_reference(
+            &Route::from_elements("fast", vec![Element::line(400.0)]),
+            &Settings {
+                limits,
+                ..s.clone()
+            },
+        );
+        let err = drive(
+            &track,
+            &reference,
+            &s.vehicle,
+            &s.loss_map,
+            0.0,
+            &limits,
+            &DriveLoop::default(),
+        )
+        .unwrap_err();
+        assert_eq!(err.kind_name(), "SpeedOutsideLossMap");
+        assert_eq!(err.route_id(), Some("fast"));
+        let at = err.s_m().unwrap();
+        assert!(at > 110.0 && at < 115.0, "{at}");
     }
 
     /// A drive weaker than the resistance never starts: a clear error, not a hang.
