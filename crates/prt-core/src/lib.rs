@@ -45,6 +45,7 @@
 //! | [`speed_trace`] | a [`SpeedTrace`] given from outside: its checks, and its mapping onto a track |
 //! | [`loss_map`] | [`LossMap`], Tables 1–2, the bilinear lookup and its one checked form |
 //! | [`vehicle`] | [`Vehicle`] and its presets |
+//! | [`drive_loop`] | the paper's Fig. 6b loop (speed controller, force controller, linear motor) driving a pod along a reference: [`drive_loop::DriveLoop`], [`drive_loop::drive`], the [`drive_loop::LoopRun`] and its profile for [`power::evaluate`] |
 //! | [`power`] | the breakdown P_T = P_K + P_V + P_D along a track, the [`Summary`], one state's [`power_breakdown`] |
 //! | [`driving`] | how a route is driven: the modes, a route's own mode and trace, the rules between them, each mode's report |
 //! | [`mod@evaluate`] | [`Settings`] (and their overrides), [`Driving`], [`evaluate_route`] |
@@ -65,6 +66,7 @@
 
 mod arith;
 pub mod batch;
+pub mod drive_loop;
 pub mod driving;
 pub mod error;
 pub mod evaluate;
