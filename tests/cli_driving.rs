@@ -185,3 +185,76 @@ fn driving_on_the_command_line_overrides_the_file() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("unknown variant `fastest`"), "{err}");
 }
+
+/// The drive loop on the paper's test section with the defaults tracks the
+/// minimum-time profile within 0.1 m/s and stops within 0.05 m of the end;
+/// its trace carries the reference speed and the force.
+#[test]
+fn the_drive_loop_tracks_and_stops_on_the_test_section() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.json");
+    let traces = dir.path().join("traces");
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(cli_support::example("paper-test-section.json"))
+        .args(["--driving", "drive_loop", "-q", "--json"])
+        .arg(&out)
+        .arg("--traces")
+        .arg(&traces));
+    assert_eq!(code, 0, "{err}");
+    let r = &records(&out)[0];
+    assert_eq!(r["mode"], "drive_loop");
+    assert_eq!(r["reference"], "minimum_time");
+    let f = |k: &str| r[k].as_f64().unwrap();
+    assert!(f("max_speed_error_mps") < 0.1, "{r}");
+    assert!(f("stop_error_m").abs() < 0.05, "{r}");
+    assert!((f("time_s") / f("reference_time_s") - f("time_ratio")).abs() < 1e-12);
+    assert!((f("time_ratio") - 1.0).abs() < 1e-3, "{r}");
+    assert!((f("energy_ratio") - 1.0).abs() < 1e-2, "{r}");
+    let mut reader = csv::Reader::from_path(traces.join("paper-test-section.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(str::to_owned).collect();
+    assert_eq!(header[header.len() - 2..], ["reference_speed_mps", "force_n"]);
+    let (v, v_ref) = (
+        header.iter().position(|h| h == "speed_mps").unwrap(),
+        header.len() - 2,
+    );
+    for row in reader.records() {
+        let row = row.unwrap();
+        let (a, b): (f64, f64) = (row[v].parse().unwrap(), row[v_ref].parse().unwrap());
+        assert!((a - b).abs() < 0.1, "{a} vs {b}");
+    }
+}
+
+/// A drive loop in a route follows the route's trace; its parameters are
+/// checked, and each bad one names its field and value.
+#[test]
+fn a_routes_drive_loop_follows_its_trace_and_bad_parameters_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = json!([{"type": "line", "length_m": 100}]);
+    let input = json!({"routes": [
+        {"id": "follow", "elements": line, "driving": {"mode": "drive_loop"},
+         "speed_trace": {"s_m": [0, 10, 90, 100], "speed_mps": [0, 4, 4, 0]}},
+        {"id": "lag", "elements": line, "driving": {"mode": "drive_loop", "motor_lag_s": 0}},
+        {"id": "step", "elements": line, "driving": {"mode": "drive_loop", "dt_s": 0.6}},
+        {"id": "typo", "elements": line, "driving": {"mode": "drive_loop", "dt": 0.01}},
+    ]});
+    let path = write(dir.path(), "in.json", &input.to_string());
+    let out = dir.path().join("out.json");
+    let (code, _, _) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+    assert_eq!(code, 1);
+    let recs = records(&out);
+    let follow = by_id(&recs, "follow");
+    assert_eq!(follow["reference"], "speed_trace", "{follow}");
+    assert!(follow["max_speed_error_mps"].as_f64().unwrap() < 0.1);
+    assert!((follow["max_speed_mps"].as_f64().unwrap() - 4.0).abs() < 0.05);
+    let error = |id: &str| by_id(&recs, id)["error"].as_str().unwrap().to_owned();
+    assert_eq!(
+        error("lag"),
+        "route \"lag\": drive loop: motor_lag_s = 0 must be finite and positive"
+    );
+    assert_eq!(
+        error("step"),
+        "route \"step\": drive loop: dt_s = 0.6 must be at most 100 × motor_lag_s = 0.5 s"
+    );
+    assert!(error("typo").contains("unknown field `dt`"), "{}", error("typo"));
+}

@@ -20,6 +20,7 @@ use std::borrow::Cow;
 
 use serde::{Deserialize, Serialize};
 
+use crate::drive_loop::DriveLoop;
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::geometry::Route;
 use crate::speed_trace::SpeedTrace;
@@ -32,22 +33,27 @@ pub enum DrivingSpec {
     /// The minimum-time ("strenuous") profile under the limits. (Braces,
     /// so that serde refuses keys beside its mode as it does for the others.)
     MinimumTime {},
+    /// The paper's Fig. 6b loop driving the pod along a reference: the
+    /// minimum-time profile, or the route's trace ([`crate::drive_loop`]).
+    DriveLoop(DriveLoop),
 }
 
 /// The name of a driving mode, as `--driving` gives it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Mode {
     MinimumTime,
+    DriveLoop,
 }
 
 impl Mode {
     /// Every mode, in the order the documentation lists them.
-    pub const ALL: [Mode; 1] = [Mode::MinimumTime];
+    pub const ALL: [Mode; 2] = [Mode::MinimumTime, Mode::DriveLoop];
 
     /// The mode's name in the input and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Mode::MinimumTime => "minimum_time",
+            Mode::DriveLoop => "drive_loop",
         }
     }
 
@@ -68,6 +74,7 @@ impl Mode {
     pub fn default_spec(self) -> DrivingSpec {
         match self {
             Mode::MinimumTime => DrivingSpec::MinimumTime {},
+            Mode::DriveLoop => DrivingSpec::DriveLoop(DriveLoop::default()),
         }
     }
 }
@@ -82,6 +89,7 @@ impl DrivingSpec {
     pub fn mode(&self) -> Mode {
         match self {
             DrivingSpec::MinimumTime {} => Mode::MinimumTime,
+            DrivingSpec::DriveLoop(_) => Mode::DriveLoop,
         }
     }
 
@@ -89,6 +97,7 @@ impl DrivingSpec {
     pub fn validate(&self) -> Result<()> {
         match self {
             DrivingSpec::MinimumTime {} => Ok(()),
+            DrivingSpec::DriveLoop(p) => p.validate(),
         }
     }
 }
@@ -123,6 +132,11 @@ pub enum Driving {
     MinimumTime,
     /// A given speed trace.
     Trace(SpeedTrace),
+    /// The drive loop along the minimum-time profile, or along a trace.
+    DriveLoop {
+        params: DriveLoop,
+        reference: Option<SpeedTrace>,
+    },
 }
 
 impl Driving {
@@ -135,10 +149,14 @@ impl Driving {
             return Ok(Cow::Borrowed(&PLAIN));
         }
         let spec = if batch.overrides_routes {
-            match &own.spec {
+            let spec = match &own.spec {
                 Some(s) if s.mode() == batch.spec.mode() => s,
                 _ => &batch.spec,
+            };
+            if let (DrivingSpec::DriveLoop(_), Some(trace)) = (spec, &own.speed_trace) {
+                return Driving::with_trace(route, spec, trace, false).map(Cow::Owned);
             }
+            spec
         } else if let Some(s) = &own.spec {
             if let Some(trace) = &own.speed_trace {
                 return Driving::with_trace(route, s, trace, true).map(Cow::Owned);
@@ -152,6 +170,10 @@ impl Driving {
         spec.validate()?;
         Ok(Cow::Owned(match spec {
             DrivingSpec::MinimumTime {} => Driving::MinimumTime,
+            DrivingSpec::DriveLoop(params) => Driving::DriveLoop {
+                params: *params,
+                reference: None,
+            },
         }))
     }
 
@@ -172,6 +194,10 @@ impl Driving {
             }
             .into()),
             DrivingSpec::MinimumTime {} => Ok(Driving::Trace(trace.clone())),
+            DrivingSpec::DriveLoop(params) => Ok(Driving::DriveLoop {
+                params: *params,
+                reference: Some(trace.clone()),
+            }),
         }
     }
 
@@ -179,6 +205,7 @@ impl Driving {
         match self {
             Driving::MinimumTime => "minimum_time",
             Driving::Trace(_) => "speed_trace",
+            Driving::DriveLoop { .. } => "drive_loop",
         }
     }
 }
@@ -195,6 +222,26 @@ pub enum DrivingReport {
         /// Samples where the trace's speed is above the speed limit there
         /// (top speed, zone or centripetal).
         samples_over_speed_limit: usize,
+    },
+    /// The drive loop, against its reference (the minimum-time profile or
+    /// the route's trace).
+    DriveLoop {
+        /// max |v − v_ref| over the loop's steps.
+        max_speed_error_mps: f64,
+        /// The most the pod went above the speed limit at its position.
+        max_overspeed_mps: f64,
+        /// Where the pod came to rest minus the route's length (negative: short of the end).
+        stop_error_m: f64,
+        /// The loop's time steps.
+        steps: usize,
+        /// What the loop follows: `"minimum_time"` or `"speed_trace"`.
+        reference: &'static str,
+        reference_time_s: f64,
+        reference_energy_net_j: f64,
+        /// time_s / reference_time_s.
+        time_ratio: f64,
+        /// energy_net_j / reference_energy_net_j (NaN where the reference's is 0).
+        energy_ratio: f64,
     },
 }
 

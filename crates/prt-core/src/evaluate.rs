@@ -1,11 +1,12 @@
 //! Evaluating one route under one set of settings.
 
+use crate::drive_loop;
 use crate::driving::{BatchDriving, DrivingReport, DrivingSpec, Mode};
 use crate::error::{ErrorKind, Result};
 use crate::geometry::Route;
 use crate::loss_map::LossMap;
 use crate::memory::{self, MemoryBudget};
-use crate::power::{self, Evaluation};
+use crate::power::{self, Evaluation, TraceColumn};
 use crate::profile::{self, Limits, Profile};
 
 pub use crate::driving::Driving;
@@ -201,7 +202,56 @@ pub(crate) fn evaluate_within(
             };
             Ok(evaluation)
         }
+        Driving::DriveLoop { params, reference } => {
+            let (reference_profile, reference_name) = match reference {
+                Some(trace) => (profile::from_trace(&track, trace)?, "speed_trace"),
+                None => (
+                    profile::minimum_time(&track, &settings.limits)?,
+                    "minimum_time",
+                ),
+            };
+            let run = drive_loop::drive(
+                &track,
+                &reference_profile,
+                &settings.vehicle,
+                &settings.loss_map,
+                settings.headwind_mps,
+                &settings.limits,
+                params,
+            )?;
+            let followed = powers(&reference_profile, false)?.summary;
+            let mut evaluation = powers(&run.profile_on(&track)?, with_trace)?;
+            if let Some(trace) = &mut evaluation.trace {
+                let (reference_speed_mps, force_n) = run.reference_on(&track);
+                trace.extra.push(TraceColumn {
+                    name: "reference_speed_mps",
+                    values: reference_speed_mps,
+                });
+                trace.extra.push(TraceColumn {
+                    name: "force_n",
+                    values: force_n,
+                });
+            }
+            let s = &evaluation.summary;
+            evaluation.driving = DrivingReport::DriveLoop {
+                max_speed_error_mps: run.max_speed_error_mps,
+                max_overspeed_mps: run.max_overspeed_mps,
+                stop_error_m: run.stop_error_m,
+                steps: run.steps,
+                reference: reference_name,
+                reference_time_s: followed.time_s,
+                reference_energy_net_j: followed.energy_net_j,
+                time_ratio: s.time_s / followed.time_s,
+                energy_ratio: ratio(s.energy_net_j, followed.energy_net_j),
+            };
+            Ok(evaluation)
+        }
     }
+}
+
+/// `a / b`, NaN where `b` is 0 (a ratio to nothing is not infinite).
+fn ratio(a: f64, b: f64) -> f64 {
+    if b == 0.0 { f64::NAN } else { a / b }
 }
 
 /// How many samples of `profile` are above the speed limit there.
