@@ -99,3 +99,30 @@ def test_a_file_with_traces_evaluates_like_the_cli(tmp_path, cli):
     assert record["mode"] == "speed_trace"
     assert record["time_s"] == pytest.approx(rows[0]["time_s"], rel=1e-12)
     assert rows[0]["time_s"] == pytest.approx(pe.evaluate(ROUTE).summary["time_s"], rel=1e-6)
+
+
+def test_the_drive_loop_reports_and_traces_its_reference_and_force():
+    res = pe.evaluate(ROUTE, driving={"mode": "drive_loop", "dt_s": 0.005})
+    s = res.summary
+    assert s["mode"] == "drive_loop" and s["reference"] == "minimum_time"
+    assert s["max_speed_error_mps"] < 0.1
+    assert abs(s["stop_error_m"]) < 0.05
+    assert s["time_ratio"] == pytest.approx(s["time_s"] / s["reference_time_s"], rel=1e-12)
+    tr = res.trace
+    assert {"reference_speed_mps", "force_n"} <= set(tr)
+    assert len(tr["force_n"]) == len(tr["s_m"])
+    np.testing.assert_allclose(tr["speed_mps"], tr["reference_speed_mps"], atol=0.1)
+    # halving the step changes time and energy by less than 0.1 %
+    half = pe.evaluate(ROUTE, driving={"mode": "drive_loop", "dt_s": 0.0025}, trace=False).summary
+    for key in ("time_s", "energy_net_j"):
+        assert half[key] == pytest.approx(s[key], rel=1e-3), key
+
+
+def test_the_drive_loop_follows_a_given_trace():
+    tr = pe.evaluate(ROUTE).trace
+    slow = {"s_m": tr["s_m"], "speed_mps": tr["speed_mps"] * 0.6}
+    s = pe.evaluate(ROUTE, speed_trace=slow, driving="drive_loop", trace=False).summary
+    assert s["reference"] == "speed_trace"
+    assert s["max_speed_mps"] == pytest.approx(6.0, abs=0.1)
+    with pytest.raises(pe.InputError, match="motor_lag_s = 0 must be finite and positive"):
+        pe.evaluate(ROUTE, driving={"mode": "drive_loop", "motor_lag_s": 0.0})
