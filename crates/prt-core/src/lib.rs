@@ -42,6 +42,7 @@
 //! | [`geometry`] | the centerline: [`Route`], [`Element`], the sampled [`Track`]; `element`, `route`, `track`, `sampler` (the grid and its joints), `alignment` (elements), `spline` (waypoints: the tridiagonal solve and the arc-length walk, whose file opens with its mathematics) |
 //! | `numeric`, `arith` | quadrature, angle unwrapping and binary search; plain and fused multiply-add builds of the hot loops |
 //! | [`profile`] | [`Limits`], the minimum-time passes, speed traces |
+//! | [`comfort`] | the jerk-limited comfort profile ([`comfort::Comfort`]) and the jerks a profile reaches ([`comfort::jerks`]) |
 //! | [`loss_map`] | [`LossMap`], Tables 1–2, the bilinear lookup and its one checked form |
 //! | [`vehicle`] | [`Vehicle`] and its presets |
 //! | [`power`] | the breakdown P_T = P_K + P_V + P_D along a track, the [`Summary`], one state's [`power_breakdown`] |
@@ -63,6 +64,7 @@
 
 mod arith;
 pub mod batch;
+pub mod comfort;
 pub mod error;
 pub mod evaluate;
 pub mod geometry;

@@ -265,8 +265,9 @@ pub struct Evaluation {
 /// The yaw-rate factor ω / v at each sample: the heading change across the
 /// wheelbase, per metre, the window clipped to the route. Inside the route
 /// the window's ends sit the same fraction of a step from samples, so the
-/// interpolation weights are worked out once.
-struct YawWindow<'a> {
+/// interpolation weights are worked out once. The comfort profile reads
+/// the same window for its body curvature, so both use one definition.
+pub(crate) struct YawWindow<'a> {
     track: &'a Track,
     half_m: f64,
     /// The window's half width in samples: whole part and fraction.
@@ -275,7 +276,7 @@ struct YawWindow<'a> {
 }
 
 impl<'a> YawWindow<'a> {
-    fn new(track: &'a Track, wheelbase_m: f64) -> YawWindow<'a> {
+    pub(crate) fn new(track: &'a Track, wheelbase_m: f64) -> YawWindow<'a> {
         let half_m = 0.5 * wheelbase_m;
         let offset = half_m / track.step_m;
         let whole = offset.floor();
@@ -288,7 +289,7 @@ impl<'a> YawWindow<'a> {
     }
 
     #[inline(always)]
-    fn curvature_per_m(&self, i: usize) -> f64 {
+    pub(crate) fn curvature_per_m(&self, i: usize) -> f64 {
         let t = self.track;
         let (m, f) = (self.whole, self.frac);
         let n = t.segment_count();

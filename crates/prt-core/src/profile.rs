@@ -206,7 +206,7 @@ fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
 }
 
 /// Cumulative times for speeds at the samples: 2 ds / (v[i] + v[i+1]) per segment.
-fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>> {
+pub(crate) fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>> {
     let ds = track.step_m;
     let mut time_s = Vec::with_capacity(speed_mps.len());
     let mut t = 0.0;

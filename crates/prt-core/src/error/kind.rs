@@ -651,6 +651,10 @@ pub enum ErrorKind {
     #[error("limits: {field} = {} must be finite and positive", Num(*value))]
     InvalidLimit { field: &'static str, value: f64 },
 
+    /// A jerk limit of the comfort driving ([`crate::comfort::Comfort`]).
+    #[error("comfort: {field} = {} must be finite and positive", Num(*value))]
+    InvalidComfort { field: &'static str, value: f64 },
+
     #[error("vehicle: {field} = {} {reason}", Num(*value))]
     InvalidVehicle {
         field: &'static str,

@@ -199,6 +199,7 @@ impl Error {
                 .field("max_speed_mps")
                 .value(*value),
             K::InvalidLimit { field, value } => n("InvalidLimit").field(field).value(*value),
+            K::InvalidComfort { field, value } => n("InvalidComfort").field(field).value(*value),
             K::InvalidVehicle { field, value, .. } => {
                 n("InvalidVehicle").field(field).value(*value)
             }
