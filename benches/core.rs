@@ -8,6 +8,7 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use prt_core::batch::{Settings, evaluate_all};
+use prt_core::comfort::{Comfort, comfort_profile};
 use prt_core::synth::{self, SynthOptions};
 use prt_core::{
     Direction, Driving, Element, Geometry, Route, evaluate, evaluate_route, minimum_time,
@@ -102,6 +103,32 @@ fn profile_and_power(c: &mut Criterion) {
     g.finish();
 }
 
+/// The comfort profile against the minimum-time profile on the same track,
+/// per sample: its target is at most 3x.
+fn comfort(c: &mut Criterion) {
+    let s = Settings::default();
+    let (el, _) = pair(10_000.0, 7);
+    let track = el.sample_without_positions(STEP_M).unwrap();
+    let comfort = Comfort::default();
+    let mut g = c.benchmark_group("comfort");
+    g.throughput(Throughput::Elements(track.sample_count() as u64));
+    g.bench_function("minimum-time-profile/10000", |b| {
+        b.iter(|| minimum_time(black_box(&track), &s.limits).unwrap())
+    });
+    g.bench_function("comfort-profile/10000", |b| {
+        b.iter(|| {
+            comfort_profile(
+                black_box(&track),
+                &s.limits,
+                &comfort,
+                s.vehicle.wheelbase_m,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
 fn whole_route(c: &mut Criterion) {
     let s = Settings::default();
     let mut g = c.benchmark_group("route");
@@ -162,5 +189,12 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, geometry, profile_and_power, whole_route, batch);
+criterion_group!(
+    benches,
+    geometry,
+    profile_and_power,
+    comfort,
+    whole_route,
+    batch
+);
 criterion_main!(benches);

@@ -268,11 +268,6 @@ fn greedy_profile(
     pass.run::<true>(&cap, down, up, &mut backward);
     let mut forward = vec![0.0; n + 1];
     pass.run::<false>(&backward, up, down, &mut forward);
-    #[cfg(test)]
-    if std::env::var("COMFORT_DEBUG").is_ok() {
-        debug_report("backward", &backward, &kappa, ds, comfort);
-        debug_report("forward", &forward, &kappa, ds, comfort);
-    }
 
     // the guarantee: measure, and scale every speed by one factor if need be
     let mut scale = 1.0f64;
@@ -342,25 +337,6 @@ fn worst_ratio(
     }
 }
 
-#[cfg(test)]
-fn debug_report(name: &str, u: &[f64], kappa: &[f64], ds: f64, comfort: &Comfort) {
-    let n = u.len() - 1;
-    let (mut a_prev, mut dt_prev) = (0.0, 0.0);
-    for k in 0..=n {
-        let (a, dt) = if k < n {
-            ((u[k + 1] - u[k]) / (2.0 * ds), 2.0 * ds / (u[k].sqrt() + u[k + 1].sqrt()))
-        } else {
-            (0.0, 0.0)
-        };
-        let j = (a - a_prev) / (0.5 * (dt_prev + dt));
-        let lj = if k < n { segment_lateral_jerk(u[k], u[k + 1], kappa[k], kappa[k + 1], ds) } else { 0.0 };
-        if j.abs() > comfort.max_jerk_mps3 * 1.001 || lj > comfort.max_lateral_jerk_mps3 * 1.001 {
-            eprintln!("{name} k {k} s {:.2} v {:.3} a {a:.3} a_prev {a_prev:.3} jerk {j:.3} lat {lj:.3} kappa {:.4}", k as f64 * ds, u[k].sqrt(), kappa[k]);
-        }
-        (a_prev, dt_prev) = (a, dt);
-    }
-}
-
 /// What a pass reads, in track order; a pass walks it forward or backward.
 struct Pass<'a> {
     n: usize,
@@ -397,9 +373,8 @@ impl Pass<'_> {
         for k in 0..n {
             let e1 = env(k + 1);
             let (k0, k1) = (self.kappa[at(k)], self.kappa[at(k + 1)]);
-            let lat_ok = |a: f64| {
-                segment_lateral_jerk(u, u + 2.0 * ds * a, k0, k1, ds) <= self.lateral_jerk
-            };
+            let lat_ok =
+                |a: f64| segment_lateral_jerk(u, u + 2.0 * ds * a, k0, k1, ds) <= self.lateral_jerk;
             // below: the acceleration limit, not below standstill, and the
             // jerk limit, whose τ at a_prev is the shortest for any a below it
             let floor = (-down).max(-u / (2.0 * ds));
@@ -409,8 +384,10 @@ impl Pass<'_> {
             // the second feasible because its segment is no shorter than the
             // first's
             let hi = up.min((e1 - u) / (2.0 * ds)).min(accel_cap[k]);
-            let first = hi.min(a_prev + 0.5 * self.jerk * (dt_prev + dt_of(v, u + 2.0 * ds * a_prev)));
-            let mut best = first.min(a_prev + 0.5 * self.jerk * (dt_prev + dt_of(v, u + 2.0 * ds * first)));
+            let first =
+                hi.min(a_prev + 0.5 * self.jerk * (dt_prev + dt_of(v, u + 2.0 * ds * a_prev)));
+            let mut best =
+                first.min(a_prev + 0.5 * self.jerk * (dt_prev + dt_of(v, u + 2.0 * ds * first)));
             let mut a = lower;
             if best >= lower {
                 if !lat_ok(best) && lat_ok(lower) {
@@ -429,8 +406,17 @@ impl Pass<'_> {
                 let hold = a_prev.clamp(lower, best);
                 a = lower;
                 for candidate in [best, hold] {
-                    if self.probe::<BACKWARD>(envelope, &steepest, k + 1, u, v, candidate, dt_prev, up, down)
-                    {
+                    if self.probe::<BACKWARD>(
+                        envelope,
+                        &steepest,
+                        k + 1,
+                        u,
+                        v,
+                        candidate,
+                        dt_prev,
+                        up,
+                        down,
+                    ) {
                         a = candidate;
                         break;
                     }
@@ -443,6 +429,10 @@ impl Pass<'_> {
             }
             if k + 1 == n {
                 u1 = 0.0;
+            } else if !(u1 > 0.0) {
+                // a stop before the end would never arrive: keep moving (the
+                // final check scales any jerk this costs away)
+                u1 = 0.25 * e1.min(u);
             }
             let v1 = u1.sqrt();
             a_prev = (u1 - u) / (2.0 * ds);
@@ -507,10 +497,14 @@ impl Pass<'_> {
     ) -> bool {
         let (n, ds) = (self.n, self.ds);
         let at = |k: usize| if BACKWARD { n - k } else { k };
+        let e = envelope[at(k)];
         let mut u = u0 + 2.0 * ds * a;
-        if u > envelope[at(k)] {
+        // an a taken from the envelope itself lands on it up to rounding,
+        // and the pass clips that rounding away
+        if u > e + ROUNDING * (u0 + e) {
             return false;
         }
+        u = u.min(e);
         let mut v = u.max(0.0).sqrt();
         let mut dt_prev = 2.0 * ds / (v0 + v);
         let mut a_prev = a;
@@ -666,8 +660,158 @@ mod tests {
                 let p = comfort_profile(&track, &limits, &comfort, WHEELBASE_M).unwrap();
                 assert_within(&track, &p, &limits, &comfort);
                 let t = p.total_time_s();
-                println!("{} J {j}: {t:.4} s against {q:.4} s, scale {scale}", track.route_id);
+                println!(
+                    "{} J {j}: {t:.4} s against {q:.4} s, scale {scale}",
+                    track.route_id
+                );
             }
+        }
+    }
+
+    #[test]
+    fn comfort_converges_as_the_step_shrinks() {
+        let (limits, comfort) = (Limits::default(), Comfort::default());
+        for route in ["fig8", "turns"] {
+            let time = |step: f64| {
+                let track = if route == "fig8" {
+                    fig8(step)
+                } else {
+                    turns(step)
+                };
+                comfort_profile(&track, &limits, &comfort, WHEELBASE_M)
+                    .unwrap()
+                    .total_time_s()
+            };
+            let (coarse, fine, finer) = (time(0.1), time(0.05), time(0.025));
+            let (d1, d2) = ((coarse - fine).abs() / fine, (fine - finer).abs() / finer);
+            println!("{route}: {coarse:.4} s, {fine:.4} s, {finer:.4} s: {d1:.2e}, {d2:.2e}");
+            assert!(d1 < 5e-3, "{route}: {d1}");
+        }
+    }
+
+    #[test]
+    fn comfort_limits_are_validated() {
+        let track = fig8(0.1);
+        let limits = Limits::default();
+        for (c, text, field) in [
+            (
+                Comfort {
+                    max_jerk_mps3: 0.0,
+                    ..Comfort::default()
+                },
+                "comfort: max_jerk_mps3 = 0 must be finite and positive",
+                "max_jerk_mps3",
+            ),
+            (
+                Comfort {
+                    max_lateral_jerk_mps3: f64::NAN,
+                    ..Comfort::default()
+                },
+                "comfort: max_lateral_jerk_mps3 = NaN must be finite and positive",
+                "max_lateral_jerk_mps3",
+            ),
+        ] {
+            let err = comfort_profile(&track, &limits, &c, WHEELBASE_M).unwrap_err();
+            assert_eq!(err.to_string(), text);
+            assert_eq!(err.field(), Some(field));
+            assert_eq!(err.kind_name(), "InvalidComfort");
+        }
+        let err = comfort_profile(&track, &limits, &Comfort::default(), -1.0).unwrap_err();
+        assert_eq!(err.field(), Some("wheelbase_m"));
+        let json: Comfort = serde_json::from_str(r#"{"max_jerk_mps3": 2.0}"#).unwrap();
+        assert_eq!(json.max_lateral_jerk_mps3, 0.5);
+        assert!(serde_json::from_str::<Comfort>(r#"{"jerk": 2.0}"#).is_err());
+    }
+
+    /// A jump in curvature keeps a finite speed, about
+    /// (J_lat wheelbase / Δκ)^(1/3), not a stop.
+    #[test]
+    fn a_curvature_jump_caps_the_speed_there() {
+        let track = Route::from_elements(
+            "jump",
+            vec![
+                Element::line(60.0),
+                Element::arc(40.0, 40.0, Direction::Left),
+                Element::line(60.0),
+            ],
+        )
+        .sample(0.1)
+        .unwrap();
+        let p =
+            comfort_profile(&track, &Limits::default(), &Comfort::default(), WHEELBASE_M).unwrap();
+        let at_joint = p.speed_mps[600];
+        let steady = (0.5 * WHEELBASE_M / (1.0 / 40.0)).cbrt();
+        println!("at the joint {at_joint:.3} m/s, steady cap {steady:.3} m/s");
+        assert!(at_joint > 0.8 * steady && at_joint <= steady * (1.0 + 1e-9));
+    }
+
+    fn element() -> impl Strategy<Value = Element> {
+        let dir = prop_oneof![Just(Direction::Left), Just(Direction::Right)];
+        let radius = prop_oneof![3.0f64..20.0, 20.0f64..400.0];
+        (
+            0u8..3,
+            0.5f64..80.0,
+            radius.clone(),
+            radius,
+            dir,
+            any::<bool>(),
+        )
+            .prop_map(|(kind, length_m, r0, r1, d, open)| match kind {
+                0 => Element::line(length_m),
+                1 => Element::arc(length_m.min(2.0 * r0), r0, d),
+                _ if open => Element::clothoid(length_m, None, Some(r1), d),
+                _ => Element::clothoid(length_m, Some(r0), Some(r1), d),
+            })
+    }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+        /// Any route of lines, arcs and clothoids, any sensible limits: the
+        /// comfort profile keeps every limit and is no faster than the
+        /// minimum-time one.
+        #[test]
+        fn comfort_keeps_every_limit_on_any_route(
+            elements in proptest::collection::vec(element(), 1..7),
+            step_m in prop_oneof![Just(0.1), 0.02f64..0.5],
+            jerk in 0.2f64..20.0,
+            lateral in 0.1f64..20.0,
+            top in 2.0f64..20.0,
+            accel in 0.3f64..3.0,
+            decel in 0.3f64..3.0,
+            wheelbase_m in 0.5f64..5.0,
+        ) {
+            let Ok(track) = Route::from_elements("p", elements).sample(step_m) else {
+                return Ok(());
+            };
+            let limits = Limits {
+                max_speed_mps: top,
+                max_lateral_accel_mps2: 1.5,
+                max_accel_mps2: accel,
+                max_decel_mps2: decel,
+            };
+            let comfort = Comfort { max_jerk_mps3: jerk, max_lateral_jerk_mps3: lateral };
+            let p = comfort_profile(&track, &limits, &comfort, wheelbase_m).unwrap();
+            let tol = 1.0 + 1e-9;
+            let j = jerks(&track, &p, wheelbase_m);
+            prop_assert!(j.max_jerk_mps3 <= jerk * tol, "{j:?}");
+            prop_assert!(j.max_lateral_jerk_mps3 <= lateral * tol, "{j:?}");
+            let limit2 = speed_limit_squared(&track, &limits);
+            for (i, &v) in p.speed_mps.iter().enumerate() {
+                prop_assert!(v * v <= limit2[i] * tol);
+            }
+            for w in p.speed_mps.windows(2) {
+                let a = (w[1] * w[1] - w[0] * w[0]) / (2.0 * track.step_m);
+                prop_assert!(a <= accel * tol && -a <= decel * tol);
+            }
+            let q = minimum_time(&track, &limits).unwrap();
+            prop_assert!(p.total_time_s() >= q.total_time_s() * (1.0 - 1e-12));
+            // the greedy's own steps rarely need the fallback scaling, and
+            // never much of it
+            let (_, scale) = greedy_profile(&track, &limits, &comfort, wheelbase_m);
+            prop_assert!(scale >= 0.95, "scale {scale}");
         }
     }
 }
