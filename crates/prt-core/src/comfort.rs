@@ -14,7 +14,7 @@
 //!   middles. At the ends the vehicle stands: `a_{−1} = a_n = 0` and
 //!   `dt_{−1} = dt_n = 0`, so starting and stopping count too.
 //! - **lateral jerk**: the lateral acceleration `v² κ_b` with κ_b the body
-//!   curvature over the wheelbase (the yaw rate's window, [`YawWindow`]),
+//!   curvature over the wheelbase (the yaw rate's window, `YawWindow` in `power`),
 //!   linear in s on each segment between its sample values. With `u = v²`
 //!   linear in s as well, along a segment
 //!   `d(u κ_b)/dt = √u (C + 2 κ' u)`, `C = 2 a κ_b[k] − κ' u[k]`,
@@ -55,15 +55,26 @@
 //!    the forward pass can ride it exactly where they meet: there the
 //!    forward pass is slower, its segments longer in time, and its jerk
 //!    the backward pass's or less.
+//!    The lateral jerk's other term, `2 a κ_b v`, bounds the acceleration
+//!    on curves; as a cap per segment (at the envelope's speed, passed
+//!    backward at the jerk limit) it lets a pass ramp a down in time for it.
 //! 4. **Check, and the guarantee.** The greedy's steps keep the limits by
 //!    construction, except where a probe's prediction fails and the pass has
 //!    to clip at the envelope. The result is measured by the definitions
 //!    above; if any limit is exceeded, all speeds are scaled by one factor
 //!    c < 1, which scales the accelerations by c², and the jerk and the
 //!    lateral jerk by c³ (`d/dt` gains a factor c): so the profile returned
-//!    is within every limit, whatever the greedy did. The tests count how
-//!    often that happens (it should not) and check the result after the
-//!    fact.
+//!    is within every limit (to a relative 1e-9 of rounding), whatever the
+//!    greedy did. On the Fig. 8 track and the test routes it is not needed
+//!    (c = 1); on random routes it sometimes is, by a few per cent at most
+//!    in the property test, typically where a coarse step makes the last
+//!    segments before a stop too long for the jerk limit.
+//!
+//! Why not the exact time optimum: with jerk the states are (v, a), the
+//! set of feasible profiles is no longer closed under the pointwise max, so
+//! no pass of mins gives the optimum; the greedy with a look-ahead is the
+//! usual S-curve planner's answer, and the minimum-time envelope bounds how
+//! far it can be from the optimum: within 0.5 % at 100 m/s³ (tested).
 //!
 //! Each pass is O(n) plus the probes, which run only on the samples where
 //! the ramp-down cannot be taken for granted.
