@@ -9,6 +9,7 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use prt_core::batch::{Settings, evaluate_all};
+use prt_core::comfort::{Comfort, comfort_profile};
 use prt_core::drive_loop::{self, DriveLoop};
 use prt_core::synth::{self, SynthOptions};
 use prt_core::{
@@ -97,6 +98,32 @@ fn profile_and_power(c: &mut Criterion) {
                 &s.loss_map,
                 0.0,
                 true,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+/// The comfort profile against the minimum-time profile on the same track,
+/// per sample: its target is at most 3x.
+fn comfort(c: &mut Criterion) {
+    let s = Settings::default();
+    let (el, _) = pair(10_000.0, 7);
+    let track = el.sample_without_positions(STEP_M).unwrap();
+    let comfort = Comfort::default();
+    let mut g = c.benchmark_group("comfort");
+    g.throughput(Throughput::Elements(track.sample_count() as u64));
+    g.bench_function("minimum-time-profile/10000", |b| {
+        b.iter(|| minimum_time(black_box(&track), &s.limits).unwrap())
+    });
+    g.bench_function("comfort-profile/10000", |b| {
+        b.iter(|| {
+            comfort_profile(
+                black_box(&track),
+                &s.limits,
+                &comfort,
+                s.vehicle.wheelbase_m,
             )
             .unwrap()
         })
@@ -198,6 +225,7 @@ criterion_group!(
     profile_and_power,
     whole_route,
     drive_loop,
+    comfort,
     batch
 );
 criterion_main!(benches);

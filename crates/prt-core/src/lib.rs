@@ -43,6 +43,7 @@
 //! | `numeric`, `arith` | quadrature, angle unwrapping and binary search; plain and fused multiply-add builds of the hot loops |
 //! | [`profile`] | [`Limits`], the [`Profile`] on a track's samples, the minimum-time passes |
 //! | [`speed_trace`] | a [`SpeedTrace`] given from outside: its checks, and its mapping onto a track |
+//! | [`comfort`] | the jerk-limited comfort profile ([`comfort::Comfort`]) and the jerks a profile reaches ([`comfort::jerks`]) |
 //! | [`loss_map`] | [`LossMap`], Tables 1–2, the bilinear lookup and its one checked form |
 //! | [`vehicle`] | [`Vehicle`] and its presets |
 //! | [`drive_loop`] | the paper's Fig. 6b loop (speed controller, force controller, linear motor) driving a pod along a reference: [`drive_loop::DriveLoop`], [`drive_loop::drive`], the [`drive_loop::LoopRun`] and its profile for [`power::evaluate`] |
@@ -66,6 +67,7 @@
 
 mod arith;
 pub mod batch;
+pub mod comfort;
 pub mod drive_loop;
 pub mod driving;
 pub mod error;

@@ -687,6 +687,9 @@ pub enum ErrorKind {
         speed_mps: f64,
         length_m: f64,
     },
+    /// A jerk limit of the comfort driving ([`crate::comfort::Comfort`]).
+    #[error("comfort: {field} = {} must be finite and positive", Num(*value))]
+    InvalidComfort { field: &'static str, value: f64 },
 
     #[error("vehicle: {field} = {} {reason}", Num(*value))]
     InvalidVehicle {

@@ -208,6 +208,7 @@ impl Error {
             K::DriveLoopNoArrival { route, s_m, .. } => {
                 n("DriveLoopNoArrival").route(route).s_m(*s_m)
             }
+            K::InvalidComfort { field, value } => n("InvalidComfort").field(field).value(*value),
             K::InvalidVehicle { field, value, .. } => {
                 n("InvalidVehicle").field(field).value(*value)
             }
