@@ -258,3 +258,36 @@ fn a_routes_drive_loop_follows_its_trace_and_bad_parameters_are_named() {
     );
     assert!(error("typo").contains("unknown field `dt`"), "{}", error("typo"));
 }
+
+/// Comfort mode on the Fig. 8 track keeps its jerk limits, is slower than
+/// the minimum-time profile, and says by how much; a negative jerk limit is
+/// refused with its field and value.
+#[test]
+fn comfort_on_fig8_keeps_its_jerk_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let fig8: Value = serde_json::from_str(
+        &std::fs::read_to_string(cli_support::example("fig8.json")).unwrap(),
+    )
+    .unwrap();
+    for (jerk, lateral) in [(1.0, 0.5), (0.4, 0.2), (2.0, 1.5)] {
+        let mut input = fig8.clone();
+        input["driving"] = json!({"mode": "comfort", "max_jerk_mps3": jerk, "max_lateral_jerk_mps3": lateral});
+        let path = write(dir.path(), "fig8.json", &input.to_string());
+        let out = dir.path().join("out.json");
+        let (code, _, err) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+        assert_eq!(code, 0, "{err}");
+        let r = &records(&out)[0];
+        assert_eq!(r["mode"], "comfort");
+        let f = |k: &str| r[k].as_f64().unwrap();
+        assert!(f("max_jerk_mps3") <= jerk * (1.0 + 1e-9), "{r}");
+        assert!(f("max_lateral_jerk_mps3") <= lateral * (1.0 + 1e-9), "{r}");
+        assert!(f("time_ratio") >= 1.0, "{r}");
+        assert!((f("time_s") / f("reference_time_s") - f("time_ratio")).abs() < 1e-12);
+    }
+    let mut input = fig8.clone();
+    input["driving"] = json!({"mode": "comfort", "max_jerk_mps3": -1.0});
+    let path = write(dir.path(), "bad.json", &input.to_string());
+    let (code, _, err) = run(bin().arg("eval").arg(&path));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("max_jerk_mps3 = -1 must be finite and positive"), "{err}");
+}

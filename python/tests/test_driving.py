@@ -126,3 +126,19 @@ def test_the_drive_loop_follows_a_given_trace():
     assert s["max_speed_mps"] == pytest.approx(6.0, abs=0.1)
     with pytest.raises(pe.InputError, match="motor_lag_s = 0 must be finite and positive"):
         pe.evaluate(ROUTE, driving={"mode": "drive_loop", "motor_lag_s": 0.0})
+
+
+def test_comfort_keeps_its_jerk_limits_and_reports_against_minimum_time():
+    plain = pe.evaluate(ROUTE, trace=False).summary
+    for jerk, lateral in ((1.0, 0.5), (100.0, 100.0)):
+        s = pe.evaluate(ROUTE, driving={"mode": "comfort", "max_jerk_mps3": jerk,
+                                        "max_lateral_jerk_mps3": lateral}, trace=False).summary
+        assert s["mode"] == "comfort"
+        assert s["max_jerk_mps3"] <= jerk * (1 + 1e-9)
+        assert s["max_lateral_jerk_mps3"] <= lateral * (1 + 1e-9)
+        assert s["time_s"] >= plain["time_s"]
+        assert s["reference_time_s"] == pytest.approx(plain["time_s"], rel=1e-12)
+    # with both limits at 100 m/s³ the comfort profile is within 0.5 % of minimum time
+    assert s["time_ratio"] < 1.005
+    with pytest.raises(pe.InputError, match="max_lateral_jerk_mps3 = 0 must be finite and positive"):
+        pe.evaluate(ROUTE, driving={"mode": "comfort", "max_lateral_jerk_mps3": 0})

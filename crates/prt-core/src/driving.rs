@@ -20,6 +20,7 @@ use std::borrow::Cow;
 
 use serde::{Deserialize, Serialize};
 
+use crate::comfort::Comfort;
 use crate::drive_loop::DriveLoop;
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::geometry::Route;
@@ -36,6 +37,9 @@ pub enum DrivingSpec {
     /// The paper's Fig. 6b loop driving the pod along a reference: the
     /// minimum-time profile, or the route's trace ([`crate::drive_loop`]).
     DriveLoop(DriveLoop),
+    /// The fastest profile that also keeps the jerk and the lateral jerk
+    /// within their limits ([`crate::comfort`]).
+    Comfort(Comfort),
 }
 
 /// The name of a driving mode, as `--driving` gives it.
@@ -43,17 +47,19 @@ pub enum DrivingSpec {
 pub enum Mode {
     MinimumTime,
     DriveLoop,
+    Comfort,
 }
 
 impl Mode {
     /// Every mode, in the order the documentation lists them.
-    pub const ALL: [Mode; 2] = [Mode::MinimumTime, Mode::DriveLoop];
+    pub const ALL: [Mode; 3] = [Mode::MinimumTime, Mode::DriveLoop, Mode::Comfort];
 
     /// The mode's name in the input and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Mode::MinimumTime => "minimum_time",
             Mode::DriveLoop => "drive_loop",
+            Mode::Comfort => "comfort",
         }
     }
 
@@ -75,6 +81,7 @@ impl Mode {
         match self {
             Mode::MinimumTime => DrivingSpec::MinimumTime {},
             Mode::DriveLoop => DrivingSpec::DriveLoop(DriveLoop::default()),
+            Mode::Comfort => DrivingSpec::Comfort(Comfort::default()),
         }
     }
 }
@@ -90,6 +97,7 @@ impl DrivingSpec {
         match self {
             DrivingSpec::MinimumTime {} => Mode::MinimumTime,
             DrivingSpec::DriveLoop(_) => Mode::DriveLoop,
+            DrivingSpec::Comfort(_) => Mode::Comfort,
         }
     }
 
@@ -98,6 +106,7 @@ impl DrivingSpec {
         match self {
             DrivingSpec::MinimumTime {} => Ok(()),
             DrivingSpec::DriveLoop(p) => p.validate(),
+            DrivingSpec::Comfort(c) => c.validate(),
         }
     }
 }
@@ -137,6 +146,8 @@ pub enum Driving {
         params: DriveLoop,
         reference: Option<SpeedTrace>,
     },
+    /// The jerk-limited comfort profile.
+    Comfort(Comfort),
 }
 
 impl Driving {
@@ -174,6 +185,7 @@ impl Driving {
                 params: *params,
                 reference: None,
             },
+            DrivingSpec::Comfort(comfort) => Driving::Comfort(*comfort),
         }))
     }
 
@@ -188,12 +200,12 @@ impl Driving {
     ) -> Result<Driving> {
         spec.validate()?;
         match spec {
-            DrivingSpec::MinimumTime {} if routes_own => Err(ErrorKind::TraceBesideMode {
+            DrivingSpec::MinimumTime {} | DrivingSpec::Comfort(_) if routes_own => Err(ErrorKind::TraceBesideMode {
                 route: RouteId::route(route.id.as_str()),
                 mode: spec.mode().name(),
             }
             .into()),
-            DrivingSpec::MinimumTime {} => Ok(Driving::Trace(trace.clone())),
+            DrivingSpec::MinimumTime {} | DrivingSpec::Comfort(_) => Ok(Driving::Trace(trace.clone())),
             DrivingSpec::DriveLoop(params) => Ok(Driving::DriveLoop {
                 params: *params,
                 reference: Some(trace.clone()),
@@ -206,6 +218,7 @@ impl Driving {
             Driving::MinimumTime => "minimum_time",
             Driving::Trace(_) => "speed_trace",
             Driving::DriveLoop { .. } => "drive_loop",
+            Driving::Comfort(_) => "comfort",
         }
     }
 }
@@ -239,6 +252,20 @@ pub enum DrivingReport {
         reference_time_s: f64,
         reference_energy_net_j: f64,
         /// time_s / reference_time_s.
+        time_ratio: f64,
+        /// energy_net_j / reference_energy_net_j (NaN where the reference's is 0).
+        energy_ratio: f64,
+    },
+    /// The comfort profile, against the minimum-time profile of the same track.
+    Comfort {
+        /// The largest |da/dt| ([`crate::comfort::jerks`]).
+        max_jerk_mps3: f64,
+        /// The largest |d(v² κ_body)/dt|.
+        max_lateral_jerk_mps3: f64,
+        /// The minimum-time profile's time and energy.
+        reference_time_s: f64,
+        reference_energy_net_j: f64,
+        /// time_s / reference_time_s (at least 1).
         time_ratio: f64,
         /// energy_net_j / reference_energy_net_j (NaN where the reference's is 0).
         energy_ratio: f64,

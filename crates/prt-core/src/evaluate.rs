@@ -1,5 +1,6 @@
 //! Evaluating one route under one set of settings.
 
+use crate::comfort;
 use crate::drive_loop;
 use crate::driving::{BatchDriving, DrivingReport, DrivingSpec, Mode};
 use crate::error::{ErrorKind, Result};
@@ -243,6 +244,23 @@ pub(crate) fn evaluate_within(
                 reference_energy_net_j: followed.energy_net_j,
                 time_ratio: s.time_s / followed.time_s,
                 energy_ratio: ratio(s.energy_net_j, followed.energy_net_j),
+            };
+            Ok(evaluation)
+        }
+        Driving::Comfort(comfort) => {
+            let wheelbase_m = settings.vehicle.wheelbase_m;
+            let profile = comfort::comfort_profile(&track, &settings.limits, comfort, wheelbase_m)?;
+            let fastest = powers(&profile::minimum_time(&track, &settings.limits)?, false)?.summary;
+            let jerks = comfort::jerks(&track, &profile, wheelbase_m);
+            let mut evaluation = powers(&profile, with_trace)?;
+            let s = &evaluation.summary;
+            evaluation.driving = DrivingReport::Comfort {
+                max_jerk_mps3: jerks.max_jerk_mps3,
+                max_lateral_jerk_mps3: jerks.max_lateral_jerk_mps3,
+                reference_time_s: fastest.time_s,
+                reference_energy_net_j: fastest.energy_net_j,
+                time_ratio: s.time_s / fastest.time_s,
+                energy_ratio: ratio(s.energy_net_j, fastest.energy_net_j),
             };
             Ok(evaluation)
         }
