@@ -325,6 +325,66 @@ mod tests {
         );
     }
 
+    /// A drive loop follows a route's trace wherever it is chosen; the
+    /// comfort mode drives a trace as given from the file, contradicts it in
+    /// the route, and makes its own profile when set from outside.
+    #[test]
+    fn the_drive_loop_follows_traces_and_comfort_makes_its_own() {
+        let traced = route(None, Some(trace()));
+        let file_loop = BatchDriving {
+            spec: Mode::DriveLoop.default_spec(),
+            overrides_routes: false,
+        };
+        let follows = Driving::DriveLoop {
+            params: DriveLoop::default(),
+            reference: Some(trace()),
+        };
+        assert_eq!(*Driving::of(&traced, &file_loop).unwrap(), follows);
+        let forced_loop = BatchDriving {
+            overrides_routes: true,
+            ..file_loop.clone()
+        };
+        assert_eq!(*Driving::of(&traced, &forced_loop).unwrap(), follows);
+        let own_loop = route(Some(Mode::DriveLoop.default_spec()), Some(trace()));
+        assert_eq!(
+            *Driving::of(&own_loop, &BatchDriving::default()).unwrap(),
+            follows
+        );
+        let file_comfort = BatchDriving {
+            spec: Mode::Comfort.default_spec(),
+            overrides_routes: false,
+        };
+        assert_eq!(
+            *Driving::of(&traced, &file_comfort).unwrap(),
+            Driving::Trace(trace())
+        );
+        let own_comfort = route(Some(Mode::Comfort.default_spec()), Some(trace()));
+        assert_eq!(
+            Driving::of(&own_comfort, &BatchDriving::default())
+                .unwrap_err()
+                .kind_name(),
+            "TraceBesideMode"
+        );
+        let forced_comfort = BatchDriving {
+            overrides_routes: true,
+            ..file_comfort
+        };
+        assert_eq!(
+            *Driving::of(&traced, &forced_comfort).unwrap(),
+            Driving::Comfort(Comfort::default())
+        );
+        // a route's own parameters for the forced mode are kept
+        let gentle = Comfort {
+            max_jerk_mps3: 0.3,
+            ..Comfort::default()
+        };
+        let own_gentle = route(Some(DrivingSpec::Comfort(gentle)), None);
+        assert_eq!(
+            *Driving::of(&own_gentle, &forced_comfort).unwrap(),
+            Driving::Comfort(gentle)
+        );
+    }
+
     #[test]
     fn modes_are_named() {
         for m in Mode::ALL {
