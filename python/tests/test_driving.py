@@ -119,11 +119,13 @@ def test_the_drive_loop_reports_and_traces_its_reference_and_force():
 
 
 def test_the_drive_loop_follows_a_given_trace():
-    tr = pe.evaluate(ROUTE).trace
+    plain = pe.evaluate(ROUTE)
+    tr = plain.trace
     slow = {"s_m": tr["s_m"], "speed_mps": tr["speed_mps"] * 0.6}
     s = pe.evaluate(ROUTE, speed_trace=slow, driving="drive_loop", trace=False).summary
     assert s["reference"] == "speed_trace"
-    assert s["max_speed_mps"] == pytest.approx(6.0, abs=0.1)
+    assert s["max_speed_error_mps"] < 0.1
+    assert s["max_speed_mps"] == pytest.approx(0.6 * plain.summary["max_speed_mps"], abs=0.1)
     with pytest.raises(pe.InputError, match="motor_lag_s = 0 must be finite and positive"):
         pe.evaluate(ROUTE, driving={"mode": "drive_loop", "motor_lag_s": 0.0})
 
