@@ -291,3 +291,42 @@ fn comfort_on_fig8_keeps_its_jerk_limits() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("max_jerk_mps3 = -1 must be finite and positive"), "{err}");
 }
+
+/// In MCAP, a drive loop's messages carry its reference speed and force
+/// beside the fixed columns, equal to the trace CSV's.
+#[test]
+fn the_mcap_of_a_drive_loop_carries_the_reference_and_the_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(
+        dir.path(),
+        "in.json",
+        r#"{"step_m": 0.5, "driving": {"mode": "drive_loop"},
+            "routes": [{"id": "a", "elements": [{"type": "line", "length_m": 60}]}]}"#,
+    );
+    let (mcap_path, traces) = (dir.path().join("t.mcap"), dir.path().join("traces"));
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&input)
+        .arg("--mcap")
+        .arg(&mcap_path)
+        .arg("--traces")
+        .arg(&traces)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let bytes = std::fs::read(&mcap_path).unwrap();
+    let messages: Vec<Value> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| serde_json::from_slice(&m.unwrap().data).unwrap())
+        .collect();
+    let mut reader = csv::Reader::from_path(traces.join("a.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(str::to_owned).collect();
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(messages.len(), rows.len());
+    assert_eq!(messages.len(), 121);
+    for (m, r) in messages.iter().zip(&rows) {
+        for (k, name) in header.iter().enumerate() {
+            assert_eq!(m[name].as_f64().unwrap(), r[k].parse::<f64>().unwrap(), "{name}");
+        }
+        assert!(m["force_n"].as_f64().unwrap().abs() < 5000.0);
+    }
+}
