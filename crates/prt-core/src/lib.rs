@@ -6,9 +6,11 @@
 //!
 //! A route between two stops is a centerline ([`geometry::Route`]: waypoints
 //! through a C2 spline, or line / arc / clothoid elements with grades),
-//! sampled along arc length into a [`geometry::Track`]. It is driven either
-//! by the minimum-time profile under [`profile::Limits`] or by a given
-//! [`profile::SpeedTrace`]; [`power::evaluate`] splits the traction power
+//! sampled along arc length into a [`geometry::Track`]. It is driven
+//! ([`driving`]) by the minimum-time profile under [`profile::Limits`], by a
+//! given [`SpeedTrace`], through the paper's Fig. 6b drive loop
+//! ([`drive_loop`]), or by a jerk-limited [`comfort`] profile;
+//! [`power::evaluate`] splits the traction power
 //! into kinetic, aerodynamic, loss-map and grade parts (eq. 5–8) with the
 //! [`loss_map::LossMap`] of Table 1 and 2 and a [`vehicle::Vehicle`], and
 //! sums them into a [`power::Summary`]. [`power::power_breakdown`] gives the
