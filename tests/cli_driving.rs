@@ -67,7 +67,12 @@ fn the_three_trace_forms_reproduce_the_minimum_time_summary() {
     ]});
     let path = write(dir.path(), "in.json", &input.to_string());
     let out = dir.path().join("out.json");
-    let (code, _, err) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&path)
+        .arg("--json")
+        .arg(&out)
+        .arg("-q"));
     assert_eq!(code, 0, "{err}");
     let recs = records(&out);
     let plain = by_id(&recs, "plain");
@@ -94,7 +99,12 @@ fn a_trace_over_the_limits_runs_and_is_counted() {
     }]});
     let path = write(dir.path(), "in.json", &input.to_string());
     let out = dir.path().join("out.json");
-    let (code, _, err) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(&path)
+        .arg("--json")
+        .arg(&out)
+        .arg("-q"));
     assert_eq!(code, 0, "{err}");
     let r = &records(&out)[0];
     assert!((r["max_speed_mps"].as_f64().unwrap() - 12.0).abs() < 1e-9);
@@ -124,7 +134,12 @@ fn bad_traces_fail_their_route_only() {
     ]});
     let path = write(dir.path(), "in.json", &input.to_string());
     let out = dir.path().join("out.json");
-    let (code, _, _) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+    let (code, _, _) = run(bin()
+        .arg("eval")
+        .arg(&path)
+        .arg("--json")
+        .arg(&out)
+        .arg("-q"));
     assert_eq!(code, 1);
     let recs = records(&out);
     assert_eq!(by_id(&recs, "ok")["error"], "");
@@ -173,7 +188,10 @@ fn driving_on_the_command_line_overrides_the_file() {
 
     let (code, _, err) = run(bin().arg("eval").arg(&path).args(["--driving", "fastest"]));
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("unknown mode \"fastest\"; the modes are minimum_time"), "{err}");
+    assert!(
+        err.contains("unknown mode \"fastest\"; the modes are minimum_time"),
+        "{err}"
+    );
 
     let bad = write(
         dir.path(),
@@ -212,8 +230,16 @@ fn the_drive_loop_tracks_and_stops_on_the_test_section() {
     assert!((f("time_ratio") - 1.0).abs() < 1e-3, "{r}");
     assert!((f("energy_ratio") - 1.0).abs() < 1e-2, "{r}");
     let mut reader = csv::Reader::from_path(traces.join("paper-test-section.csv")).unwrap();
-    let header: Vec<String> = reader.headers().unwrap().iter().map(str::to_owned).collect();
-    assert_eq!(header[header.len() - 2..], ["reference_speed_mps", "force_n"]);
+    let header: Vec<String> = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    assert_eq!(
+        header[header.len() - 2..],
+        ["reference_speed_mps", "force_n"]
+    );
     let (v, v_ref) = (
         header.iter().position(|h| h == "speed_mps").unwrap(),
         header.len() - 2,
@@ -240,7 +266,12 @@ fn a_routes_drive_loop_follows_its_trace_and_bad_parameters_are_named() {
     ]});
     let path = write(dir.path(), "in.json", &input.to_string());
     let out = dir.path().join("out.json");
-    let (code, _, _) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+    let (code, _, _) = run(bin()
+        .arg("eval")
+        .arg(&path)
+        .arg("--json")
+        .arg(&out)
+        .arg("-q"));
     assert_eq!(code, 1);
     let recs = records(&out);
     let follow = by_id(&recs, "follow");
@@ -256,7 +287,11 @@ fn a_routes_drive_loop_follows_its_trace_and_bad_parameters_are_named() {
         error("step"),
         "route \"step\": drive loop: dt_s = 0.6 must be at most 100 × motor_lag_s = 0.5 s"
     );
-    assert!(error("typo").contains("unknown field `dt`"), "{}", error("typo"));
+    assert!(
+        error("typo").contains("unknown field `dt`"),
+        "{}",
+        error("typo")
+    );
 }
 
 /// Comfort mode on the Fig. 8 track keeps its jerk limits, is slower than
@@ -265,16 +300,21 @@ fn a_routes_drive_loop_follows_its_trace_and_bad_parameters_are_named() {
 #[test]
 fn comfort_on_fig8_keeps_its_jerk_limits() {
     let dir = tempfile::tempdir().unwrap();
-    let fig8: Value = serde_json::from_str(
-        &std::fs::read_to_string(cli_support::example("fig8.json")).unwrap(),
-    )
-    .unwrap();
+    let fig8: Value =
+        serde_json::from_str(&std::fs::read_to_string(cli_support::example("fig8.json")).unwrap())
+            .unwrap();
     for (jerk, lateral) in [(1.0, 0.5), (0.4, 0.2), (2.0, 1.5)] {
         let mut input = fig8.clone();
-        input["driving"] = json!({"mode": "comfort", "max_jerk_mps3": jerk, "max_lateral_jerk_mps3": lateral});
+        input["driving"] =
+            json!({"mode": "comfort", "max_jerk_mps3": jerk, "max_lateral_jerk_mps3": lateral});
         let path = write(dir.path(), "fig8.json", &input.to_string());
         let out = dir.path().join("out.json");
-        let (code, _, err) = run(bin().arg("eval").arg(&path).arg("--json").arg(&out).arg("-q"));
+        let (code, _, err) = run(bin()
+            .arg("eval")
+            .arg(&path)
+            .arg("--json")
+            .arg(&out)
+            .arg("-q"));
         assert_eq!(code, 0, "{err}");
         let r = &records(&out)[0];
         assert_eq!(r["mode"], "comfort");
@@ -289,7 +329,10 @@ fn comfort_on_fig8_keeps_its_jerk_limits() {
     let path = write(dir.path(), "bad.json", &input.to_string());
     let (code, _, err) = run(bin().arg("eval").arg(&path));
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("max_jerk_mps3 = -1 must be finite and positive"), "{err}");
+    assert!(
+        err.contains("max_jerk_mps3 = -1 must be finite and positive"),
+        "{err}"
+    );
 }
 
 /// In MCAP, a drive loop's messages carry its reference speed and force
@@ -319,13 +362,22 @@ fn the_mcap_of_a_drive_loop_carries_the_reference_and_the_force() {
         .map(|m| serde_json::from_slice(&m.unwrap().data).unwrap())
         .collect();
     let mut reader = csv::Reader::from_path(traces.join("a.csv")).unwrap();
-    let header: Vec<String> = reader.headers().unwrap().iter().map(str::to_owned).collect();
+    let header: Vec<String> = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .map(str::to_owned)
+        .collect();
     let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
     assert_eq!(messages.len(), rows.len());
     assert_eq!(messages.len(), 121);
     for (m, r) in messages.iter().zip(&rows) {
         for (k, name) in header.iter().enumerate() {
-            assert_eq!(m[name].as_f64().unwrap(), r[k].parse::<f64>().unwrap(), "{name}");
+            assert_eq!(
+                m[name].as_f64().unwrap(),
+                r[k].parse::<f64>().unwrap(),
+                "{name}"
+            );
         }
         assert!(m["force_n"].as_f64().unwrap().abs() < 5000.0);
     }

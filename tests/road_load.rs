@@ -77,7 +77,8 @@ fn trace_energies_agree_with_an_independent_road_load_model() {
             ..Settings::default()
         };
         let s = evaluate_as_given(&route, &settings, false).unwrap().summary;
-        let [kinetic_j, aero_j, grade_j] = road_load(&settings.vehicle, &given, headwind_mps, rise_m);
+        let [kinetic_j, aero_j, grade_j] =
+            road_load(&settings.vehicle, &given, headwind_mps, rise_m);
         let case = format!("end {end_speed} m/s, wind {headwind_mps} m/s");
         let close = |ours: f64, theirs: f64, what: &str| {
             assert!(
@@ -89,7 +90,11 @@ fn trace_energies_agree_with_an_independent_road_load_model() {
         close(s.energy_grade_j, grade_j, "grade");
         if end_speed == 0.0 {
             // standstill to standstill: the net kinetic energy is zero
-            assert!(s.energy_kinetic_j.abs() < 1e-6, "{case}: {}", s.energy_kinetic_j);
+            assert!(
+                s.energy_kinetic_j.abs() < 1e-6,
+                "{case}: {}",
+                s.energy_kinetic_j
+            );
         } else {
             close(s.energy_kinetic_j, kinetic_j, "kinetic");
         }

@@ -466,14 +466,21 @@ mod tests {
             power_traction_w: vec![2000.0],
             extra: Vec::new(),
         };
-        for (name, value) in [("force_n", 250.0), ("supply_power_w", 5000.0), ("sc_deficit_j", 3000.0)] {
+        for (name, value) in [
+            ("force_n", 250.0),
+            ("supply_power_w", 5000.0),
+            ("sc_deficit_j", 3000.0),
+        ] {
             trace.extra.push(prt_core::power::TraceColumn {
                 name,
                 values: vec![value],
             });
         }
         let header = trace_header(&trace);
-        assert_eq!(&header[..TRACE_COLUMNS.len()], TRACE_COLUMNS.map(Cow::Borrowed));
+        assert_eq!(
+            &header[..TRACE_COLUMNS.len()],
+            TRACE_COLUMNS.map(Cow::Borrowed)
+        );
         assert_eq!(
             &header[TRACE_COLUMNS.len()..],
             ["force_n", "supply_power_kw", "sc_deficit_kj"]

@@ -200,12 +200,16 @@ impl Driving {
     ) -> Result<Driving> {
         spec.validate()?;
         match spec {
-            DrivingSpec::MinimumTime {} | DrivingSpec::Comfort(_) if routes_own => Err(ErrorKind::TraceBesideMode {
-                route: RouteId::route(route.id.as_str()),
-                mode: spec.mode().name(),
+            DrivingSpec::MinimumTime {} | DrivingSpec::Comfort(_) if routes_own => {
+                Err(ErrorKind::TraceBesideMode {
+                    route: RouteId::route(route.id.as_str()),
+                    mode: spec.mode().name(),
+                }
+                .into())
             }
-            .into()),
-            DrivingSpec::MinimumTime {} | DrivingSpec::Comfort(_) => Ok(Driving::Trace(trace.clone())),
+            DrivingSpec::MinimumTime {} | DrivingSpec::Comfort(_) => {
+                Ok(Driving::Trace(trace.clone()))
+            }
             DrivingSpec::DriveLoop(params) => Ok(Driving::DriveLoop {
                 params: *params,
                 reference: Some(trace.clone()),

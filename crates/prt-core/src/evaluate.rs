@@ -133,7 +133,11 @@ pub fn evaluate_route(
 }
 
 /// [`evaluate_route`], driven as the route and the settings say ([`Driving::of`]).
-pub fn evaluate_as_given(route: &Route, settings: &Settings, with_trace: bool) -> Result<Evaluation> {
+pub fn evaluate_as_given(
+    route: &Route,
+    settings: &Settings,
+    with_trace: bool,
+) -> Result<Evaluation> {
     let driving = Driving::of(route, &settings.driving)?;
     evaluate_within(route, settings, &driving, with_trace, None)
 }
@@ -190,7 +194,10 @@ pub(crate) fn evaluate_within(
         )
     };
     match driving {
-        Driving::MinimumTime => powers(&profile::minimum_time(&track, &settings.limits)?, with_trace),
+        Driving::MinimumTime => powers(
+            &profile::minimum_time(&track, &settings.limits)?,
+            with_trace,
+        ),
         Driving::Trace(trace) => {
             let profile = profile::from_trace(&track, trace)?;
             let mut evaluation = powers(&profile, with_trace)?;
@@ -273,7 +280,11 @@ fn ratio(a: f64, b: f64) -> f64 {
 }
 
 /// How many samples of `profile` are above the speed limit there.
-fn samples_over_speed_limit(track: &crate::geometry::Track, limits: &Limits, profile: &Profile) -> usize {
+fn samples_over_speed_limit(
+    track: &crate::geometry::Track,
+    limits: &Limits,
+    profile: &Profile,
+) -> usize {
     profile::speed_limit_squared(track, limits)
         .iter()
         .zip(&profile.speed_mps)

@@ -270,7 +270,10 @@ mod tests {
                 assert_eq!(e.kind_name(), "TraceDistance");
                 let text = e.to_string();
                 assert!(text.contains(&format!("{length_m:.3} m long")), "{text}");
-                assert!(text.contains(&format!("at most {off_m:.3} m apart")), "{text}");
+                assert!(
+                    text.contains(&format!("at most {off_m:.3} m apart")),
+                    "{text}"
+                );
             }
         }
     }

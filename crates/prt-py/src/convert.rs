@@ -293,7 +293,10 @@ pub fn summary_dict<'py>(
 pub fn driving_arg(
     py: Python<'_>,
     obj: Option<&Bound<'_, PyAny>>,
-) -> PyResult<(Option<prt_core::driving::Mode>, Option<prt_core::driving::DrivingSpec>)> {
+) -> PyResult<(
+    Option<prt_core::driving::Mode>,
+    Option<prt_core::driving::DrivingSpec>,
+)> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok((None, None));
     };
@@ -309,10 +312,7 @@ pub fn driving_arg(
 
 /// The `speed_trace=` argument: a dict of ``t_s`` (or ``s_m``) and
 /// ``speed_mps``, each an array or sequence of numbers.
-pub fn speed_trace_arg(
-    py: Python<'_>,
-    obj: &Bound<'_, PyAny>,
-) -> PyResult<prt_core::SpeedTrace> {
+pub fn speed_trace_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<prt_core::SpeedTrace> {
     let dict = obj.cast::<PyDict>().map_err(|_| {
         argument_input(
             "speed_trace",

@@ -79,7 +79,10 @@ impl Route {
             max_speed_mps,
             ..Default::default()
         };
-        Ok(Route(spec.to_route(0, None, std::path::Path::new(".")).map_err(to_py)?))
+        Ok(Route(
+            spec.to_route(0, None, std::path::Path::new("."))
+                .map_err(to_py)?,
+        ))
     }
 
     /// A route object of the JSON input format (a dict, or its JSON text).
@@ -90,7 +93,10 @@ impl Route {
             Err(_) => to_json(py, route, "route")?,
         };
         let spec = RouteSpec::from_value(value, 0).map_err(to_py)?;
-        Ok(Route(spec.to_route(0, None, std::path::Path::new(".")).map_err(to_py)?))
+        Ok(Route(
+            spec.to_route(0, None, std::path::Path::new("."))
+                .map_err(to_py)?,
+        ))
     }
 
     /// The route in the JSON input format.

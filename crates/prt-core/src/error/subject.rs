@@ -212,7 +212,11 @@ impl fmt::Display for IoCause {
                     Some(bytes) => write!(f, "is {bytes} bytes"),
                     None => f.write_str("is not a regular file and gave"),
                 }?;
-                write!(f, " more than the {} MiB a speed trace may have", max_bytes >> 20)
+                write!(
+                    f,
+                    " more than the {} MiB a speed trace may have",
+                    max_bytes >> 20
+                )
             }
             IoCause::EndlessLine { max_bytes } => write!(
                 f,

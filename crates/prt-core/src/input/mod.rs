@@ -50,12 +50,12 @@ use crate::read::{Cancel, Expect};
 
 pub use jsonl::{LineRoutes, MAX_LINE_BYTES};
 pub use source::RouteSource;
-pub use trace::{MAX_TRACE_BYTES, from_csv_path as speed_trace_from_csv_path};
 pub(crate) use spec::geometry_of;
 pub use spec::{
     ElementSpec, InputSpec, LinkSpec, NodeSpec, RouteSpec, SettingsSpec, StartSpec, StationPairs,
     StationSpec, VehicleSpec,
 };
+pub use trace::{MAX_TRACE_BYTES, from_csv_path as speed_trace_from_csv_path};
 
 use crate::network::PairRoutes;
 use jsonl::parse_route;
@@ -146,7 +146,13 @@ impl Input {
                 }
                 // the top level read each route's text without building it
                 // (and without recursion): only here is it read as a value
-                Some(route_from_text(raw.get(), index, None, network.as_ref(), routes_dir))
+                Some(route_from_text(
+                    raw.get(),
+                    index,
+                    None,
+                    network.as_ref(),
+                    routes_dir,
+                ))
             })
             .collect::<Option<_>>()
             .ok_or(ErrorKind::Cancelled)?;

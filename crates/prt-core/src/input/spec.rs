@@ -335,7 +335,8 @@ pub struct RouteSpec {
     /// The route's own driving mode ([`crate::driving`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub driving: Option<DrivingSpec>,
-    /// Columns, or a CSV path relative to the input file ([`super::trace`]).
+    /// The route's speed trace: columns, or the path of a CSV relative to
+    /// the input file ([`crate::input::speed_trace_from_csv_path`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_trace: Option<Value>,
 }
@@ -347,7 +348,11 @@ impl RouteSpec {
             id: route.id.clone(),
             max_speed_mps: route.max_speed_mps,
             driving: route.driving.spec.clone(),
-            speed_trace: route.driving.speed_trace.as_ref().map(super::trace::to_value),
+            speed_trace: route
+                .driving
+                .speed_trace
+                .as_ref()
+                .map(super::trace::to_value),
             ..Default::default()
         };
         match &route.geometry {

@@ -55,7 +55,10 @@ pub(super) fn speed_trace_of(value: &Value, route: &RouteId, dir: &Path) -> Resu
                     ));
                 }
             };
-            if let Some(other) = map.keys().find(|k| !["t_s", "s_m", "speed_mps"].contains(&k.as_str())) {
+            if let Some(other) = map
+                .keys()
+                .find(|k| !["t_s", "s_m", "speed_mps"].contains(&k.as_str()))
+            {
                 return Err(form(format!(
                     "unknown key {other:?}; the keys are t_s or s_m, and speed_mps"
                 )));
@@ -225,6 +228,10 @@ mod tests {
             "line 1: the header is \"time,speed\"; it must be t_s,speed_mps or s_m,speed_mps"
         ));
         std::fs::write(dir.path().join("n.csv"), "s_m,speed_mps\n0,0\n1,fast\n").unwrap();
-        assert!(err(r#""n.csv""#).ends_with("line 3: \"fast\" is not a number"), "{}", err(r#""n.csv""#));
+        assert!(
+            err(r#""n.csv""#).ends_with("line 3: \"fast\" is not a number"),
+            "{}",
+            err(r#""n.csv""#)
+        );
     }
 }
