@@ -113,7 +113,7 @@ fn evaluate_guarded(
     with_trace: bool,
     budget: &MemoryBudget,
 ) -> Result<Evaluation> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+    guarded(|| {
         crate::evaluate::evaluate_within(
             route,
             settings,
@@ -121,8 +121,13 @@ fn evaluate_guarded(
             with_trace,
             Some(budget),
         )
-    }))
-    .unwrap_or_else(|payload| {
+    })
+}
+
+/// `work`, with a panic (a bug) turned into its error, so that one route's
+/// cannot take the rest of a batch down with it.
+pub(crate) fn guarded<T>(work: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)).unwrap_or_else(|payload| {
         let message = payload
             .downcast_ref::<&str>()
             .map(|s| s.to_string())

@@ -52,6 +52,7 @@
 //! | [`read`] | every file read bounded by bytes actually read, and interruptible ([`Cancel`]) when it blocks |
 //! | [`network`] | nodes, links, stations, shortest paths, station-pair routes |
 //! | [`synth`] | deterministic synthetic candidate routes |
+//! | [`sizing`] | the paper's further work: the drive characteristic, the supercapacitor on a limited supply, the fleet's substation load ([`sizing::Sizer`]) |
 //! | [`error`] | [`Error`] over [`ErrorKind`], with accessors for the route, field, value and position |
 
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": keep it
@@ -74,6 +75,7 @@ mod numeric;
 pub mod power;
 pub mod profile;
 pub mod read;
+pub mod sizing;
 pub mod synth;
 pub mod vehicle;
 

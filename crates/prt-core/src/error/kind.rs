@@ -658,6 +658,64 @@ pub enum ErrorKind {
         reason: &'static str,
     },
 
+    /// A field of the `"sizing"` object: `field` is its path (`supply.efficiency`).
+    #[error("sizing: {field} = {} {reason}", Num(*value))]
+    InvalidSizing {
+        field: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
+
+    #[error(
+        "sizing: supercapacitor.min_voltage_v = {} must be below max_voltage_v = {}",
+        Num(*min_voltage_v), Num(*max_voltage_v)
+    )]
+    SizingVoltages {
+        min_voltage_v: f64,
+        max_voltage_v: f64,
+    },
+
+    #[error("sizing: fleet.departures[{index}] (route {route:?}): t_s = {} must be finite", Num(*value))]
+    InvalidDeparture {
+        index: usize,
+        route: String,
+        value: f64,
+    },
+
+    #[error("sizing: fleet.departures[{index}]: route {route:?} is not a route of the batch")]
+    UnknownDepartureRoute { index: usize, route: String },
+
+    /// A given supercapacitor that the configured supply cannot keep from
+    /// running empty: where it does, and the smallest supply that would do.
+    #[error(
+        "{route}: the supercapacitor of {} F ({} kJ usable) runs out at t = {} s, s = {} m, \
+         on a supply of {} W; this route needs supply.max_power_w of at least {} W \
+         or supercapacitor.capacitance_f of at least {} F",
+        Num(*capacitance_f), num(*capacity_j / 1e3, 3), num(*t_s, 2), num(*s_m, 1),
+        Num(*max_power_w), num(*min_supply_power_w, 0), num(*needed_capacitance_f, 3)
+    )]
+    SupercapExhausted {
+        route: RouteId,
+        t_s: f64,
+        s_m: f64,
+        capacitance_f: f64,
+        capacity_j: f64,
+        max_power_w: f64,
+        min_supply_power_w: f64,
+        needed_capacitance_f: f64,
+    },
+
+    /// A supply of nothing, and a supercapacitor not full at the stop: it is never recharged.
+    #[error(
+        "{route}: supply.max_power_w = {} never recharges the supercapacitor's deficit of {} kJ at the stop",
+        Num(*max_power_w), num(*deficit_j / 1e3, 3)
+    )]
+    SupplyNeverRecharges {
+        route: RouteId,
+        max_power_w: f64,
+        deficit_j: f64,
+    },
+
     #[error("speed_mps = {} must not be negative", Num(*value))]
     InvalidStateSpeed { value: f64 },
 

@@ -202,6 +202,30 @@ impl Error {
             K::InvalidVehicle { field, value, .. } => {
                 n("InvalidVehicle").field(field).value(*value)
             }
+            K::InvalidSizing { field, value, .. } => n("InvalidSizing").field(field).value(*value),
+            K::SizingVoltages { min_voltage_v, .. } => n("SizingVoltages")
+                .field("supercapacitor.min_voltage_v")
+                .value(*min_voltage_v),
+            K::InvalidDeparture { value, .. } => n("InvalidDeparture")
+                .field("fleet.departures")
+                .value(*value),
+            K::UnknownDepartureRoute { .. } => n("UnknownDepartureRoute").field("fleet.departures"),
+            K::SupercapExhausted {
+                route,
+                s_m,
+                capacitance_f,
+                ..
+            } => n("SupercapExhausted")
+                .route(route)
+                .field("supercapacitor.capacitance_f")
+                .value(*capacitance_f)
+                .s_m(*s_m),
+            K::SupplyNeverRecharges {
+                route, max_power_w, ..
+            } => n("SupplyNeverRecharges")
+                .route(route)
+                .field("supply.max_power_w")
+                .value(*max_power_w),
             K::InvalidStateSpeed { value } => {
                 n("InvalidStateSpeed").field("speed_mps").value(*value)
             }

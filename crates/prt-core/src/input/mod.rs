@@ -302,6 +302,7 @@ fn merge(base: InputSpec, over: InputSpec) -> InputSpec {
         links: over.links.or(base.links),
         stations: over.stations.or(base.stations),
         station_pairs: over.station_pairs.or(base.station_pairs),
+        sizing: over.sizing.or(base.sizing),
     }
 }
 

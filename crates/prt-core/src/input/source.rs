@@ -41,6 +41,9 @@ pub struct RouteSource {
     loss_map_path: Option<PathBuf>,
     /// The input's file, which a read given up names.
     path: PathBuf,
+    /// The input's `"sizing"` object (the input's own, else the config's),
+    /// which `prt-energy size` reads and an evaluation does not.
+    pub sizing: Option<crate::sizing::SizingSpec>,
 }
 
 /// The routes before the station pairs.
@@ -93,6 +96,7 @@ impl RouteSource {
                 }
                 None => None,
             };
+            let sizing = spec.sizing.clone();
             let lines = LineRoutes::from_spec(path, spec, &base_dir, cancel)?;
             let pairs = match pairs_spec {
                 Some((spec, pairs)) => match spec.network()? {
@@ -108,6 +112,7 @@ impl RouteSource {
                 emitted: 0,
                 loss_map_path,
                 path: path.to_owned(),
+                sizing,
             });
         }
         let text = read_text(path, cancel)?;
@@ -148,6 +153,7 @@ impl RouteSource {
         cancel: &Cancel,
     ) -> Result<RouteSource> {
         let loss_map_path = loss_map_path(&spec, base_dir);
+        let sizing = spec.sizing.clone();
         let (input, pairs) = Input::from_spec_cancellable(spec, source_name, base_dir, cancel)?;
         Ok(RouteSource {
             settings: input.settings,
@@ -156,6 +162,7 @@ impl RouteSource {
             emitted: 0,
             loss_map_path,
             path: PathBuf::from(source_name),
+            sizing,
         })
     }
 

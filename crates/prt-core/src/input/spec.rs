@@ -709,6 +709,9 @@ pub struct InputSpec {
     pub stations: Option<Vec<StationSpec>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub station_pairs: Option<StationPairs>,
+    /// The `prt-energy size` parameters; not read by an evaluation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sizing: Option<crate::sizing::SizingSpec>,
 }
 
 impl InputSpec {

@@ -1,0 +1,437 @@
+//! The fleet and its substation: pods dispatched on the batch's routes,
+//! each drawing from its contactless supply, and the sum of their draws as
+//! the substation's load.
+//!
+//! The load is kept as 0.1 s time-weighted means ([`LOAD_BIN_S`]) from the
+//! first departure to the end of the last pod's recharge: each pod's
+//! stretches of constant draw are spread over the bins they overlap, by
+//! time, so the bins' energy is exact. A series of N bins covers N × 0.1 s;
+//! past the last recharge inside its last bin the load is 0.
+
+use std::collections::{HashMap, HashSet};
+
+use serde::Serialize;
+
+use super::Segments;
+use super::spec::{FleetSpec, SizingSpec};
+use super::supercap::for_each_draw;
+use crate::error::{ErrorKind, Result};
+
+/// The width of the load's time-weighted means, s.
+pub const LOAD_BIN_S: f64 = 0.1;
+
+/// A stretch that ends this close to a bin's start (as a fraction of a bin)
+/// ends at it: rounding must not add an empty bin to the series.
+const EDGE_SLACK: f64 = 1e-9;
+
+/// The windows of the rolling means, s.
+const ROLLING_WINDOWS_S: [f64; 4] = [1.0, 60.0, 600.0, 3600.0];
+
+/// When pods depart: route k at k × headway_s, or the given departures.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Schedule {
+    Headway {
+        headway_s: f64,
+    },
+    Given {
+        /// Each route's departure times, s.
+        by_route: HashMap<String, Vec<f64>>,
+        /// The routes in the order the departures name them, for the error
+        /// that names the first unknown one.
+        order: Vec<String>,
+        start_s: f64,
+    },
+}
+
+impl Schedule {
+    pub fn new(fleet: &FleetSpec) -> Schedule {
+        let Some(departures) = &fleet.departures else {
+            return Schedule::Headway {
+                headway_s: fleet.headway_s,
+            };
+        };
+        let mut by_route: HashMap<String, Vec<f64>> = HashMap::new();
+        for d in departures {
+            by_route.entry(d.route.clone()).or_default().push(d.t_s);
+        }
+        let start_s = departures
+            .iter()
+            .map(|d| d.t_s)
+            .reduce(f64::min)
+            .unwrap_or(0.0);
+        Schedule::Given {
+            by_route,
+            order: departures.iter().map(|d| d.route.clone()).collect(),
+            start_s,
+        }
+    }
+
+    /// The first departure, s: where the load series starts.
+    pub fn start_s(&self) -> f64 {
+        match self {
+            Schedule::Headway { .. } => 0.0,
+            Schedule::Given { start_s, .. } => *start_s,
+        }
+    }
+
+    /// The departures, s, of the route at `index` in the batch with id `route_id`.
+    pub fn departures(&self, index: usize, route_id: &str) -> Vec<f64> {
+        match self {
+            Schedule::Headway { headway_s } => vec![index as f64 * headway_s],
+            Schedule::Given { by_route, .. } => by_route.get(route_id).cloned().unwrap_or_default(),
+        }
+    }
+
+    /// Whether departures name routes, so the batch's ids must be kept to check them.
+    pub fn names_routes(&self) -> bool {
+        matches!(self, Schedule::Given { .. })
+    }
+
+    /// An error naming the first departure whose route is not among `known`.
+    pub fn check_routes(&self, known: &HashSet<String>) -> Result<()> {
+        if let Schedule::Given { order, .. } = self
+            && let Some((index, route)) =
+                order.iter().enumerate().find(|(_, r)| !known.contains(*r))
+        {
+            return Err(ErrorKind::UnknownDepartureRoute {
+                index,
+                route: route.clone(),
+            }
+            .into());
+        }
+        Ok(())
+    }
+}
+
+/// One pod's draw from the supply, as energy per bin of the series, from
+/// the bin it departs in.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PodLoad {
+    pub first_bin: usize,
+    pub energy_j: Vec<f64>,
+    /// The end of its recharge, s from the series' start.
+    pub end_s: f64,
+}
+
+impl PodLoad {
+    /// Adds `power_w` from `x0_s` to `x1_s` (from the series' start).
+    fn add(&mut self, x0_s: f64, x1_s: f64, power_w: f64) {
+        if !(x1_s > x0_s) || power_w == 0.0 {
+            return;
+        }
+        let w = LOAD_BIN_S;
+        let k0 = ((x0_s / w).floor() as usize).max(self.first_bin);
+        let mut k1 = ((x1_s / w).floor() as usize).max(k0);
+        if k1 > k0 && x1_s - k1 as f64 * w <= EDGE_SLACK * w {
+            k1 -= 1;
+        }
+        let need = k1 + 1 - self.first_bin;
+        if self.energy_j.len() < need {
+            self.energy_j.resize(need, 0.0);
+        }
+        let bins = &mut self.energy_j[k0 - self.first_bin..need];
+        if k0 == k1 {
+            bins[0] += power_w * (x1_s - x0_s);
+            return;
+        }
+        let last = bins.len() - 1;
+        bins[0] += power_w * ((k0 + 1) as f64 * w - x0_s);
+        for b in &mut bins[1..last] {
+            *b += power_w * w;
+        }
+        bins[last] += power_w * (x1_s - k1 as f64 * w).min(w);
+    }
+}
+
+/// The draw of a pod departing `departure_s` after the series' start on a
+/// route of `segments`: s(t) / supply.efficiency over the trip, then the
+/// stop's recharge.
+pub fn pod_load(segments: &Segments<'_>, spec: &SizingSpec, departure_s: f64) -> PodLoad {
+    let mut pod = PodLoad {
+        first_bin: (departure_s.max(0.0) / LOAD_BIN_S).floor() as usize,
+        energy_j: Vec::new(),
+        end_s: departure_s + segments.time_s(),
+    };
+    for_each_draw(segments, spec, |_, a, b, p| {
+        pod.add(departure_s + a, departure_s + b, p);
+        pod.end_s = pod.end_s.max(departure_s + b);
+    });
+    pod
+}
+
+/// The substation's load: the pods' draws summed, per bin.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LoadSeries {
+    /// The first departure, s.
+    pub start_s: f64,
+    energy_j: Vec<f64>,
+    end_s: f64,
+    pods: usize,
+}
+
+/// The substation's figures, under the names the output gives them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FleetFigures {
+    pub pods: usize,
+    /// The first departure, s.
+    pub start_s: f64,
+    /// From the first departure to the end of the last recharge, in whole bins, s.
+    pub duration_s: f64,
+    /// The largest 0.1 s mean, W.
+    pub peak_load_w: f64,
+    /// The largest rolling mean over each window; None when the window is
+    /// longer than the series, W.
+    pub rolling_mean_1s_w: Option<f64>,
+    pub rolling_mean_60s_w: Option<f64>,
+    pub rolling_mean_600s_w: Option<f64>,
+    pub rolling_mean_3600s_w: Option<f64>,
+    /// The RMS of the 0.1 s means, W.
+    pub rms_load_w: f64,
+    pub mean_load_w: f64,
+    /// mean / peak; None without a load.
+    pub load_factor: Option<f64>,
+    /// The mean load × 3600 s, J.
+    pub energy_per_hour_j: f64,
+}
+
+impl LoadSeries {
+    pub fn new(start_s: f64) -> LoadSeries {
+        LoadSeries {
+            start_s,
+            ..LoadSeries::default()
+        }
+    }
+
+    /// Adds a pod's draw.
+    pub fn add(&mut self, pod: &PodLoad) {
+        let need = pod.first_bin + pod.energy_j.len();
+        if self.energy_j.len() < need {
+            self.energy_j.resize(need, 0.0);
+        }
+        for (mine, e) in self.energy_j[pod.first_bin..need]
+            .iter_mut()
+            .zip(&pod.energy_j)
+        {
+            *mine += e;
+        }
+        self.end_s = self.end_s.max(pod.end_s);
+        self.pods += 1;
+    }
+
+    /// The series' energy per bin, from the first departure to the bin of
+    /// the last recharge's end.
+    fn bins(&self) -> Vec<f64> {
+        let n = (self.end_s / LOAD_BIN_S - EDGE_SLACK).ceil().max(0.0) as usize;
+        let mut e = self.energy_j.clone();
+        e.resize(n.max(e.len()), 0.0);
+        e
+    }
+
+    /// `(t_s, load_w)` of each bin, the time at its start.
+    pub fn rows(&self) -> Vec<(f64, f64)> {
+        self.bins()
+            .iter()
+            .enumerate()
+            .map(|(k, e)| (self.start_s + k as f64 * LOAD_BIN_S, e / LOAD_BIN_S))
+            .collect()
+    }
+
+    pub fn figures(&self) -> FleetFigures {
+        let loads: Vec<f64> = self.bins().iter().map(|e| e / LOAD_BIN_S).collect();
+        load_figures(&loads, self.start_s, self.pods)
+    }
+}
+
+/// The figures of a load given as 0.1 s means.
+fn load_figures(loads_w: &[f64], start_s: f64, pods: usize) -> FleetFigures {
+    let n = loads_w.len();
+    let peak = loads_w.iter().copied().fold(0.0, f64::max);
+    let mut prefix = Vec::with_capacity(n + 1);
+    prefix.push(0.0);
+    let (mut sum, mut squares) = (0.0, 0.0);
+    for &p in loads_w {
+        sum += p;
+        squares += p * p;
+        prefix.push(sum);
+    }
+    let rolling = |window_s: f64| {
+        let m = (window_s / LOAD_BIN_S).round() as usize;
+        (m <= n).then(|| {
+            (0..=n - m)
+                .map(|k| prefix[k + m] - prefix[k])
+                .fold(f64::NEG_INFINITY, f64::max)
+                / m as f64
+        })
+    };
+    let [r1, r60, r600, r3600] = ROLLING_WINDOWS_S.map(rolling);
+    let mean = if n > 0 { sum / n as f64 } else { 0.0 };
+    FleetFigures {
+        pods,
+        start_s,
+        duration_s: n as f64 * LOAD_BIN_S,
+        peak_load_w: peak,
+        rolling_mean_1s_w: r1,
+        rolling_mean_60s_w: r60,
+        rolling_mean_600s_w: r600,
+        rolling_mean_3600s_w: r3600,
+        rms_load_w: if n > 0 {
+            (squares / n as f64).sqrt()
+        } else {
+            0.0
+        },
+        mean_load_w: mean,
+        load_factor: (peak > 0.0).then(|| mean / peak),
+        energy_per_hour_j: mean * 3600.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use approx::assert_relative_eq;
+
+    use super::super::testing::trapezoid;
+    use super::*;
+    use crate::sizing::spec::SupplySpec;
+    use crate::sizing::{Departure, supercap_figures};
+
+    #[test]
+    fn rolling_means_of_a_constant_are_it() {
+        // 100 s of 7 W
+        let f = load_figures(&[7.0; 1000], 0.0, 1);
+        assert_relative_eq!(f.peak_load_w, 7.0);
+        assert_relative_eq!(f.rolling_mean_1s_w.unwrap(), 7.0, max_relative = 1e-12);
+        assert_relative_eq!(f.rolling_mean_60s_w.unwrap(), 7.0, max_relative = 1e-12);
+        assert_eq!(
+            (f.rolling_mean_600s_w, f.rolling_mean_3600s_w),
+            (None, None)
+        );
+        assert_relative_eq!(f.rms_load_w, 7.0, max_relative = 1e-12);
+        assert_relative_eq!(f.load_factor.unwrap(), 1.0, max_relative = 1e-12);
+        assert_relative_eq!(f.energy_per_hour_j, 7.0 * 3600.0, max_relative = 1e-12);
+        assert_relative_eq!(f.duration_s, 100.0, max_relative = 1e-12);
+        // a window the series' length has one place
+        let f = load_figures(&[7.0; 6000], 0.0, 1);
+        assert_relative_eq!(f.rolling_mean_600s_w.unwrap(), 7.0, max_relative = 1e-12);
+        // a rise inside the series: the 1 s window finds the loaded second
+        let mut loads = vec![1.0; 100];
+        loads[40..50].fill(11.0);
+        let f = load_figures(&loads, 0.0, 1);
+        assert_relative_eq!(f.rolling_mean_1s_w.unwrap(), 11.0, max_relative = 1e-12);
+        assert_eq!(f.rolling_mean_60s_w, None);
+    }
+
+    #[test]
+    fn a_stretch_spreads_over_its_bins_by_time() {
+        let mut pod = PodLoad {
+            first_bin: 2,
+            ..PodLoad::default()
+        };
+        pod.add(0.25, 0.55, 10.0);
+        assert_eq!(pod.energy_j.len(), 4);
+        for (got, want) in pod.energy_j.iter().zip([0.5, 1.0, 1.0, 0.5]) {
+            assert_relative_eq!(*got, want, max_relative = 1e-9);
+        }
+        // ending on a bin's edge adds no bin
+        pod.add(0.55, 0.6, 10.0);
+        assert_eq!(pod.energy_j.len(), 4);
+        assert_relative_eq!(pod.energy_j[3], 1.0, max_relative = 1e-9);
+    }
+
+    /// The hand trapezoid with S = 500 W (efficiency 1): a pod draws S from
+    /// 0.4 s (where P_dc passes S) through braking and the recharge, so its
+    /// peak is S; trips apart the fleet's peak is one pod's, overlapping it is two.
+    #[test]
+    fn headway_overlap_peak_loads() {
+        let spec = |headway_s: f64| SizingSpec {
+            supply: SupplySpec {
+                max_power_w: 500.0,
+                efficiency: 1.0,
+            },
+            fleet: FleetSpec {
+                headway_s,
+                departures: None,
+            },
+            ..SizingSpec::default()
+        };
+        let tr = trapezoid(0.1);
+        let segs = Segments::of(&tr, "t").unwrap();
+        let sc = supercap_figures(&segs, &spec(0.0)).unwrap();
+        let busy_s = 30.0 + sc.recharge_time_s.unwrap();
+        let fleet = |headway_s: f64, pods: usize| {
+            let sp = spec(headway_s);
+            let schedule = Schedule::new(&sp.fleet);
+            let mut series = LoadSeries::new(schedule.start_s());
+            for k in 0..pods {
+                for dep in schedule.departures(k, "t") {
+                    series.add(&pod_load(&segs, &sp, dep - schedule.start_s()));
+                }
+            }
+            series.figures()
+        };
+        let one = fleet(0.0, 1);
+        assert_relative_eq!(one.peak_load_w, 500.0, max_relative = 1e-9);
+        let apart = fleet((busy_s / 10.0).ceil() * 10.0 + 10.0, 4);
+        assert_eq!(apart.pods, 4);
+        assert_relative_eq!(apart.peak_load_w, one.peak_load_w, max_relative = 1e-9);
+        let overlapping = fleet(5.0, 2);
+        assert_relative_eq!(
+            overlapping.peak_load_w,
+            2.0 * one.peak_load_w,
+            max_relative = 1e-9
+        );
+        // the energy is each pod's, however they overlap
+        let per_pod = one.mean_load_w * one.duration_s;
+        assert_relative_eq!(
+            overlapping.mean_load_w * overlapping.duration_s,
+            2.0 * per_pod,
+            max_relative = 1e-9
+        );
+        assert_relative_eq!(
+            one.duration_s,
+            (busy_s / 0.1).ceil() * 0.1,
+            max_relative = 1e-9
+        );
+        // without a supercapacitor the pod draws max(P_dc, 0): the peak P_dc
+        let none = SizingSpec {
+            supercapacitor: None,
+            ..spec(0.0)
+        };
+        let mut series = LoadSeries::new(0.0);
+        series.add(&pod_load(&segs, &none, 0.0));
+        let f = series.figures();
+        // the ramp's last segment, 1100 × 9.95 / 0.9, is 0.1 s: one bin
+        assert_relative_eq!(f.peak_load_w, 1100.0 * 9.95 / 0.9, max_relative = 1e-9);
+    }
+
+    #[test]
+    fn departures_name_known_routes() {
+        let fleet = FleetSpec {
+            headway_s: 30.0,
+            departures: Some(vec![
+                Departure {
+                    route: "a".into(),
+                    t_s: 5.0,
+                },
+                Departure {
+                    route: "b".into(),
+                    t_s: 2.0,
+                },
+                Departure {
+                    route: "a".into(),
+                    t_s: 9.0,
+                },
+            ]),
+        };
+        let s = Schedule::new(&fleet);
+        assert_eq!(s.start_s(), 2.0);
+        assert_eq!(s.departures(0, "a"), vec![5.0, 9.0]);
+        assert_eq!(s.departures(0, "c"), Vec::<f64>::new());
+        let known: HashSet<String> = ["a".to_owned()].into();
+        let err = s.check_routes(&known).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "sizing: fleet.departures[1]: route \"b\" is not a route of the batch"
+        );
+        assert_eq!(err.field(), Some("fleet.departures"));
+    }
+}
