@@ -18,6 +18,9 @@ pub enum Command {
     Eval(EvalArgs),
     /// Write N random but plausible candidate routes (deterministic for a seed).
     Synth(SynthArgs),
+    /// Size the drive, the supercapacitor and the substation from every route's
+    /// minimum-time duty cycle (the input's "sizing" object; defaults without one).
+    Size(SizeArgs),
 }
 
 #[derive(Debug, Args)]
@@ -71,4 +74,38 @@ pub struct SynthArgs {
     /// Output JSON file (JSON Lines, one route per line, if it ends in .jsonl).
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct SizeArgs {
+    /// Input JSON file (settings, "routes" and/or a network, and "sizing"), or
+    /// JSON Lines (`.jsonl`: one route object per line; "sizing" in --config).
+    pub input: PathBuf,
+    /// Settings, a network and "sizing" from this JSON file; the input's own keys override it.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Write one CSV row per route here (kN, kW, kJ).
+    #[arg(long, value_name = "OUT")]
+    pub csv: Option<PathBuf>,
+    /// Write {"routes": [...], "batch": {...}, "fleet": {...}} here, in SI units.
+    #[arg(long, value_name = "OUT")]
+    pub json: Option<PathBuf>,
+    /// Write the force envelope over speed (0.5 m/s bins of every segment) as CSV here.
+    #[arg(long, value_name = "FILE")]
+    pub envelope: Option<PathBuf>,
+    /// Write the substation load as 0.1 s means, CSV `t_s,load_w`, here.
+    #[arg(long, value_name = "FILE")]
+    pub load: Option<PathBuf>,
+    /// Worker threads (default, or 0: all cores; at most 64 times the cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Sampling step along the track in m, overriding the file.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub step: Option<f64>,
+    /// Head wind in m/s, overriding the file.
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub headwind: Option<f64>,
+    /// Print no table.
+    #[arg(long, short)]
+    pub quiet: bool,
 }

@@ -9,6 +9,7 @@ mod commands;
 mod format;
 mod mcap_out;
 mod output;
+mod size_format;
 mod stop;
 
 use std::io::Write;
@@ -53,6 +54,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         cli::Command::Eval(args) => commands::eval::run(args),
         cli::Command::Synth(args) => commands::synth::run(args),
+        cli::Command::Size(args) => commands::size::run(args),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -1,0 +1,315 @@
+//! `prt-energy size FILE`: every route driven at minimum time and sized
+//! (see `prt_core::sizing`), in parallel, a chunk at a time.
+//!
+//! The routes' rows are written as they are sized, in input order; the
+//! batch's and the fleet's figures, the envelope and the load follow at the
+//! end, once every route is in. Every output is written to a temporary and
+//! put in place only when the whole run succeeds: a run that fails (a
+//! departure naming a route the batch does not have) or is interrupted
+//! leaves none of them. Exit codes are eval's: 0 every route sized, 1 some
+//! failed, 2 the input or an output cannot be used, 130 interrupted.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use prt_core::Cancel;
+use prt_core::batch::{self, SettingsOverrides};
+use prt_core::network::RouteSource;
+use prt_core::sizing::{Sizer, SizingReport};
+
+use crate::cli::SizeArgs;
+use crate::format;
+use crate::output::{Out, write_atomically};
+use crate::size_format::{
+    SIZE_CSV_COLUMNS, SIZE_TABLE_ROW_LIMIT, SizeRecord, json_record, render_size_table,
+};
+use crate::stop;
+use crate::{EXIT_INTERRUPTED, EXIT_ROUTE_FAILED, EXIT_UNUSABLE, say};
+
+/// Routes per chunk, as eval's: enough to keep every thread busy, few
+/// enough to bound the traces in flight.
+const CHUNK_ROUTES: usize = 4096;
+
+pub fn run(args: SizeArgs) -> Result<u8> {
+    let mut done = 0usize;
+    let result = size(&args, &mut done);
+    if stop::interrupted() {
+        let removed = stop::remove_written();
+        say!(
+            "interrupted after {} routes: {}",
+            format::thousands(done),
+            removed.describe()
+        );
+        return Ok(EXIT_INTERRUPTED);
+    }
+    let (table, all_ok) = match result {
+        Ok(Some(done)) => done,
+        Ok(None) => return Ok(EXIT_UNUSABLE),
+        Err(e) => {
+            let removed = stop::remove_written();
+            if e.chain().any(|c| {
+                c.downcast_ref::<std::io::Error>()
+                    .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+            }) {
+                return Err(e);
+            }
+            say!("error: {e:#}");
+            if removed != stop::Removed::default() {
+                say!("the run stopped: {}", removed.describe());
+            }
+            return Ok(EXIT_UNUSABLE);
+        }
+    };
+    if !args.quiet {
+        // an output on standard output keeps it to itself: the table goes to stderr then
+        if outputs(&args).iter().any(|(_, p)| p == Path::new("-")) {
+            crate::stderr_text(&table);
+        } else {
+            let mut stdout = std::io::stdout().lock();
+            stdout.write_all(table.as_bytes())?;
+            stdout.flush()?;
+        }
+    }
+    Ok(if all_ok { 0 } else { EXIT_ROUTE_FAILED })
+}
+
+/// The outputs asked for, by flag.
+fn outputs(args: &SizeArgs) -> Vec<(&'static str, PathBuf)> {
+    [
+        ("--csv", &args.csv),
+        ("--json", &args.json),
+        ("--envelope", &args.envelope),
+        ("--load", &args.load),
+    ]
+    .into_iter()
+    .filter_map(|(flag, p)| p.clone().map(|p| (flag, p)))
+    .collect()
+}
+
+/// What a path is, to tell two names of one file apart from two files: the
+/// real path of a file that is there, else its folder's real path and its name.
+fn identity(path: &Path) -> PathBuf {
+    if let Ok(real) = std::fs::canonicalize(path) {
+        return real;
+    }
+    let parent = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let dir = std::fs::canonicalize(parent).unwrap_or_else(|_| parent.to_owned());
+    match path.file_name() {
+        Some(name) => dir.join(name),
+        None => dir,
+    }
+}
+
+/// An output on an input or on another output: refused, whatever the spelling.
+fn check_outputs(
+    outputs: &[(&'static str, PathBuf)],
+    inputs: &[(&str, PathBuf)],
+) -> std::result::Result<(), String> {
+    let stdout: Vec<&str> = outputs
+        .iter()
+        .filter(|(_, p)| p == Path::new("-"))
+        .map(|(f, _)| *f)
+        .collect();
+    if stdout.len() > 1 {
+        return Err(format!(
+            "{} all write to standard output; give each output its own file",
+            stdout.join(" and ")
+        ));
+    }
+    let files: Vec<_> = outputs
+        .iter()
+        .filter(|(_, p)| p != Path::new("-"))
+        .map(|(f, p)| (*f, p, identity(p)))
+        .collect();
+    for (i, (fa, pa, ka)) in files.iter().enumerate() {
+        for (fb, pb, kb) in &files[i + 1..] {
+            if ka == kb {
+                return Err(format!(
+                    "{fa} {} and {fb} {} are the same file; give each output its own file",
+                    pa.display(),
+                    pb.display()
+                ));
+            }
+        }
+        for (what, input) in inputs {
+            if std::fs::metadata(input).is_ok() && identity(input) == *ka {
+                return Err(format!(
+                    "{fa} {} is {what} {}: an output never replaces an input; give it another name",
+                    pa.display(),
+                    input.display()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The work of a run: `Ok(None)` when the input or an output cannot be
+/// used (said on stderr, nothing written), else the table and whether
+/// every route was sized. `done` counts the routes whose rows are written.
+fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
+    let unusable = |message: &dyn std::fmt::Display| {
+        say!("error: {message}");
+        Ok(None)
+    };
+    let outs = outputs(args);
+    let mut inputs = vec![("the input", args.input.clone())];
+    if let Some(cfg) = &args.config {
+        inputs.push(("--config", cfg.clone()));
+    }
+    if let Err(e) = check_outputs(&outs, &inputs) {
+        return unusable(&e);
+    }
+    let pool = batch::thread_pool(args.threads);
+    let cancel = Cancel::new(stop::interrupted);
+    let open = || RouteSource::open_cancellable(&args.input, args.config.as_deref(), &cancel);
+    let opened = match &pool {
+        Ok(pool) => pool.install(open),
+        Err(_) => open(),
+    };
+    let mut source = match opened {
+        Ok(source) => source,
+        Err(_) if stop::interrupted() => return Ok(None),
+        Err(e) => return unusable(&e),
+    };
+    if let Some(map) = source.loss_map_path() {
+        inputs.push(("the loss map", map.to_owned()));
+        if let Err(e) = check_outputs(&outs, &inputs) {
+            return unusable(&e);
+        }
+    }
+    let overrides = SettingsOverrides {
+        step_m: args.step,
+        headwind_mps: args.headwind,
+        ..SettingsOverrides::default()
+    };
+    let settings = match source.settings.clone().with_overrides(overrides) {
+        Ok(settings) => settings,
+        Err(e) => return unusable(&e),
+    };
+    let pool = match pool {
+        Ok(pool) => pool,
+        Err(e) => return unusable(&format_args!("--threads: {e}")),
+    };
+    let spec = source.sizing.clone().unwrap_or_default();
+    let mut sizer = match Sizer::new(spec, args.envelope.is_some()) {
+        Ok(sizer) => sizer,
+        Err(e) => return unusable(&e),
+    };
+    let mut csv = match &args.csv {
+        Some(p) => {
+            let mut w = csv::WriterBuilder::new()
+                .has_headers(false)
+                .from_writer(Out::create(p)?);
+            w.write_record(SIZE_CSV_COLUMNS)
+                .with_context(|| format!("cannot write {}", p.display()))?;
+            Some((p.clone(), w))
+        }
+        None => None,
+    };
+    let mut json = match &args.json {
+        Some(p) => {
+            let mut out = Out::create(p)?;
+            out.write_all(b"{\"routes\": [")
+                .with_context(|| format!("cannot write {}", p.display()))?;
+            Some((p.clone(), out))
+        }
+        None => None,
+    };
+    let mut rows = Vec::new();
+    let mut all_ok = true;
+    let tick = || !stop::interrupted();
+    loop {
+        if stop::interrupted() {
+            return Ok(None);
+        }
+        let chunk = source.next_chunk_until(CHUNK_ROUTES, &stop::interrupted)?;
+        if chunk.is_empty() {
+            break;
+        }
+        let sized = pool.install(|| sizer.size(&chunk, &settings, &tick));
+        if stop::interrupted() {
+            return Ok(None);
+        }
+        for s in &sized {
+            let record = SizeRecord::from_sized(s);
+            if !record.ok() {
+                all_ok = false;
+                say!(
+                    "{}",
+                    format::error_line(&s.route_id, s.index, &record.error)
+                );
+            }
+            if let Some((p, w)) = &mut csv {
+                w.serialize(&record)
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+            }
+            if let Some((p, out)) = &mut json {
+                let sep = if *done == 0 { "\n" } else { ",\n" };
+                out.write_all(sep.as_bytes())
+                    .and_then(|()| Ok(serde_json::to_writer(&mut *out, &json_record(s))?))
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+            }
+            if rows.len() <= SIZE_TABLE_ROW_LIMIT {
+                rows.push(record);
+            }
+            *done += 1;
+        }
+    }
+    let report = match sizer.finish() {
+        Ok(report) => report,
+        // the departures name a route the batch does not have: nothing is kept
+        Err(e) => anyhow::bail!("{e}"),
+    };
+    if let Some((p, w)) = csv {
+        let out = w
+            .into_inner()
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {}", p.display(), e.error()))?;
+        out.finish()?;
+    }
+    if let Some((p, mut out)) = json {
+        write_tail(&mut out, &report).with_context(|| format!("cannot write {}", p.display()))?;
+        out.finish()?;
+    }
+    if let (Some(p), Some(rows)) = (&args.envelope, &report.envelope) {
+        write_atomically(p, |out| {
+            let mut w = csv::Writer::from_writer(out);
+            for r in rows {
+                w.serialize(r)?;
+            }
+            w.flush()?;
+            Ok(())
+        })?;
+    }
+    if let Some(p) = &args.load {
+        write_atomically(p, |out| {
+            let mut w = csv::Writer::from_writer(out);
+            w.write_record(["t_s", "load_w"])?;
+            for (t, load) in report.load.rows() {
+                // the bin's start to the microsecond: no 0.30000000000000004
+                let t = (t * 1e6).round() / 1e6;
+                w.write_record([t.to_string(), load.to_string()])?;
+            }
+            w.flush()?;
+            Ok(())
+        })?;
+    }
+    Ok(Some((
+        render_size_table(&rows, &report.batch, &report.fleet),
+        all_ok,
+    )))
+}
+
+/// The end of the JSON: the routes' array closed, the batch and the fleet.
+fn write_tail(out: &mut dyn Write, report: &SizingReport) -> Result<()> {
+    out.write_all(b"\n],\n\"batch\": ")?;
+    serde_json::to_writer_pretty(&mut *out, &report.batch)?;
+    out.write_all(b",\n\"fleet\": ")?;
+    serde_json::to_writer_pretty(&mut *out, &report.fleet)?;
+    out.write_all(b"\n}\n")?;
+    Ok(())
+}

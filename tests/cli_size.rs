@@ -1,0 +1,229 @@
+//! `prt-energy size` as a user runs it: the table, the CSV, JSON, envelope
+//! and load files, bad sizing input, exit codes.
+
+mod cli_support;
+use cli_support::{bin, example, run, write};
+
+/// Two straights, one of them twice as long, and a route that cannot run.
+const ROUTES: &str = r#"[
+    {"id": "short", "elements": [{"type": "line", "length_m": 100}]},
+    {"id": "long", "elements": [{"type": "line", "length_m": 300}]}
+]"#;
+
+fn input(sizing: &str) -> String {
+    format!(r#"{{"sizing": {sizing}, "routes": {ROUTES}}}"#)
+}
+
+#[test]
+fn size_prints_the_table_and_writes_every_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let inp = write(
+        dir.path(),
+        "in.json",
+        &input(r#"{"fleet": {"headway_s": 5}}"#),
+    );
+    let (csv, json, env, load) = (
+        dir.path().join("s.csv"),
+        dir.path().join("s.json"),
+        dir.path().join("env.csv"),
+        dir.path().join("load.csv"),
+    );
+    let (code, out, err) = run(bin()
+        .arg("size")
+        .arg(&inp)
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--json")
+        .arg(&json)
+        .arg("--envelope")
+        .arg(&env)
+        .arg("--load")
+        .arg(&load));
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("route "), "{out}");
+    assert!(out.contains("batch: 2 routes, 2 sized, 0 failed"), "{out}");
+    assert!(out.contains("fleet: 2 pods"), "{out}");
+
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("route_id,time_s,peak_motoring_force_kn,"),
+        "{header}"
+    );
+    assert!(header.contains(",sc_energy_kj,sc_capacitance_f,") && header.ends_with(",error"));
+    assert_eq!(lines.count(), 2);
+
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let routes = v["routes"].as_array().unwrap();
+    assert_eq!(routes.len(), 2);
+    assert_eq!(routes[1]["route_id"], "long");
+    assert!(routes[1]["error"].is_null());
+    let long_energy = routes[1]["sc_energy_j"].as_f64().unwrap();
+    assert!(long_energy > routes[0]["sc_energy_j"].as_f64().unwrap());
+    // the CSV's kJ are the JSON's J
+    let csv_row = text.lines().nth(2).unwrap();
+    let col = header.split(',').position(|c| c == "sc_energy_kj").unwrap();
+    let kj: f64 = csv_row.split(',').nth(col).unwrap().parse().unwrap();
+    assert!((kj * 1000.0 - long_energy).abs() <= 1e-9 * long_energy);
+    assert_eq!(v["batch"]["sc_energy_j"]["route_id"], "long");
+    assert_eq!(v["fleet"]["pods"], 2);
+    for key in [
+        "peak_load_w",
+        "rolling_mean_1s_w",
+        "rolling_mean_60s_w",
+        "rolling_mean_600s_w",
+        "rolling_mean_3600s_w",
+        "rms_load_w",
+        "load_factor",
+        "energy_per_hour_j",
+    ] {
+        assert!(v["fleet"].get(key).is_some(), "{key}: {}", v["fleet"]);
+    }
+    // a trip of tens of seconds: no hour to roll over
+    assert!(v["fleet"]["rolling_mean_3600s_w"].is_null());
+
+    let env = std::fs::read_to_string(&env).unwrap();
+    assert!(env.starts_with(
+        "speed_bin_lo_mps,speed_bin_hi_mps,max_motoring_force_n,max_braking_force_n,p95_motoring_force_n,segments\n0.0,0.5,"
+    ), "{env}");
+    let load = std::fs::read_to_string(&load).unwrap();
+    let mut rows = load.lines();
+    assert_eq!(rows.next(), Some("t_s,load_w"));
+    assert!(rows.next().unwrap().starts_with("0,"));
+    assert!(rows.next().unwrap().starts_with("0.1,"));
+}
+
+#[test]
+fn no_supercapacitor_draws_the_peak() {
+    let dir = tempfile::tempdir().unwrap();
+    let inp = write(dir.path(), "in.json", &input(r#"{"supercapacitor": null}"#));
+    let json = dir.path().join("s.json");
+    let (code, _, err) = run(bin()
+        .arg("size")
+        .arg(&inp)
+        .arg("--json")
+        .arg(&json)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let r = &v["routes"][0];
+    assert!(r["sc_energy_j"].is_null() && r["esr_ok"].is_null());
+    // the pods at 0 and 30 s do not overlap: the substation's peak is the larger no-SC supply
+    let no_sc = v["routes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["no_sc_supply_power_w"].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    let peak = v["fleet"]["peak_load_w"].as_f64().unwrap();
+    assert!(
+        peak <= no_sc * (1.0 + 1e-9) && peak > 0.5 * no_sc,
+        "{peak} vs {no_sc}"
+    );
+}
+
+#[test]
+fn bad_sizing_is_named_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("s.csv");
+    for (sizing, message) in [
+        (
+            r#"{"drive": {"efficiency": 1.5}}"#,
+            "sizing: drive.efficiency = 1.5 must be in (0, 1]",
+        ),
+        (
+            r#"{"supply": {"efficiency": 0}}"#,
+            "sizing: supply.efficiency = 0 must be in (0, 1]",
+        ),
+        (
+            r#"{"supercapacitor": {"min_voltage_v": 500}}"#,
+            "sizing: supercapacitor.min_voltage_v = 500 must be below max_voltage_v = 400",
+        ),
+        (
+            r#"{"supply": {"max_power_w": -5}}"#,
+            "sizing: supply.max_power_w = -5 must be finite and not negative",
+        ),
+        (
+            r#"{"supercapacitor": {"capacitance_f": -1}}"#,
+            "sizing: supercapacitor.capacitance_f = -1 must be finite and not negative",
+        ),
+        (
+            r#"{"supercapacitor": {"esr_ohm": -0.01}}"#,
+            "sizing: supercapacitor.esr_ohm = -0.01 must be finite and not negative",
+        ),
+        (
+            r#"{"fleet": {"departures": [{"route": "long", "t_s": 3}, {"route": "elsewhere", "t_s": 0}]}}"#,
+            "sizing: fleet.departures[1]: route \"elsewhere\" is not a route of the batch",
+        ),
+        (
+            r#"{"drive": {"eficiency": 0.9}}"#,
+            "unknown field `eficiency`",
+        ),
+    ] {
+        let inp = write(dir.path(), "in.json", &input(sizing));
+        let (code, out, err) = run(bin().arg("size").arg(&inp).arg("--csv").arg(&csv));
+        assert_eq!(code, 2, "{sizing}: {out}{err}");
+        assert!(err.contains(message), "{sizing}: {err}");
+        assert!(!csv.exists(), "{sizing}");
+    }
+}
+
+#[test]
+fn a_route_the_supply_cannot_cover_is_its_error_and_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    // 0.01 F holds 600 J: far too little for a 300 m run on 2 kW
+    let inp = write(
+        dir.path(),
+        "in.json",
+        &input(r#"{"supply": {"max_power_w": 2000}, "supercapacitor": {"capacitance_f": 0.01}}"#),
+    );
+    let json = dir.path().join("s.json");
+    let (code, out, err) = run(bin().arg("size").arg(&inp).arg("--json").arg(&json));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(
+        err.contains("route \"long\" (#1): the supercapacitor of 0.01 F"),
+        "{err}"
+    );
+    assert!(err.contains("runs out at t = "), "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(
+        v["routes"][1]["error"]
+            .as_str()
+            .unwrap()
+            .contains("needs supply.max_power_w of at least")
+    );
+    assert!(v["routes"][1]["peak_power_w"].is_null());
+    assert_eq!(v["batch"]["failed"], 2);
+}
+
+#[test]
+fn outputs_never_replace_inputs_or_each_other() {
+    let dir = tempfile::tempdir().unwrap();
+    let inp = write(dir.path(), "in.json", &input("{}"));
+    let (code, _, err) = run(bin().arg("size").arg(&inp).arg("--csv").arg(&inp));
+    assert_eq!(code, 2);
+    assert!(err.contains("an output never replaces an input"), "{err}");
+    let out = dir.path().join("x.csv");
+    let (code, _, err) = run(bin()
+        .arg("size")
+        .arg(&inp)
+        .arg("--csv")
+        .arg(&out)
+        .arg("--load")
+        .arg(&out));
+    assert_eq!(code, 2);
+    assert!(err.contains("are the same file"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn the_examples_size_with_the_defaults() {
+    let (code, out, err) = run(bin().arg("size").arg(example("paper-test-section.json")));
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("paper-test-section"), "{out}");
+    assert!(out.contains("fleet: 1 pods"), "{out}");
+}
