@@ -367,7 +367,72 @@ pub(crate) fn evaluate_squared(
         v2,
         twice_ds: 2.0 * track.step_m,
     };
-    evaluate_driven(track, &driven, vehicle, loss_map, headwind_mps, None)
+    evaluate_driven(
+        track,
+        &driven,
+        vehicle,
+        loss_map,
+        headwind_mps,
+        None::<&mut Trace>,
+    )
+}
+
+/// [`evaluate_squared`], giving each segment's row to `rows` as it goes:
+/// the per-segment series of the summary's fast path, for what needs a few
+/// columns of a trace but not all of them (sizing).
+pub(crate) fn evaluate_squared_rows(
+    track: &Track,
+    v2: &[f64],
+    vehicle: &Vehicle,
+    loss_map: &LossMap,
+    headwind_mps: f64,
+    rows: &mut impl Rows,
+) -> Result<Summary> {
+    let n = track.segment_count();
+    if v2.len() != n + 1 {
+        return Err(ErrorKind::ProfileLength {
+            route: RouteId::from(track.route_id.as_str()),
+            speeds: v2.len(),
+            times: v2.len(),
+            samples: n + 1,
+        }
+        .into());
+    }
+    let driven = Squared {
+        v2,
+        twice_ds: 2.0 * track.step_m,
+    };
+    evaluate_driven(track, &driven, vehicle, loss_map, headwind_mps, Some(rows))
+}
+
+/// Where the power loop puts each sample's row: a [`Trace`], or fewer columns.
+pub(crate) trait Rows {
+    /// Sample `i` at `time_s` and `speed_mps`; `accel` and the powers `p`
+    /// (kinetic, aero, loss, grade, traction) are its segment's, zeros at the arrival.
+    fn row(
+        &mut self,
+        track: &Track,
+        i: usize,
+        time_s: f64,
+        speed_mps: f64,
+        accel: f64,
+        p: [f64; 5],
+    );
+}
+
+impl Rows for Trace {
+    #[inline(always)]
+    fn row(
+        &mut self,
+        track: &Track,
+        i: usize,
+        time_s: f64,
+        speed_mps: f64,
+        accel: f64,
+        p: [f64; 5],
+    ) {
+        push_row(self, track, i, time_s, speed_mps, accel, p);
+    }
 }
 
 /// The speeds a track is driven with, as the power loop reads them.
@@ -449,13 +514,13 @@ impl Driven for Squared<'_> {
 
 /// The power loop: per segment P_K, P_V, P_D (map and grade), summed into
 /// the summary, and into the trace if one is given.
-fn evaluate_driven(
+fn evaluate_driven<R: Rows>(
     track: &Track,
     driven: &impl Driven,
     vehicle: &Vehicle,
     loss_map: &LossMap,
     headwind_mps: f64,
-    mut trace: Option<&mut Trace>,
+    mut trace: Option<&mut R>,
 ) -> Result<Summary> {
     vehicle.validate()?;
     if !headwind_mps.is_finite() {
@@ -552,7 +617,7 @@ fn evaluate_driven(
         e[6] += p_grade * dt;
         if let Some(tr) = trace.as_deref_mut() {
             let row = [p_kin, p_aero, p_loss, p_grade, p_total];
-            push_row(tr, track, i, driven.time_s(i, time_s), v0, accel, row);
+            tr.row(track, i, driven.time_s(i, time_s), v0, accel, row);
         }
         time_s += dt;
         v0 = v1;
@@ -560,7 +625,7 @@ fn evaluate_driven(
     max_lat = fmax(max_lat, v0 * v0 * limit[n]);
     let time_s = driven.time_s(n, time_s);
     if let Some(tr) = trace {
-        push_row(tr, track, n, time_s, v0, 0.0, [0.0; 5]);
+        tr.row(track, n, time_s, v0, 0.0, [0.0; 5]);
     }
     let mean_power_w = e[0] / time_s;
     let summary = Summary {

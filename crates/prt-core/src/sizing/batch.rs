@@ -12,6 +12,7 @@ use std::collections::HashSet;
 use serde::Serialize;
 
 use super::drive::{Envelope, EnvelopeRow};
+use super::duty::duty_cycle;
 use super::fleet::{FleetFigures, LoadSeries, PodLoad, Schedule, pod_load};
 use super::spec::SizingSpec;
 use super::supercap::{TraceColumns, trace_columns};
@@ -297,18 +298,24 @@ impl Sizer {
     fn size_one(&self, index: usize, route: &crate::Route, settings: &Settings) -> Worked {
         let spec = &self.spec;
         let worked = crate::batch::guarded(|| {
-            let eval = evaluate_within(
-                route,
-                settings,
-                &Driving::MinimumTime,
-                true,
-                Some(&self.budget),
-            )?;
-            let Some(trace) = eval.trace else {
-                return Err(ErrorKind::Panicked {
-                    message: "an evaluation asked for its trace gave none".into(),
-                }
-                .into());
+            // a full trace only to be shown; else the four columns sizing reads
+            let trace = if self.with_traces {
+                let eval = evaluate_within(
+                    route,
+                    settings,
+                    &Driving::MinimumTime,
+                    true,
+                    Some(&self.budget),
+                )?;
+                let Some(trace) = eval.trace else {
+                    return Err(ErrorKind::Panicked {
+                        message: "an evaluation asked for its trace gave none".into(),
+                    }
+                    .into());
+                };
+                trace
+            } else {
+                duty_cycle(route, settings, Some(&self.budget))?
             };
             let segments = Segments::of(&trace, &route.id)?;
             let sizing = size_segments(&segments, spec)?;
@@ -397,10 +404,19 @@ mod tests {
                 .unwrap()
                 .trace
                 .unwrap();
-            assert_eq!(
+            let (got, want) = (
                 s.result.as_ref().unwrap(),
-                &size_route(&tr, &r.id, &SizingSpec::default()).unwrap()
+                &size_route(&tr, &r.id, &SizingSpec::default()).unwrap(),
             );
+            // the batch's fast path and the full trace agree to rounding
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+            assert!(close(got.drive.rms_force_n, want.drive.rms_force_n));
+            assert!(close(got.drive.peak_power_w, want.drive.peak_power_w));
+            assert!(close(
+                got.supercap.sc_energy_j.unwrap(),
+                want.supercap.sc_energy_j.unwrap()
+            ));
+            assert_eq!(got.drive.uncovered_segments, want.drive.uncovered_segments);
         }
         let report = sizer.finish().unwrap();
         assert_eq!((report.batch.routes, report.batch.failed), (3, 1));

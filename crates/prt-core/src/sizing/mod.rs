@@ -17,10 +17,12 @@
 //! | `drive` | the drive characteristic of a route ([`DriveFigures`]) and the batch's [`Envelope`] |
 //! | `supercap` | the sequent-peak deficit, the capacitance, the inverse supply ([`SupercapFigures`]) |
 //! | `fleet` | dispatch, each pod's draw and the substation load ([`LoadSeries`], [`FleetFigures`]) |
+//! | `duty` | a route's duty cycle through the evaluation's fast path: the four columns of a trace sizing reads |
 //! | `batch` | a batch sized on the worker pool, the worst route of each figure ([`Sizer`]) |
 
 mod batch;
 mod drive;
+mod duty;
 mod fleet;
 mod spec;
 mod supercap;
