@@ -34,6 +34,8 @@ from ._prt import (
     evaluate_file,
     evaluate_many,
     power_breakdown,
+    size,
+    size_file,
     synth_routes,
 )
 
@@ -52,5 +54,7 @@ __all__ = [
     "evaluate_file",
     "evaluate_many",
     "power_breakdown",
+    "size",
+    "size_file",
     "synth_routes",
 ]

@@ -18,6 +18,8 @@ __all__ = [
     "evaluate_many",
     "evaluate_file",
     "synth_routes",
+    "size",
+    "size_file",
     "PrtEnergyError",
     "InputError",
     "NetworkError",
@@ -34,6 +36,10 @@ _ArrayLike = Union[float, Sequence[float], npt.NDArray[Any]]
 _Summary = dict[str, Any]
 # trace: s_m, t_s, speed_mps, accel_mps2, curvature_per_m, grade, power_*_w
 _Trace = dict[str, npt.NDArray[np.float64]]
+# size: {"routes": [per route: route_id, peak_motoring_force_n, ..., sc_energy_j, ..., error],
+#        "batch": {figure: {"route_id", "value"}}, "fleet": {peak_load_w, rolling_mean_*_w, ...},
+#        "envelope": {column: array}, "load": {"t_s": array, "load_w": array}}
+_Sizing = dict[str, Any]
 
 class PrtEnergyError(ValueError):
     # the core's error kind, e.g. "NoPath", "CurvatureOutsideLossMap"
@@ -191,3 +197,23 @@ def synth_routes(
     min_length_m: float = 50.0,
     max_length_m: float = 2000.0,
 ) -> list[Route]: ...
+def size(
+    routes: Sequence[Route],
+    sizing: Optional[dict[str, Any]] = None,
+    *,
+    vehicle: Optional[Vehicle] = None,
+    loss_map: Optional[LossMap] = None,
+    limits: Optional[Limits] = None,
+    headwind_mps: float = 0.0,
+    step_m: float = 0.1,
+    threads: Optional[int] = None,
+) -> _Sizing: ...
+def size_file(
+    path: Union[str, PathLike[str]],
+    *,
+    config: Optional[Union[str, PathLike[str]]] = None,
+    sizing: Optional[dict[str, Any]] = None,
+    step_m: Optional[float] = None,
+    headwind_mps: Optional[float] = None,
+    threads: Optional[int] = None,
+) -> _Sizing: ...

@@ -3,7 +3,9 @@
 
 use std::fmt::Write as _;
 
-use prt_core::sizing::{BatchSizing, FleetFigures, RouteSizing, SizedRoute, Worst};
+use prt_core::sizing::{
+    BatchSizing, FleetFigures, ROUTE_SIZING_FIELDS, RouteSizing, SizedRoute, Worst,
+};
 use serde::Serialize;
 use serde_json::{Map, Value};
 
@@ -62,33 +64,6 @@ pub const SIZE_CSV_COLUMNS: [&str; 23] = [
     "resistor_energy_kj",
     "no_sc_supply_power_kw",
     "error",
-];
-
-/// The keys of a route's JSON record besides `route_id` and `error`, as
-/// [`RouteSizing`] serializes them (a test holds the two together): a
-/// failed route has each of them null.
-pub const SIZE_JSON_FIELDS: [&str; 21] = [
-    "time_s",
-    "peak_motoring_force_n",
-    "peak_braking_force_n",
-    "peak_power_w",
-    "rms_force_n",
-    "max_moving_rms_force_n",
-    "rated_force_n",
-    "rated_power_w",
-    "base_speed_mps",
-    "uncovered_segments",
-    "first_uncovered_t_s",
-    "sc_energy_j",
-    "sc_capacitance_f",
-    "sc_peak_power_w",
-    "sc_current_at_min_voltage_a",
-    "esr_ok",
-    "sc_final_deficit_j",
-    "recharge_time_s",
-    "min_supply_power_w",
-    "resistor_energy_j",
-    "no_sc_supply_power_w",
 ];
 
 impl SizeRecord {
@@ -160,8 +135,8 @@ pub fn json_record(s: &SizedRoute) -> Value {
             map.insert("error".into(), Value::Null);
         }
         Err(e) => {
-            for k in SIZE_JSON_FIELDS {
-                map.insert(k.into(), Value::Null);
+            for k in ROUTE_SIZING_FIELDS.iter().skip(1) {
+                map.insert((*k).into(), Value::Null);
             }
             map.insert("error".into(), Value::String(e.to_string()));
         }
@@ -359,10 +334,7 @@ mod tests {
             panic!()
         };
         let keys: Vec<&str> = map.keys().map(String::as_str).collect();
-        let mut want: Vec<&str> = ["route_id", "error"]
-            .into_iter()
-            .chain(SIZE_JSON_FIELDS)
-            .collect();
+        let mut want: Vec<&str> = ["error"].into_iter().chain(ROUTE_SIZING_FIELDS).collect();
         let mut got = keys.clone();
         want.sort_unstable();
         got.sort_unstable();

@@ -1,9 +1,9 @@
 //! Python bindings of prt-core: thin wrappers and conversions only. The
 //! modules mirror the core's: `vehicle`, `loss_map`, `geometry` (Route),
 //! `power` (evaluate, power_breakdown), `batch` (evaluate_many,
-//! evaluate_file, synth_routes); `convert` and `error` hold the one place
-//! each for conversions and exceptions; `interrupt` runs the long calls so
-//! that a signal stops them.
+//! evaluate_file, synth_routes), `sizing` (size, size_file); `convert` and
+//! `error` hold the one place each for conversions and exceptions;
+//! `interrupt` runs the long calls so that a signal stops them.
 
 // no input may panic the interpreter: every fallible step is an error, and
 // any that cannot fail says why beside an `#[allow]`
@@ -19,6 +19,7 @@ mod geometry;
 mod interrupt;
 mod loss_map;
 mod power;
+mod sizing;
 mod vehicle;
 
 #[pymodule]
@@ -34,6 +35,8 @@ fn _prt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::evaluate_many, m)?)?;
     m.add_function(wrap_pyfunction!(batch::evaluate_file, m)?)?;
     m.add_function(wrap_pyfunction!(batch::synth_routes, m)?)?;
+    m.add_function(wrap_pyfunction!(sizing::size, m)?)?;
+    m.add_function(wrap_pyfunction!(sizing::size_file, m)?)?;
     m.add("PrtEnergyError", py.get_type::<error::PrtEnergyError>())?;
     error::declare_attributes(py)?;
     m.add("InputError", py.get_type::<error::InputError>())?;

@@ -52,6 +52,33 @@ pub struct RouteSizing {
     pub supercap: SupercapFigures,
 }
 
+/// The keys of a [`RouteSizing`] as it serializes, in its order: what a
+/// record of a failed route sets to null beside `route_id` and its error.
+pub const ROUTE_SIZING_FIELDS: [&str; 22] = [
+    "route_id",
+    "time_s",
+    "peak_motoring_force_n",
+    "peak_braking_force_n",
+    "peak_power_w",
+    "rms_force_n",
+    "max_moving_rms_force_n",
+    "rated_force_n",
+    "rated_power_w",
+    "base_speed_mps",
+    "uncovered_segments",
+    "first_uncovered_t_s",
+    "sc_energy_j",
+    "sc_capacitance_f",
+    "sc_peak_power_w",
+    "sc_current_at_min_voltage_a",
+    "esr_ok",
+    "sc_final_deficit_j",
+    "recharge_time_s",
+    "min_supply_power_w",
+    "resistor_energy_j",
+    "no_sc_supply_power_w",
+];
+
 /// Sizes one driven route (its [`Trace`]) under `spec`, which must be
 /// [valid](SizingSpec::validate). A supercapacitor of given capacitance
 /// that the supply cannot keep from running empty, or a deficit a supply
@@ -236,5 +263,29 @@ pub(crate) mod testing {
             segs.push((dt_s, v0, v1.max(0.0), -900.0));
         }
         trace(&segs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::testing::trapezoid;
+    use super::*;
+
+    /// The field list is the record's keys, in order.
+    #[test]
+    fn the_field_list_is_the_records() {
+        let r = size_route(&trapezoid(0.5), "t", &SizingSpec::default()).unwrap();
+        let text = serde_json::to_string(&r).unwrap();
+        let mut at = 0;
+        for key in ROUTE_SIZING_FIELDS {
+            let found = text[at..]
+                .find(&format!("\"{key}\":"))
+                .unwrap_or_else(|| panic!("{key}"));
+            at += found;
+        }
+        let Ok(serde_json::Value::Object(map)) = serde_json::to_value(&r) else {
+            panic!()
+        };
+        assert_eq!(map.len(), ROUTE_SIZING_FIELDS.len());
     }
 }
