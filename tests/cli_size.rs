@@ -227,3 +227,38 @@ fn the_examples_size_with_the_defaults() {
     assert!(out.contains("paper-test-section"), "{out}");
     assert!(out.contains("fleet: 1 pods"), "{out}");
 }
+
+#[test]
+fn traces_add_the_deficit_and_the_draw() {
+    let dir = tempfile::tempdir().unwrap();
+    let inp = write(dir.path(), "in.json", &input("{}"));
+    let (traces, json) = (dir.path().join("traces"), dir.path().join("s.json"));
+    let (code, _, err) = run(bin()
+        .arg("size")
+        .arg(&inp)
+        .arg("--traces")
+        .arg(&traces)
+        .arg("--json")
+        .arg(&json)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let index = std::fs::read_to_string(traces.join("index.csv")).unwrap();
+    assert_eq!(index, "route_id,file\nshort,short.csv\nlong,long.csv\n");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let text = std::fs::read_to_string(traces.join("long.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[header.len() - 2..],
+        ["sc_deficit_j", "supply_power_w"]
+    );
+    assert_eq!(header[10], "power_traction_kw");
+    let deficits: Vec<f64> = lines
+        .map(|l| l.split(',').nth(11).unwrap().parse().unwrap())
+        .collect();
+    let max = deficits.iter().copied().fold(0.0, f64::max);
+    let want = v["routes"][1]["sc_energy_j"].as_f64().unwrap();
+    assert!((max - want).abs() <= 1e-9 * want, "{max} vs {want}");
+    assert_eq!(deficits[0], 0.0);
+}

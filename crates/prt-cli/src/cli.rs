@@ -96,6 +96,10 @@ pub struct SizeArgs {
     /// Write the substation load as 0.1 s means, CSV `t_s,load_w`, here.
     #[arg(long, value_name = "FILE")]
     pub load: Option<PathBuf>,
+    /// Write one per-sample trace CSV per route into this directory, with the
+    /// supercapacitor's deficit (sc_deficit_j) and the supply's draw (supply_power_w).
+    #[arg(long, value_name = "DIR")]
+    pub traces: Option<PathBuf>,
     /// Worker threads (default, or 0: all cores; at most 64 times the cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,

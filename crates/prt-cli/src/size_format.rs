@@ -119,11 +119,16 @@ impl SizeRecord {
 }
 
 /// A route's `--json` record: `route_id`, the figures in SI under the
-/// core's names, and `error` (null when it was sized).
-pub fn json_record(s: &SizedRoute) -> Value {
+/// core's names, and `error` (null when it was sized); `refused` is an
+/// error of the CLI's own (its trace file refused) that fails it.
+pub fn json_record(s: &SizedRoute, refused: Option<&str>) -> Value {
     let mut map = Map::new();
     map.insert("route_id".into(), Value::String(s.route_id.clone()));
-    match &s.result {
+    let result = match refused {
+        Some(why) => Err(why.to_owned()),
+        None => s.result.as_ref().map_err(|e| e.to_string()),
+    };
+    match result {
         Ok(r) => {
             if let Ok(Value::Object(fields)) = serde_json::to_value(r) {
                 for (k, v) in fields {
@@ -138,7 +143,7 @@ pub fn json_record(s: &SizedRoute) -> Value {
             for k in ROUTE_SIZING_FIELDS.iter().skip(1) {
                 map.insert((*k).into(), Value::Null);
             }
-            map.insert("error".into(), Value::String(e.to_string()));
+            map.insert("error".into(), Value::String(e));
         }
     }
     Value::Object(map)
@@ -330,7 +335,7 @@ mod tests {
         w.serialize(SizeRecord::from_sized(&sized())).unwrap();
         let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
         assert_eq!(text.lines().next().unwrap(), SIZE_CSV_COLUMNS.join(","));
-        let Value::Object(map) = json_record(&sized()) else {
+        let Value::Object(map) = json_record(&sized(), None) else {
             panic!()
         };
         let keys: Vec<&str> = map.keys().map(String::as_str).collect();
@@ -354,7 +359,7 @@ mod tests {
             result: Err(prt_core::ErrorKind::NoElements { route: "b".into() }.into()),
             trace: None,
         };
-        let v = json_record(&failed);
+        let v = json_record(&failed, None);
         assert_eq!(v["peak_power_w"], Value::Null);
         assert_eq!(v["error"], "route \"b\": no elements given");
         let table = render_size_table(

@@ -14,17 +14,19 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use prt_core::Cancel;
+use prt_core::Trace;
 use prt_core::batch::{self, SettingsOverrides};
+use prt_core::memory::held_parts;
 use prt_core::network::RouteSource;
-use prt_core::sizing::{Sizer, SizingReport};
+use prt_core::sizing::{SizedRoute, Sizer, SizingReport, TraceColumns};
 
 use crate::cli::SizeArgs;
 use crate::format;
-use crate::output::{Out, write_atomically};
+use crate::output::{AtomicFile, Out, write_atomically};
 use crate::size_format::{
     SIZE_CSV_COLUMNS, SIZE_TABLE_ROW_LIMIT, SizeRecord, json_record, render_size_table,
 };
-use crate::stop;
+use crate::stop::{self, Written};
 use crate::{EXIT_INTERRUPTED, EXIT_ROUTE_FAILED, EXIT_UNUSABLE, say};
 
 /// Routes per chunk, as eval's: enough to keep every thread busy, few
@@ -77,6 +79,7 @@ pub fn run(args: SizeArgs) -> Result<u8> {
 /// The outputs asked for, by flag.
 fn outputs(args: &SizeArgs) -> Vec<(&'static str, PathBuf)> {
     [
+        ("--traces", &args.traces),
         ("--csv", &args.csv),
         ("--json", &args.json),
         ("--envelope", &args.envelope),
@@ -197,8 +200,15 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
     };
     let spec = source.sizing.clone().unwrap_or_default();
     let mut sizer = match Sizer::new(spec, args.envelope.is_some()) {
-        Ok(sizer) => sizer,
+        Ok(sizer) => sizer.with_traces(args.traces.is_some()),
         Err(e) => return unusable(&e),
+    };
+    let mut traces = match &args.traces {
+        Some(dir) => match TraceFolder::open(dir, &outs, &inputs)? {
+            Ok(folder) => Some(folder),
+            Err(refused) => return unusable(&refused),
+        },
+        None => None,
     };
     let mut csv = match &args.csv {
         Some(p) => {
@@ -231,12 +241,37 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         if chunk.is_empty() {
             break;
         }
-        let sized = pool.install(|| sizer.size(&chunk, &settings, &tick));
-        if stop::interrupted() {
-            return Ok(None);
+        // with traces, parts whose traces together stay within the held bound
+        let parts = held_parts(&chunk, settings.step_m, traces.is_some());
+        let mut sized = Vec::with_capacity(chunk.len());
+        // (route index, why) of traces refused: those routes fail with it
+        let mut refused: Vec<(usize, String)> = Vec::new();
+        for part in parts {
+            let mut part = pool.install(|| sizer.size(&chunk[part], &settings, &tick));
+            if stop::interrupted() {
+                return Ok(None);
+            }
+            if let Some(folder) = &mut traces {
+                for s in &mut part {
+                    stop::check_io()?;
+                    if let Some(why) = folder.write(s)? {
+                        refused.push((s.index, why));
+                    }
+                    // written, or refused: not held past its part
+                    s.trace = None;
+                }
+            }
+            sized.extend(part);
         }
         for s in &sized {
-            let record = SizeRecord::from_sized(s);
+            let refusal = refused
+                .iter()
+                .find(|(index, _)| *index == s.index)
+                .map(|(_, why)| why.as_str());
+            let record = match refusal {
+                Some(why) => SizeRecord::from_error(&s.route_id, why),
+                None => SizeRecord::from_sized(s),
+            };
             if !record.ok() {
                 all_ok = false;
                 say!(
@@ -251,7 +286,7 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
             if let Some((p, out)) = &mut json {
                 let sep = if *done == 0 { "\n" } else { ",\n" };
                 out.write_all(sep.as_bytes())
-                    .and_then(|()| Ok(serde_json::to_writer(&mut *out, &json_record(s))?))
+                    .and_then(|()| Ok(serde_json::to_writer(&mut *out, &json_record(s, refusal))?))
                     .with_context(|| format!("cannot write {}", p.display()))?;
             }
             if rows.len() <= SIZE_TABLE_ROW_LIMIT {
@@ -274,6 +309,9 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
     if let Some((p, mut out)) = json {
         write_tail(&mut out, &report).with_context(|| format!("cannot write {}", p.display()))?;
         out.finish()?;
+    }
+    if let Some(folder) = traces {
+        folder.finish()?;
     }
     if let (Some(p), Some(rows)) = (&args.envelope, &report.envelope) {
         write_atomically(p, |out| {
@@ -313,3 +351,133 @@ fn write_tail(out: &mut dyn Write, report: &SizingReport) -> Result<()> {
     out.write_all(b"\n}\n")?;
     Ok(())
 }
+
+/// The `--traces` folder: a CSV per route (eval's columns, and the
+/// supercapacitor's deficit and the supply's draw), and `index.csv` saying
+/// which file is whose. A name taken (by an earlier route, the index, or an
+/// input or output in the folder) gets `~2`, `~3`, ... before `.csv`, as
+/// eval's do; a trace file is never written through a symbolic link.
+struct TraceFolder {
+    dir: PathBuf,
+    /// Names in the folder no trace may take, and those this run's took.
+    taken: std::collections::HashSet<String>,
+    index: csv::Writer<AtomicFile>,
+}
+
+impl TraceFolder {
+    fn open(
+        dir: &Path,
+        outputs: &[(&'static str, PathBuf)],
+        inputs: &[(&str, PathBuf)],
+    ) -> Result<std::result::Result<TraceFolder, String>> {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the trace directory {}", dir.display()))?;
+        let real_dir = std::fs::canonicalize(dir)
+            .with_context(|| format!("cannot create the trace directory {}", dir.display()))?;
+        let mut taken = std::collections::HashSet::new();
+        let files = outputs
+            .iter()
+            .filter(|(flag, p)| *flag != "--traces" && p != Path::new("-"))
+            .map(|(_, p)| p)
+            .chain(inputs.iter().map(|(_, p)| p));
+        for path in files {
+            let place = identity(path);
+            if place.parent() == Some(real_dir.as_path())
+                && let Some(name) = place.file_name()
+            {
+                taken.insert(name.to_string_lossy().into_owned());
+            }
+        }
+        if taken.contains(TRACE_INDEX) {
+            return Ok(Err(format!(
+                "--traces {}: the trace index {} would replace an input or output; give it another folder",
+                dir.display(),
+                dir.join(TRACE_INDEX).display()
+            )));
+        }
+        taken.insert(TRACE_INDEX.to_owned());
+        let index_path = dir.join(TRACE_INDEX);
+        let index = match AtomicFile::create_in_folder(&index_path)? {
+            Ok(file) => file,
+            Err(what) => {
+                return Ok(Err(format!(
+                    "cannot write the trace index {}: it is {what}",
+                    index_path.display()
+                )));
+            }
+        };
+        let mut index = csv::Writer::from_writer(index);
+        index
+            .write_record(["route_id", "file"])
+            .with_context(|| format!("cannot write {}", index_path.display()))?;
+        Ok(Ok(TraceFolder {
+            dir: dir.to_owned(),
+            taken,
+            index,
+        }))
+    }
+
+    /// Writes a sized route's trace; `Ok(Some(why))` when its file is
+    /// refused (a symbolic link in its place), which is then its error.
+    fn write(&mut self, s: &SizedRoute) -> Result<Option<String>> {
+        let (Ok(_), Some(traced)) = (&s.result, &s.trace) else {
+            return Ok(None);
+        };
+        let (trace, columns): &(Trace, TraceColumns) = traced;
+        let stem = format::trace_file_stem(&s.route_id);
+        let mut name = format!("{stem}.csv");
+        let mut k = 1u64;
+        while !self.taken.insert(name.clone()) {
+            k += 1;
+            name = format!("{stem}~{k}.csv");
+        }
+        let path = self.dir.join(&name);
+        let mut file = match AtomicFile::create_in_folder(&path)? {
+            Ok(file) => file,
+            Err(what) => {
+                return Ok(Some(format!(
+                    "trace: {} is {what}; the trace is not written",
+                    path.display()
+                )));
+            }
+        };
+        let filled = (|| -> Result<()> {
+            let mut csv = csv::Writer::from_writer(&mut file);
+            let header = format::TRACE_COLUMNS
+                .iter()
+                .copied()
+                .chain(["sc_deficit_j", "supply_power_w"]);
+            csv.write_record(header)?;
+            for (i, row) in format::trace_rows(trace).enumerate() {
+                if i % ROWS_PER_CHECK == 0 {
+                    stop::check_io()?;
+                }
+                let extra = [columns.sc_deficit_j[i], columns.supply_power_w[i]];
+                csv.write_record(row.iter().chain(&extra).map(|x| x.to_string()))?;
+            }
+            csv.flush()?;
+            Ok(())
+        })();
+        filled.with_context(|| format!("cannot write {}", path.display()))?;
+        file.commit(Written::Trace)?;
+        self.index
+            .write_record([s.route_id.as_str(), name.as_str()])
+            .with_context(|| format!("cannot write {}", self.dir.join(TRACE_INDEX).display()))?;
+        Ok(None)
+    }
+
+    fn finish(self) -> Result<()> {
+        let shown = self.dir.join(TRACE_INDEX);
+        let file = self
+            .index
+            .into_inner()
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {}", shown.display(), e.error()))?;
+        file.commit(Written::Output)
+    }
+}
+
+/// The index of the trace files, beside them, as eval's.
+const TRACE_INDEX: &str = "index.csv";
+
+/// Trace rows written between two looks at the interrupt flag.
+const ROWS_PER_CHECK: usize = 4096;
