@@ -54,7 +54,8 @@ pub struct DriveFigures {
 pub fn drive_figures(segments: &Segments<'_>, drive: &DriveSpec) -> DriveFigures {
     let n = segments.len();
     let (mut f_max, mut f_min, mut p_max) = (f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    // the running integral of F² dt at each sample, for the moving window
+    // F² per segment and its running integral at each sample, for the moving window
+    let mut f2 = Vec::with_capacity(n);
     let mut integral = Vec::with_capacity(n + 1);
     integral.push(0.0);
     let mut sum = 0.0;
@@ -63,6 +64,7 @@ pub fn drive_figures(segments: &Segments<'_>, drive: &DriveSpec) -> DriveFigures
         f_max = f_max.max(f);
         f_min = f_min.min(f);
         p_max = p_max.max(seg.power_traction_w);
+        f2.push(f * f);
         sum += f * f * seg.dt_s;
         integral.push(sum);
     }
@@ -75,17 +77,26 @@ pub fn drive_figures(segments: &Segments<'_>, drive: &DriveSpec) -> DriveFigures
     } else {
         0.0
     };
-    let moving =
-        max_window_mean(segments, &integral, drive.thermal_time_constant_s).map_or(rms, f64::sqrt);
+    let moving = max_window_mean(
+        segments.times_s(),
+        &f2,
+        &integral,
+        drive.thermal_time_constant_s,
+    )
+    .map_or(rms, f64::sqrt);
     let rated_force_n = drive.margin * f_max;
     let rated_power_w = drive.margin * p_max;
     let (mut uncovered, mut first) = (0usize, None);
-    for seg in segments.iter() {
-        if seg.power_traction_w > 0.0 {
-            let limit = rated_force_n.min(rated_power_w / seg.speed_mps);
-            if seg.force_n() > limit * (1.0 + COVER_SLACK) {
-                uncovered += 1;
-                first.get_or_insert(seg.t0_s);
+    // with a margin of at least 1 the rating is at least every segment's
+    // force and power (rounding is monotone), so only a smaller one is looked at
+    if drive.margin < 1.0 {
+        for seg in segments.iter() {
+            if seg.power_traction_w > 0.0 {
+                let limit = rated_force_n.min(rated_power_w / seg.speed_mps);
+                if seg.force_n() > limit * (1.0 + COVER_SLACK) {
+                    uncovered += 1;
+                    first.get_or_insert(seg.t0_s);
+                }
             }
         }
     }
@@ -104,36 +115,28 @@ pub fn drive_figures(segments: &Segments<'_>, drive: &DriveSpec) -> DriveFigures
 }
 
 /// The largest mean of F² over a window of `window_s` inside the trip;
-/// None when the trip is not longer than the window.
-fn max_window_mean(segments: &Segments<'_>, integral: &[f64], window_s: f64) -> Option<f64> {
-    let n = segments.len();
-    let total_s = segments.time_s();
-    if !(total_s > window_s) || n == 0 {
+/// None when the trip is not longer than the window. `t` holds the sample
+/// times, `f2` each segment's F², `integral` ∫ F² dt at each sample.
+fn max_window_mean(t: &[f64], f2: &[f64], integral: &[f64], window_s: f64) -> Option<f64> {
+    let n = f2.len();
+    if n == 0 || t.len() != n + 1 || integral.len() != n + 1 {
         return None;
     }
-    // the times of the samples from the departure
-    let t = |i: usize| {
-        if i == n {
-            total_s
-        } else {
-            segments.get(i).t0_s
-        }
-    };
+    let (t0, t_end) = (t[0], t[n]);
+    if !(t_end - t0 > window_s) {
+        return None;
+    }
     // the running integral at time x, with k the segment holding x
-    let at = |k: usize, x: f64| {
-        let seg = segments.get(k);
-        let f = seg.force_n();
-        integral[k] + f * f * (x - seg.t0_s)
-    };
+    let at = |k: usize, x: f64| integral[k] + f2[k] * (x - t[k]);
     let mut best = f64::NEG_INFINITY;
     // windows that start at a sample
     let mut k = 0;
     for (i, &before) in integral[..n].iter().enumerate() {
-        let end = t(i) + window_s;
-        if end > total_s {
+        let end = t[i] + window_s;
+        if end > t_end {
             break;
         }
-        while k + 1 < n && t(k + 1) <= end {
+        while k + 1 < n && t[k + 1] <= end {
             k += 1;
         }
         best = best.max(at(k, end) - before);
@@ -141,11 +144,11 @@ fn max_window_mean(segments: &Segments<'_>, integral: &[f64], window_s: f64) -> 
     // windows that end at a sample
     let mut k = 0;
     for (j, &until) in integral.iter().enumerate().skip(1) {
-        let start = t(j) - window_s;
-        if start < 0.0 {
+        let start = t[j] - window_s;
+        if start < t0 {
             continue;
         }
-        while k + 1 < n && t(k + 1) <= start {
+        while k + 1 < n && t[k + 1] <= start {
             k += 1;
         }
         best = best.max(until - at(k, start));

@@ -113,8 +113,10 @@ pub struct PodLoad {
     pub end_s: f64,
 }
 
+#[cfg(test)]
 impl PodLoad {
-    /// Adds `power_w` from `x0_s` to `x1_s` (from the series' start).
+    /// Adds `power_w` from `x0_s` to `x1_s` (from the series' start), found
+    /// by its bins: the tests' reference for [`pod_load`]'s one pass.
     fn add(&mut self, x0_s: f64, x1_s: f64, power_w: f64) {
         if !(x1_s > x0_s) || power_w == 0.0 {
             return;
@@ -147,16 +149,64 @@ impl PodLoad {
 /// route of `segments`: s(t) / supply.efficiency over the trip, then the
 /// stop's recharge.
 pub fn pod_load(segments: &Segments<'_>, spec: &SizingSpec, departure_s: f64) -> PodLoad {
-    let mut pod = PodLoad {
-        first_bin: (departure_s.max(0.0) / LOAD_BIN_S).floor() as usize,
-        energy_j: Vec::new(),
-        end_s: departure_s + segments.time_s(),
+    let departure_s = departure_s.max(0.0);
+    let first_bin = (departure_s / LOAD_BIN_S).floor() as usize;
+    let mut bins = Binner {
+        energy_j: Vec::with_capacity((segments.time_s() / LOAD_BIN_S) as usize + 2),
+        bin: first_bin,
+        edge_s: (first_bin + 1) as f64 * LOAD_BIN_S,
+        sum_j: 0.0,
     };
+    let mut end_s = departure_s + segments.time_s();
+    // the stretches come in order and mostly inside one bin: each is split
+    // at the bins' edges as it passes them, no lookup per stretch
     for_each_draw(segments, spec, |_, a, b, p| {
-        pod.add(departure_s + a, departure_s + b, p);
-        pod.end_s = pod.end_s.max(departure_s + b);
+        let (mut x0, x1) = (departure_s + a, departure_s + b);
+        while x1 > bins.edge_s + EDGE_SLACK * LOAD_BIN_S {
+            if x0 < bins.edge_s {
+                bins.sum_j += p * (bins.edge_s - x0);
+                x0 = bins.edge_s;
+            }
+            bins.close();
+        }
+        if x1 > x0 {
+            bins.sum_j += p * (x1 - x0);
+        }
+        end_s = end_s.max(x1);
     });
-    pod
+    bins.energy_j.push(bins.sum_j);
+    // no bin past the last one holding any of the pod's time
+    while bins.energy_j.len() > 1
+        && bins.energy_j.last() == Some(&0.0)
+        && (first_bin + bins.energy_j.len() - 1) as f64 * LOAD_BIN_S
+            >= end_s - EDGE_SLACK * LOAD_BIN_S
+    {
+        bins.energy_j.pop();
+    }
+    PodLoad {
+        first_bin,
+        energy_j: bins.energy_j,
+        end_s,
+    }
+}
+
+/// A pod's bins, filled in time order.
+struct Binner {
+    energy_j: Vec<f64>,
+    /// The bin being filled, its end, and its energy so far.
+    bin: usize,
+    edge_s: f64,
+    sum_j: f64,
+}
+
+impl Binner {
+    #[inline(always)]
+    fn close(&mut self) {
+        self.energy_j.push(self.sum_j);
+        self.sum_j = 0.0;
+        self.bin += 1;
+        self.edge_s = (self.bin + 1) as f64 * LOAD_BIN_S;
+    }
 }
 
 /// The substation's load: the pods' draws summed, per bin.
@@ -401,6 +451,54 @@ mod tests {
         let f = series.figures();
         // the ramp's last segment, 1100 × 9.95 / 0.9, is 0.1 s: one bin
         assert_relative_eq!(f.peak_load_w, 1100.0 * 9.95 / 0.9, max_relative = 1e-9);
+    }
+
+    /// The one-pass binning is the stretches added one by one, each by its
+    /// bins, for departures on and off the bins' grid, with and without a
+    /// supercapacitor.
+    #[test]
+    fn pod_load_is_its_stretches_binned() {
+        let tr = trapezoid(0.03);
+        let segs = Segments::of(&tr, "t").unwrap();
+        for spec in [
+            SizingSpec::default(),
+            SizingSpec {
+                supercapacitor: None,
+                ..SizingSpec::default()
+            },
+        ] {
+            for dep in [0.0, 0.1, 3.37, 12.05] {
+                let fast = pod_load(&segs, &spec, dep);
+                let mut slow = PodLoad {
+                    first_bin: (dep / LOAD_BIN_S).floor() as usize,
+                    energy_j: Vec::new(),
+                    end_s: 0.0,
+                };
+                for_each_draw(&segs, &spec, |_, a, b, p| slow.add(dep + a, dep + b, p));
+                assert_eq!(fast.first_bin, slow.first_bin);
+                // the reference adds no bins for a draw of 0 (braking without an SC)
+                let n = fast.energy_j.len().max(slow.energy_j.len());
+                let bin = |e: &[f64], k: usize| e.get(k).copied().unwrap_or(0.0);
+                for k in 0..n {
+                    let (f, s) = (bin(&fast.energy_j, k), bin(&slow.energy_j, k));
+                    assert!(
+                        (f - s).abs() <= 1e-9 * s.abs().max(1.0),
+                        "{dep} #{k}: {f} vs {s}"
+                    );
+                }
+                // and none past the pod's end
+                assert!(
+                    (fast.first_bin + fast.energy_j.len()) as f64 * LOAD_BIN_S
+                        < fast.end_s + LOAD_BIN_S + 1e-9
+                );
+                let total = |e: &[f64]| e.iter().sum::<f64>();
+                assert_relative_eq!(
+                    total(&fast.energy_j),
+                    total(&slow.energy_j),
+                    max_relative = 1e-12
+                );
+            }
+        }
     }
 
     #[test]

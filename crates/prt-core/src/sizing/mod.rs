@@ -178,6 +178,11 @@ impl<'a> Segments<'a> {
         self.len() == 0
     }
 
+    /// The sample times as the trace has them (from its first), s.
+    pub fn times_s(&self) -> &'a [f64] {
+        &self.trace.t_s
+    }
+
     /// The trip's time T, s.
     pub fn time_s(&self) -> f64 {
         let t = &self.trace.t_s;
