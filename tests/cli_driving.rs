@@ -382,3 +382,28 @@ fn the_mcap_of_a_drive_loop_carries_the_reference_and_the_force() {
         assert!(m["force_n"].as_f64().unwrap().abs() < 5000.0);
     }
 }
+
+/// `size` sizes the driving a route gets: the comfort profile's gentler
+/// duty cycle needs a smaller peak force than the minimum-time profile's,
+/// and the drive loop's is within a per cent of the one it follows.
+#[test]
+fn size_follows_the_driving() {
+    let dir = tempfile::tempdir().unwrap();
+    let peak = |mode: &str| -> Value {
+        let out = dir.path().join(format!("{mode}.json"));
+        let (code, _, err) = run(bin()
+            .arg("size")
+            .arg(cli_support::example("paper-test-section.json"))
+            .args(["--driving", mode, "-q", "--json"])
+            .arg(&out));
+        assert_eq!(code, 0, "{mode}: {err}");
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        v["routes"][0].clone()
+    };
+    let (fastest, looped, gentle) = (peak("minimum_time"), peak("drive_loop"), peak("comfort"));
+    let f = |r: &Value, k: &str| r[k].as_f64().unwrap();
+    let force = "peak_motoring_force_n";
+    assert!(f(&gentle, force) < f(&fastest, force), "{gentle} vs {fastest}");
+    assert!((f(&looped, force) / f(&fastest, force) - 1.0).abs() < 0.01);
+    assert!(f(&gentle, "time_s") > f(&fastest, "time_s"));
+}
