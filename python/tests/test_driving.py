@@ -144,3 +144,11 @@ def test_comfort_keeps_its_jerk_limits_and_reports_against_minimum_time():
     assert s["time_ratio"] < 1.005
     with pytest.raises(pe.InputError, match="max_lateral_jerk_mps3 = 0 must be finite and positive"):
         pe.evaluate(ROUTE, driving={"mode": "comfort", "max_lateral_jerk_mps3": 0})
+
+
+def test_size_follows_the_driving():
+    fastest = pe.size([ROUTE])["routes"][0]
+    gentle = pe.size([ROUTE], driving="comfort")["routes"][0]
+    assert gentle["error"] is None, gentle["error"]
+    assert gentle["peak_motoring_force_n"] < fastest["peak_motoring_force_n"]
+    assert gentle["time_s"] > fastest["time_s"]
