@@ -279,6 +279,11 @@ fn ratio(a: f64, b: f64) -> f64 {
     if b == 0.0 { f64::NAN } else { a / b }
 }
 
+/// A speed counts as above the limit beyond this relative margin on v²: a
+/// trace written out and read back (or interpolated onto the samples) may
+/// differ from the limit it rode by rounding.
+const OVER_LIMIT_MARGIN: f64 = 1e-9;
+
 /// How many samples of `profile` are above the speed limit there.
 fn samples_over_speed_limit(
     track: &crate::geometry::Track,
@@ -288,7 +293,7 @@ fn samples_over_speed_limit(
     profile::speed_limit_squared(track, limits)
         .iter()
         .zip(&profile.speed_mps)
-        .filter(|&(&limit2, &v)| v * v > limit2)
+        .filter(|&(&limit2, &v)| v * v > limit2 * (1.0 + OVER_LIMIT_MARGIN))
         .count()
 }
 
