@@ -55,6 +55,12 @@
 //!    the forward pass can ride it exactly where they meet: there the
 //!    forward pass is slower, its segments longer in time, and its jerk
 //!    the backward pass's or less.
+//!    A pass starts from standstill, where holding the acceleration or
+//!    ramping it down both mean standing on (and a probe accepts that: a
+//!    stop is below any envelope). So if the largest step fails its probe
+//!    there, the pass takes the largest moving step the probe accepts, by
+//!    bisection: small enough steps always pass, as the probe can stop
+//!    within a segment from them.
 //!    The lateral jerk's other term, `2 a κ_b v`, bounds the acceleration
 //!    on curves; as a cap per segment (at the envelope's speed, passed
 //!    backward at the jerk limit) it lets a pass ramp a down in time for it.
@@ -433,6 +439,33 @@ impl Pass<'_> {
                     }
                 }
             }
+            if u == 0.0 && !(a > 0.0) {
+                // standing, holding or ramping down both mean standing on,
+                // and the probe takes that for a pass (a stop ahead is below
+                // any envelope): the pass would never start. Small steps are
+                // always accepted (the probe stops within one segment), so
+                // take the largest moving step the probe and the lateral
+                // jerk accept, under the accel limit, the envelope and the
+                // jerk limit but not the heuristic accel cap, which at the
+                // envelope's speed can be zero where a slower start is not.
+                let most = up.min(e1 / (2.0 * ds));
+                let most = most.min(0.5 * self.jerk * dt_of(0.0, 2.0 * ds * most));
+                let accepts = |a: f64| {
+                    lat_ok(a)
+                        && self.probe::<BACKWARD>(
+                            envelope,
+                            &steepest,
+                            k + 1,
+                            u,
+                            v,
+                            a,
+                            dt_prev,
+                            up,
+                            down,
+                        )
+                };
+                a = bisect_largest(most, accepts);
+            }
             let mut u1 = (u + 2.0 * ds * a).max(0.0);
             if u1 > e1 {
                 // the look-ahead failed: clip (the final check scales this away)
@@ -540,6 +573,26 @@ impl Pass<'_> {
         }
         true
     }
+}
+
+/// The largest `a` in (0, `top`] that `accepts`, to 2^-24 of `top`, for an
+/// `accepts` that holds near 0: `top` itself if it accepts, else a
+/// bisection between 0 and `top` (and the smallest point tried if it never
+/// held, so the result is positive whenever `top` is).
+fn bisect_largest(top: f64, accepts: impl Fn(f64) -> bool) -> f64 {
+    if accepts(top) {
+        return top;
+    }
+    let (mut ok, mut bad) = (0.0, top);
+    for _ in 0..24 {
+        let mid = 0.5 * (ok + bad);
+        if accepts(mid) {
+            ok = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    if ok > 0.0 { ok } else { bad }
 }
 
 /// `out[k]` = the least of `f(j)` over `k <= j < min(k + reach, n)`, for
@@ -797,32 +850,83 @@ mod tests {
             let Ok(track) = Route::from_elements("p", elements).sample(step_m) else {
                 return Ok(());
             };
-            let limits = Limits {
-                max_speed_mps: top,
-                max_lateral_accel_mps2: 1.5,
-                max_accel_mps2: accel,
-                max_decel_mps2: decel,
-            };
-            let comfort = Comfort { max_jerk_mps3: jerk, max_lateral_jerk_mps3: lateral };
-            let p = comfort_profile(&track, &limits, &comfort, wheelbase_m).unwrap();
-            let tol = 1.0 + 1e-9;
-            let j = jerks(&track, &p, wheelbase_m);
-            prop_assert!(j.max_jerk_mps3 <= jerk * tol, "{j:?}");
-            prop_assert!(j.max_lateral_jerk_mps3 <= lateral * tol, "{j:?}");
-            let limit2 = speed_limit_squared(&track, &limits);
-            for (i, &v) in p.speed_mps.iter().enumerate() {
-                prop_assert!(v * v <= limit2[i] * tol);
-            }
-            for w in p.speed_mps.windows(2) {
-                let a = (w[1] * w[1] - w[0] * w[0]) / (2.0 * track.step_m);
-                prop_assert!(a <= accel * tol && -a <= decel * tol);
-            }
-            let q = minimum_time(&track, &limits).unwrap();
-            prop_assert!(p.total_time_s() >= q.total_time_s() * (1.0 - 1e-12));
-            // the greedy's own steps rarely need the fallback scaling, and
-            // never much of it
-            let (_, scale) = greedy_profile(&track, &limits, &comfort, wheelbase_m);
-            prop_assert!(scale >= 0.95, "scale {scale}");
+            keeps_every_limit(&track, jerk, lateral, top, accel, decel, wheelbase_m)?;
         }
+
+        /// Routes of two and three segments, the coarsest a track can be:
+        /// the passes' first and last steps are most of the route, and the
+        /// profile still moves between its stops.
+        #[test]
+        fn comfort_keeps_every_limit_on_a_short_route(
+            elements in proptest::collection::vec(short_element(), 1..3),
+            segments in 2usize..4,
+            jerk in 0.2f64..20.0,
+            lateral in 0.1f64..20.0,
+            top in 2.0f64..20.0,
+            accel in 0.3f64..3.0,
+            decel in 0.3f64..3.0,
+            wheelbase_m in 0.5f64..5.0,
+        ) {
+            let route = Route::from_elements("p", elements);
+            let Ok(length_m) = route.length_m() else {
+                return Ok(());
+            };
+            let Ok(track) = route.sample(length_m / segments as f64) else {
+                return Ok(());
+            };
+            keeps_every_limit(&track, jerk, lateral, top, accel, decel, wheelbase_m)?;
+        }
+    }
+
+    fn short_element() -> impl Strategy<Value = Element> {
+        let dir = prop_oneof![Just(Direction::Left), Just(Direction::Right)];
+        (0u8..3, 0.5f64..3.0, 3.0f64..400.0, dir).prop_map(|(kind, length_m, r, d)| match kind {
+            0 => Element::line(length_m),
+            1 => Element::arc(length_m, r, d),
+            _ => Element::clothoid(length_m, None, Some(r), d),
+        })
+    }
+
+    /// The property tests' checks: every limit, no faster than minimum
+    /// time, and little or no fallback scaling.
+    fn keeps_every_limit(
+        track: &Track,
+        jerk: f64,
+        lateral: f64,
+        top: f64,
+        accel: f64,
+        decel: f64,
+        wheelbase_m: f64,
+    ) -> std::result::Result<(), TestCaseError> {
+        let limits = Limits {
+            max_speed_mps: top,
+            max_lateral_accel_mps2: 1.5,
+            max_accel_mps2: accel,
+            max_decel_mps2: decel,
+        };
+        let comfort = Comfort {
+            max_jerk_mps3: jerk,
+            max_lateral_jerk_mps3: lateral,
+        };
+        let p = comfort_profile(track, &limits, &comfort, wheelbase_m).unwrap();
+        let tol = 1.0 + 1e-9;
+        let j = jerks(track, &p, wheelbase_m);
+        prop_assert!(j.max_jerk_mps3 <= jerk * tol, "{j:?}");
+        prop_assert!(j.max_lateral_jerk_mps3 <= lateral * tol, "{j:?}");
+        let limit2 = speed_limit_squared(track, &limits);
+        for (i, &v) in p.speed_mps.iter().enumerate() {
+            prop_assert!(v * v <= limit2[i] * tol);
+        }
+        for w in p.speed_mps.windows(2) {
+            let a = (w[1] * w[1] - w[0] * w[0]) / (2.0 * track.step_m);
+            prop_assert!(a <= accel * tol && -a <= decel * tol);
+        }
+        let q = minimum_time(track, &limits).unwrap();
+        prop_assert!(p.total_time_s() >= q.total_time_s() * (1.0 - 1e-12));
+        // the greedy's own steps rarely need the fallback scaling, and
+        // never much of it
+        let (_, scale) = greedy_profile(track, &limits, &comfort, wheelbase_m);
+        prop_assert!(scale >= 0.95, "scale {scale}");
+        Ok(())
     }
 }
