@@ -379,13 +379,20 @@ impl Pass<'_> {
         // `-down` at the jerk limit, at the envelope's top speed
         let top = envelope.iter().fold(0.0f64, |m, &x| m.max(x)).sqrt();
         let reach = ((top * (up + down) / self.jerk / ds).ceil() as usize + 2).min(n);
-        let steepest = sliding_min(n, reach, slope);
+        // No steeper than the pass brakes: a ramp at `-down` goes no lower,
+        // and an envelope slope below it can only be rounding.
+        let mut steepest = sliding_min(n, reach, slope);
+        for x in &mut steepest {
+            *x = x.max(-down);
+        }
+        let room = Room::new::<BACKWARD>(envelope, top, up, down, self.jerk, ds);
         let dt_of = |v0: f64, u1: f64| 2.0 * ds / (v0 + u1.max(0.0).sqrt());
         let accel_cap = self.accel_cap::<BACKWARD>(envelope);
 
         let mut u = 0.0;
         let mut v = 0.0;
         let (mut a_prev, mut dt_prev) = (0.0f64, 0.0f64);
+        let mut ramping = false;
         out[at(0)] = 0.0;
         for k in 0..n {
             let e1 = env(k + 1);
@@ -421,23 +428,40 @@ impl Pass<'_> {
                     best = ok;
                 }
                 let hold = a_prev.clamp(lower, best);
-                a = lower;
-                for candidate in [best, hold] {
-                    if self.probe::<BACKWARD>(
+                let passes = |c: f64| {
+                    self.probe::<BACKWARD>(
                         envelope,
                         &steepest,
+                        &room,
                         k + 1,
                         u,
                         v,
-                        candidate,
+                        c,
                         dt_prev,
                         up,
                         down,
-                    ) {
-                        a = candidate;
-                        break;
+                    )
+                };
+                // The probe is monotone in a (a larger step stays above a
+                // smaller one's path all along), so while ramping down,
+                // where holding keeps failing, hold is probed first and the
+                // larger step only if hold passes.
+                a = if ramping {
+                    if !passes(hold) {
+                        lower
+                    } else if best > hold && passes(best) {
+                        best
+                    } else {
+                        hold
                     }
-                }
+                } else if passes(best) {
+                    best
+                } else if passes(hold) {
+                    hold
+                } else {
+                    lower
+                };
+                ramping = a == lower && a < hold;
             }
             if u == 0.0 && !(a > 0.0) {
                 // standing, holding or ramping down both mean standing on,
@@ -455,6 +479,7 @@ impl Pass<'_> {
                         && self.probe::<BACKWARD>(
                             envelope,
                             &steepest,
+                            &room,
                             k + 1,
                             u,
                             v,
@@ -531,6 +556,7 @@ impl Pass<'_> {
         &self,
         envelope: &[f64],
         steepest: &[f64],
+        room: &Room,
         k: usize,
         u0: f64,
         v0: f64,
@@ -549,6 +575,9 @@ impl Pass<'_> {
             return false;
         }
         u = u.min(e);
+        if room.proves(k, u, a, u0) {
+            return true;
+        }
         let mut v = u.max(0.0).sqrt();
         let mut dt_prev = 2.0 * ds / (v0 + v);
         let mut a_prev = a;
@@ -565,6 +594,9 @@ impl Pass<'_> {
             if u1 > envelope[at(j + 1)] {
                 return false;
             }
+            if room.proves(j + 1, u1, a_j, u) {
+                return true;
+            }
             let v1 = u1.sqrt();
             dt_prev = 2.0 * ds / (v + v1);
             a_prev = a_j;
@@ -572,6 +604,62 @@ impl Pass<'_> {
             v = v1;
         }
         true
+    }
+}
+
+/// A closed-form proof that a probe passes, so it need not be walked.
+///
+/// From a state u (after a step of acceleration a, from u_prev) every
+/// ramp step lowers the acceleration by at least `J ds / V`, V the fastest
+/// speed involved (the samples' and the held step's). So the path gains at
+/// most `2 ds Σ (a − i J ds / V)⁺ ≤ a⁺² V / J` of v², and it reaches
+/// `−down`, where the probe ends, within a window of samples that the
+/// envelope's top speed bounds. If `u + a⁺² V / J` is no more than the
+/// envelope's least value over that window, with V from that least value
+/// (the path never exceeds it, by induction), the probe passes. That
+/// needs every envelope slope to be `−down` or more (else the probe could
+/// walk on past the window); where one is not, the proof is off.
+struct Room {
+    /// The envelope's least v² over samples k ..= k + window (pass order),
+    /// or −∞ where the proof is off.
+    least: Vec<f64>,
+    jerk2: f64,
+    two_ds: f64,
+}
+
+impl Room {
+    fn new<const BACKWARD: bool>(
+        envelope: &[f64],
+        top_mps: f64,
+        up: f64,
+        down: f64,
+        jerk: f64,
+        ds: f64,
+    ) -> Room {
+        let n = envelope.len() - 1;
+        let at = |k: usize| if BACKWARD { n - k } else { k };
+        let jerk2 = jerk * jerk;
+        let two_ds = 2.0 * ds;
+        let fastest_mps = (top_mps * top_mps + two_ds * up).sqrt();
+        let window = ((fastest_mps * (up + down) / (jerk * ds)).ceil() as usize + 2).min(n);
+        Room {
+            least: sliding_min(n + 1, window + 1, |k| envelope[at(k)]),
+            jerk2,
+            two_ds,
+        }
+    }
+
+    /// Whether the probe from v² `u` at sample `k` (pass order), whose last
+    /// step had acceleration `a` and started from v² `u_prev`, passes: the
+    /// bound above, squared so that it needs no root.
+    #[inline]
+    fn proves(&self, k: usize, u: f64, a: f64, u_prev: f64) -> bool {
+        let least = self.least[k];
+        let slack = least - u;
+        let a2 = a.max(0.0) * a.max(0.0);
+        slack >= 0.0
+            && slack * slack * self.jerk2
+                >= a2 * a2 * (least + self.two_ds * a.max(0.0)).max(u_prev)
     }
 }
 
