@@ -610,22 +610,30 @@ impl Pass<'_> {
 /// A closed-form proof that a probe passes, so it need not be walked.
 ///
 /// From a state u (after a step of acceleration a, from u_prev) every
-/// ramp step lowers the acceleration by at least `J ds / V`, V the fastest
-/// speed involved (the samples' and the held step's). So the path gains at
-/// most `2 ds Σ (a − i J ds / V)⁺ ≤ a⁺² V / J` of v², and it reaches
-/// `−down`, where the probe ends, within a window of samples that the
-/// envelope's top speed bounds. If `u + a⁺² V / J` is no more than the
-/// envelope's least value over that window, with V from that least value
-/// (the path never exceeds it, by induction), the probe passes. That
-/// needs every envelope slope to be `−down` or more (else the probe could
-/// walk on past the window); where one is not, the proof is off.
+/// ramp step lowers the acceleration by at least `δ = J ds / V`, V the
+/// fastest speed involved (the samples', the held step's, u_prev's). So
+/// the path gains at most `2 ds Σ (a − i δ)⁺ ≤ a⁺² V / J` of v², and it
+/// reaches `−down`, where the probe ends at the latest (its target slope
+/// is clamped there), within `(a + down) / δ` steps. If `u + a⁺² V / J`
+/// is no more than the envelope's least value over a window of that many
+/// samples, with V from that least value (the path never exceeds it, by
+/// induction), the probe passes. The longest window is the one the
+/// envelope's top speed bounds, for any state; shorter ones, halving, serve
+/// slow states and a⁺ = 0, and see less of the dips ahead.
 struct Room {
-    /// The envelope's least v² over samples k ..= k + window (pass order),
-    /// or −∞ where the proof is off.
-    least: Vec<f64>,
+    /// Per window, longest first: its length in samples (0 for the longest,
+    /// which needs no check) and the envelope's least v² over samples
+    /// k ..= k + length (pass order).
+    windows: Vec<(f64, Vec<f64>)>,
     jerk2: f64,
     two_ds: f64,
+    /// `J ds`, the step count's scale.
+    jerk_ds: f64,
+    down: f64,
 }
+
+/// How many shorter windows the proof tries after the longest.
+const SHORTER_WINDOWS: u32 = 3;
 
 impl Room {
     fn new<const BACKWARD: bool>(
@@ -638,14 +646,27 @@ impl Room {
     ) -> Room {
         let n = envelope.len() - 1;
         let at = |k: usize| if BACKWARD { n - k } else { k };
-        let jerk2 = jerk * jerk;
         let two_ds = 2.0 * ds;
         let fastest_mps = (top_mps * top_mps + two_ds * up).sqrt();
-        let window = ((fastest_mps * (up + down) / (jerk * ds)).ceil() as usize + 2).min(n);
+        let longest = ((fastest_mps * (up + down) / (jerk * ds)).ceil() as usize + 2).min(n);
+        let mut windows = Vec::new();
+        for halvings in 0..=SHORTER_WINDOWS {
+            let length = longest >> halvings;
+            if halvings > 0 && length < 4 {
+                break;
+            }
+            let least = sliding_min(n + 1, length + 1, |k| envelope[at(k)]);
+            let checked = if halvings == 0 { 0.0 } else { length as f64 };
+            windows.push((checked, least));
+        }
+        // shortest first: the first that proves wins
+        windows.reverse();
         Room {
-            least: sliding_min(n + 1, window + 1, |k| envelope[at(k)]),
-            jerk2,
+            windows,
+            jerk2: jerk * jerk,
             two_ds,
+            jerk_ds: jerk * ds,
+            down,
         }
     }
 
@@ -654,12 +675,18 @@ impl Room {
     /// bound above, squared so that it needs no root.
     #[inline]
     fn proves(&self, k: usize, u: f64, a: f64, u_prev: f64) -> bool {
-        let least = self.least[k];
-        let slack = least - u;
-        let a2 = a.max(0.0) * a.max(0.0);
-        slack >= 0.0
-            && slack * slack * self.jerk2
-                >= a2 * a2 * (least + self.two_ds * a.max(0.0)).max(u_prev)
+        let rise = a.max(0.0);
+        let a4 = rise * rise * rise * rise;
+        let fall = a.max(-self.down) + self.down;
+        self.windows.iter().any(|(length, least)| {
+            let least = least[k];
+            let slack = least - u;
+            let fastest2 = (least + self.two_ds * rise).max(u_prev);
+            let steps = (length - 2.0) * self.jerk_ds;
+            slack >= 0.0
+                && slack * slack * self.jerk2 >= a4 * fastest2
+                && (*length == 0.0 || (steps > 0.0 && fall * fall * fastest2 <= steps * steps))
+        })
     }
 }
 
