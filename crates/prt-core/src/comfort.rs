@@ -82,8 +82,19 @@
 //! usual S-curve planner's answer, and the minimum-time envelope bounds how
 //! far it can be from the optimum: within 0.5 % at 100 m/s³ (tested).
 //!
-//! Each pass is O(n) plus the probes, which run only on the samples where
-//! the ramp-down cannot be taken for granted.
+//! # Cost
+//!
+//! Each pass is O(n) plus the probes. A probe is walked only where a
+//! closed-form bound cannot prove it passes: the ramp lowers the
+//! acceleration by at least `J ds / V` a step, so from (u, a) it gains at
+//! most `a⁺² V / J` of v² and ends within a known number of samples; if
+//! that stays under the envelope's sliding minimum over those samples
+//! (precomputed, O(n), for a few window lengths), the probe passes, and a
+//! walked probe stops as soon as the bound holds at one of its steps. The
+//! probe is monotone in a, so during a ramp-down, where holding fails,
+//! hold is probed first and the larger step is skipped. What remains
+//! walked is the states within a ramp of a dip in the envelope, where the
+//! least value ahead is below the state and only the path's shape decides.
 
 use serde::{Deserialize, Serialize};
 
