@@ -55,6 +55,12 @@
 //!    the forward pass can ride it exactly where they meet: there the
 //!    forward pass is slower, its segments longer in time, and its jerk
 //!    the backward pass's or less.
+//!    A pass starts from standstill, where holding the acceleration or
+//!    ramping it down both mean standing on (and a probe accepts that: a
+//!    stop is below any envelope). So if the largest step fails its probe
+//!    there, the pass takes the largest moving step the probe accepts, by
+//!    bisection: small enough steps always pass, as the probe can stop
+//!    within a segment from them.
 //!    The lateral jerk's other term, `2 a κ_b v`, bounds the acceleration
 //!    on curves; as a cap per segment (at the envelope's speed, passed
 //!    backward at the jerk limit) it lets a pass ramp a down in time for it.
@@ -76,8 +82,19 @@
 //! usual S-curve planner's answer, and the minimum-time envelope bounds how
 //! far it can be from the optimum: within 0.5 % at 100 m/s³ (tested).
 //!
-//! Each pass is O(n) plus the probes, which run only on the samples where
-//! the ramp-down cannot be taken for granted.
+//! # Cost
+//!
+//! Each pass is O(n) plus the probes. A probe is walked only where a
+//! closed-form bound cannot prove it passes: the ramp lowers the
+//! acceleration by at least `J ds / V` a step, so from (u, a) it gains at
+//! most `a⁺² V / J` of v² and ends within a known number of samples; if
+//! that stays under the envelope's sliding minimum over those samples
+//! (precomputed, O(n), for a few window lengths), the probe passes, and a
+//! walked probe stops as soon as the bound holds at one of its steps. The
+//! probe is monotone in a, so during a ramp-down, where holding fails,
+//! hold is probed first and the larger step is skipped. What remains
+//! walked is the states within a ramp of a dip in the envelope, where the
+//! least value ahead is below the state and only the path's shape decides.
 
 use serde::{Deserialize, Serialize};
 
@@ -373,13 +390,20 @@ impl Pass<'_> {
         // `-down` at the jerk limit, at the envelope's top speed
         let top = envelope.iter().fold(0.0f64, |m, &x| m.max(x)).sqrt();
         let reach = ((top * (up + down) / self.jerk / ds).ceil() as usize + 2).min(n);
-        let steepest = sliding_min(n, reach, slope);
+        // No steeper than the pass brakes: a ramp at `-down` goes no lower,
+        // and an envelope slope below it can only be rounding.
+        let mut steepest = sliding_min(n, reach, slope);
+        for x in &mut steepest {
+            *x = x.max(-down);
+        }
+        let room = Room::new::<BACKWARD>(envelope, top, up, down, self.jerk, ds);
         let dt_of = |v0: f64, u1: f64| 2.0 * ds / (v0 + u1.max(0.0).sqrt());
         let accel_cap = self.accel_cap::<BACKWARD>(envelope);
 
         let mut u = 0.0;
         let mut v = 0.0;
         let (mut a_prev, mut dt_prev) = (0.0f64, 0.0f64);
+        let mut ramping = false;
         out[at(0)] = 0.0;
         for k in 0..n {
             let e1 = env(k + 1);
@@ -415,23 +439,68 @@ impl Pass<'_> {
                     best = ok;
                 }
                 let hold = a_prev.clamp(lower, best);
-                a = lower;
-                for candidate in [best, hold] {
-                    if self.probe::<BACKWARD>(
+                let passes = |c: f64| {
+                    self.probe::<BACKWARD>(
                         envelope,
                         &steepest,
+                        &room,
                         k + 1,
                         u,
                         v,
-                        candidate,
+                        c,
                         dt_prev,
                         up,
                         down,
-                    ) {
-                        a = candidate;
-                        break;
+                    )
+                };
+                // The probe is monotone in a (a larger step stays above a
+                // smaller one's path all along), so while ramping down,
+                // where holding keeps failing, hold is probed first and the
+                // larger step only if hold passes.
+                a = if ramping {
+                    if !passes(hold) {
+                        lower
+                    } else if best > hold && passes(best) {
+                        best
+                    } else {
+                        hold
                     }
-                }
+                } else if passes(best) {
+                    best
+                } else if passes(hold) {
+                    hold
+                } else {
+                    lower
+                };
+                ramping = a == lower && a < hold;
+            }
+            if u == 0.0 && !(a > 0.0) {
+                // standing, holding or ramping down both mean standing on,
+                // and the probe takes that for a pass (a stop ahead is below
+                // any envelope): the pass would never start. Small steps are
+                // always accepted (the probe stops within one segment), so
+                // take the largest moving step the probe and the lateral
+                // jerk accept, under the accel limit, the envelope and the
+                // jerk limit but not the heuristic accel cap, which at the
+                // envelope's speed can be zero where a slower start is not.
+                let most = up.min(e1 / (2.0 * ds));
+                let most = most.min(0.5 * self.jerk * dt_of(0.0, 2.0 * ds * most));
+                let accepts = |a: f64| {
+                    lat_ok(a)
+                        && self.probe::<BACKWARD>(
+                            envelope,
+                            &steepest,
+                            &room,
+                            k + 1,
+                            u,
+                            v,
+                            a,
+                            dt_prev,
+                            up,
+                            down,
+                        )
+                };
+                a = bisect_largest(most, accepts);
             }
             let mut u1 = (u + 2.0 * ds * a).max(0.0);
             if u1 > e1 {
@@ -498,6 +567,7 @@ impl Pass<'_> {
         &self,
         envelope: &[f64],
         steepest: &[f64],
+        room: &Room,
         k: usize,
         u0: f64,
         v0: f64,
@@ -516,6 +586,9 @@ impl Pass<'_> {
             return false;
         }
         u = u.min(e);
+        if room.proves(k, u, a, u0) {
+            return true;
+        }
         let mut v = u.max(0.0).sqrt();
         let mut dt_prev = 2.0 * ds / (v0 + v);
         let mut a_prev = a;
@@ -532,6 +605,9 @@ impl Pass<'_> {
             if u1 > envelope[at(j + 1)] {
                 return false;
             }
+            if room.proves(j + 1, u1, a_j, u) {
+                return true;
+            }
             let v1 = u1.sqrt();
             dt_prev = 2.0 * ds / (v + v1);
             a_prev = a_j;
@@ -540,6 +616,109 @@ impl Pass<'_> {
         }
         true
     }
+}
+
+/// A closed-form proof that a probe passes, so it need not be walked.
+///
+/// From a state u (after a step of acceleration a, from u_prev) every
+/// ramp step lowers the acceleration by at least `δ = J ds / V`, V the
+/// fastest speed involved (the samples', the held step's, u_prev's). So
+/// the path gains at most `2 ds Σ (a − i δ)⁺ ≤ a⁺² V / J` of v², and it
+/// reaches `−down`, where the probe ends at the latest (its target slope
+/// is clamped there), within `(a + down) / δ` steps. If `u + a⁺² V / J`
+/// is no more than the envelope's least value over a window of that many
+/// samples, with V from that least value (the path never exceeds it, by
+/// induction), the probe passes. The longest window is the one the
+/// envelope's top speed bounds, for any state; shorter ones, halving, serve
+/// slow states and a⁺ = 0, and see less of the dips ahead.
+struct Room {
+    /// Per window, longest first: its length in samples (0 for the longest,
+    /// which needs no check) and the envelope's least v² over samples
+    /// k ..= k + length (pass order).
+    windows: Vec<(f64, Vec<f64>)>,
+    jerk2: f64,
+    two_ds: f64,
+    /// `J ds`, the step count's scale.
+    jerk_ds: f64,
+    down: f64,
+}
+
+/// How many shorter windows the proof tries after the longest.
+const SHORTER_WINDOWS: u32 = 3;
+
+impl Room {
+    fn new<const BACKWARD: bool>(
+        envelope: &[f64],
+        top_mps: f64,
+        up: f64,
+        down: f64,
+        jerk: f64,
+        ds: f64,
+    ) -> Room {
+        let n = envelope.len() - 1;
+        let at = |k: usize| if BACKWARD { n - k } else { k };
+        let two_ds = 2.0 * ds;
+        let fastest_mps = (top_mps * top_mps + two_ds * up).sqrt();
+        let longest = ((fastest_mps * (up + down) / (jerk * ds)).ceil() as usize + 2).min(n);
+        let mut windows = Vec::new();
+        for halvings in 0..=SHORTER_WINDOWS {
+            let length = longest >> halvings;
+            if halvings > 0 && length < 4 {
+                break;
+            }
+            let least = sliding_min(n + 1, length + 1, |k| envelope[at(k)]);
+            let checked = if halvings == 0 { 0.0 } else { length as f64 };
+            windows.push((checked, least));
+        }
+        // shortest first: the first that proves wins
+        windows.reverse();
+        Room {
+            windows,
+            jerk2: jerk * jerk,
+            two_ds,
+            jerk_ds: jerk * ds,
+            down,
+        }
+    }
+
+    /// Whether the probe from v² `u` at sample `k` (pass order), whose last
+    /// step had acceleration `a` and started from v² `u_prev`, passes: the
+    /// bound above, squared so that it needs no root.
+    #[inline]
+    fn proves(&self, k: usize, u: f64, a: f64, u_prev: f64) -> bool {
+        let rise = a.max(0.0);
+        let a4 = rise * rise * rise * rise;
+        let fall = a.max(-self.down) + self.down;
+        self.windows.iter().any(|(length, least)| {
+            let least = least[k];
+            let slack = least - u;
+            let fastest2 = (least + self.two_ds * rise).max(u_prev);
+            let steps = (length - 2.0) * self.jerk_ds;
+            slack >= 0.0
+                && slack * slack * self.jerk2 >= a4 * fastest2
+                && (*length == 0.0 || (steps > 0.0 && fall * fall * fastest2 <= steps * steps))
+        })
+    }
+}
+
+/// The largest `a` in (0, `top`] that `accepts`, to 2^-24 of `top`, for an
+/// `accepts` that holds near 0: `top` itself if it accepts, else a
+/// bisection between 0 and `top` (and the smallest point tried if it never
+/// held, so the result is positive whenever `top` is).
+fn bisect_largest(top: f64, accepts: impl Fn(f64) -> bool) -> f64 {
+    if accepts(top) {
+        return top;
+    }
+    let (mut ok, mut bad) = (0.0, top);
+    for _ in 0..24 {
+        let mid = 0.5 * (ok + bad);
+        if accepts(mid) {
+            ok = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    if ok > 0.0 { ok } else { bad }
 }
 
 /// `out[k]` = the least of `f(j)` over `k <= j < min(k + reach, n)`, for
@@ -797,32 +976,83 @@ mod tests {
             let Ok(track) = Route::from_elements("p", elements).sample(step_m) else {
                 return Ok(());
             };
-            let limits = Limits {
-                max_speed_mps: top,
-                max_lateral_accel_mps2: 1.5,
-                max_accel_mps2: accel,
-                max_decel_mps2: decel,
-            };
-            let comfort = Comfort { max_jerk_mps3: jerk, max_lateral_jerk_mps3: lateral };
-            let p = comfort_profile(&track, &limits, &comfort, wheelbase_m).unwrap();
-            let tol = 1.0 + 1e-9;
-            let j = jerks(&track, &p, wheelbase_m);
-            prop_assert!(j.max_jerk_mps3 <= jerk * tol, "{j:?}");
-            prop_assert!(j.max_lateral_jerk_mps3 <= lateral * tol, "{j:?}");
-            let limit2 = speed_limit_squared(&track, &limits);
-            for (i, &v) in p.speed_mps.iter().enumerate() {
-                prop_assert!(v * v <= limit2[i] * tol);
-            }
-            for w in p.speed_mps.windows(2) {
-                let a = (w[1] * w[1] - w[0] * w[0]) / (2.0 * track.step_m);
-                prop_assert!(a <= accel * tol && -a <= decel * tol);
-            }
-            let q = minimum_time(&track, &limits).unwrap();
-            prop_assert!(p.total_time_s() >= q.total_time_s() * (1.0 - 1e-12));
-            // the greedy's own steps rarely need the fallback scaling, and
-            // never much of it
-            let (_, scale) = greedy_profile(&track, &limits, &comfort, wheelbase_m);
-            prop_assert!(scale >= 0.95, "scale {scale}");
+            keeps_every_limit(&track, jerk, lateral, top, accel, decel, wheelbase_m)?;
         }
+
+        /// Routes of two and three segments, the coarsest a track can be:
+        /// the passes' first and last steps are most of the route, and the
+        /// profile still moves between its stops.
+        #[test]
+        fn comfort_keeps_every_limit_on_a_short_route(
+            elements in proptest::collection::vec(short_element(), 1..3),
+            segments in 2usize..4,
+            jerk in 0.2f64..20.0,
+            lateral in 0.1f64..20.0,
+            top in 2.0f64..20.0,
+            accel in 0.3f64..3.0,
+            decel in 0.3f64..3.0,
+            wheelbase_m in 0.5f64..5.0,
+        ) {
+            let route = Route::from_elements("p", elements);
+            let Ok(length_m) = route.length_m() else {
+                return Ok(());
+            };
+            let Ok(track) = route.sample(length_m / segments as f64) else {
+                return Ok(());
+            };
+            keeps_every_limit(&track, jerk, lateral, top, accel, decel, wheelbase_m)?;
+        }
+    }
+
+    fn short_element() -> impl Strategy<Value = Element> {
+        let dir = prop_oneof![Just(Direction::Left), Just(Direction::Right)];
+        (0u8..3, 0.5f64..3.0, 3.0f64..400.0, dir).prop_map(|(kind, length_m, r, d)| match kind {
+            0 => Element::line(length_m),
+            1 => Element::arc(length_m, r, d),
+            _ => Element::clothoid(length_m, None, Some(r), d),
+        })
+    }
+
+    /// The property tests' checks: every limit, no faster than minimum
+    /// time, and little or no fallback scaling.
+    fn keeps_every_limit(
+        track: &Track,
+        jerk: f64,
+        lateral: f64,
+        top: f64,
+        accel: f64,
+        decel: f64,
+        wheelbase_m: f64,
+    ) -> std::result::Result<(), TestCaseError> {
+        let limits = Limits {
+            max_speed_mps: top,
+            max_lateral_accel_mps2: 1.5,
+            max_accel_mps2: accel,
+            max_decel_mps2: decel,
+        };
+        let comfort = Comfort {
+            max_jerk_mps3: jerk,
+            max_lateral_jerk_mps3: lateral,
+        };
+        let p = comfort_profile(track, &limits, &comfort, wheelbase_m).unwrap();
+        let tol = 1.0 + 1e-9;
+        let j = jerks(track, &p, wheelbase_m);
+        prop_assert!(j.max_jerk_mps3 <= jerk * tol, "{j:?}");
+        prop_assert!(j.max_lateral_jerk_mps3 <= lateral * tol, "{j:?}");
+        let limit2 = speed_limit_squared(track, &limits);
+        for (i, &v) in p.speed_mps.iter().enumerate() {
+            prop_assert!(v * v <= limit2[i] * tol);
+        }
+        for w in p.speed_mps.windows(2) {
+            let a = (w[1] * w[1] - w[0] * w[0]) / (2.0 * track.step_m);
+            prop_assert!(a <= accel * tol && -a <= decel * tol);
+        }
+        let q = minimum_time(track, &limits).unwrap();
+        prop_assert!(p.total_time_s() >= q.total_time_s() * (1.0 - 1e-12));
+        // the greedy's own steps rarely need the fallback scaling, and
+        // never much of it
+        let (_, scale) = greedy_profile(track, &limits, &comfort, wheelbase_m);
+        prop_assert!(scale >= 0.95, "scale {scale}");
+        Ok(())
     }
 }
