@@ -372,6 +372,27 @@ pub(crate) fn evaluate_squared(
     loss_map: &LossMap,
     headwind_mps: f64,
 ) -> Result<Summary> {
+    evaluate_squared_rows(
+        track,
+        v2,
+        vehicle,
+        loss_map,
+        headwind_mps,
+        None::<&mut Trace>,
+    )
+}
+
+/// [`evaluate_squared`], giving each segment's row to `rows` (if any) as it
+/// goes: the per-segment series of the summary's fast path, for what needs a
+/// few columns of a trace but not all of them (sizing).
+pub(crate) fn evaluate_squared_rows<R: Rows>(
+    track: &Track,
+    v2: &[f64],
+    vehicle: &Vehicle,
+    loss_map: &LossMap,
+    headwind_mps: f64,
+    rows: Option<&mut R>,
+) -> Result<Summary> {
     let n = track.segment_count();
     if v2.len() != n + 1 {
         // one squared speed per sample, as the profile's passes leave them
@@ -387,42 +408,7 @@ pub(crate) fn evaluate_squared(
         v2,
         twice_ds: 2.0 * track.step_m,
     };
-    evaluate_driven(
-        track,
-        &driven,
-        vehicle,
-        loss_map,
-        headwind_mps,
-        None::<&mut Trace>,
-    )
-}
-
-/// [`evaluate_squared`], giving each segment's row to `rows` as it goes:
-/// the per-segment series of the summary's fast path, for what needs a few
-/// columns of a trace but not all of them (sizing).
-pub(crate) fn evaluate_squared_rows(
-    track: &Track,
-    v2: &[f64],
-    vehicle: &Vehicle,
-    loss_map: &LossMap,
-    headwind_mps: f64,
-    rows: &mut impl Rows,
-) -> Result<Summary> {
-    let n = track.segment_count();
-    if v2.len() != n + 1 {
-        return Err(ErrorKind::ProfileLength {
-            route: RouteId::from(track.route_id.as_str()),
-            speeds: v2.len(),
-            times: v2.len(),
-            samples: n + 1,
-        }
-        .into());
-    }
-    let driven = Squared {
-        v2,
-        twice_ds: 2.0 * track.step_m,
-    };
-    evaluate_driven(track, &driven, vehicle, loss_map, headwind_mps, Some(rows))
+    evaluate_driven(track, &driven, vehicle, loss_map, headwind_mps, rows)
 }
 
 /// Where the power loop puts each sample's row: a [`Trace`], or fewer columns.

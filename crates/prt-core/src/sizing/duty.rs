@@ -60,7 +60,7 @@ pub(crate) fn duty_cycle(
             &settings.vehicle,
             &settings.loss_map,
             settings.headwind_mps,
-            &mut duty,
+            Some(&mut duty),
         )
     })?;
     Ok(duty.0)
