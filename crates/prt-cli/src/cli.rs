@@ -24,8 +24,10 @@ pub enum Command {
     Size(SizeArgs),
 }
 
+/// The input and the files of its records, as eval and size take them
+/// (size words their help its own way: see [`SizeArgs`]).
 #[derive(Debug, Args)]
-pub struct EvalArgs {
+pub struct FileArgs {
     /// Input JSON file (settings, "routes" and/or a network), or JSON Lines
     /// (`.jsonl`: one route object per line).
     pub input: PathBuf,
@@ -38,12 +40,11 @@ pub struct EvalArgs {
     /// Write the same records as a JSON array here.
     #[arg(long, value_name = "OUT")]
     pub json: Option<PathBuf>,
-    /// Write one per-sample trace CSV per route into this directory.
-    #[arg(long, value_name = "DIR")]
-    pub traces: Option<PathBuf>,
-    /// Write the per-sample traces of every route as one MCAP file here.
-    #[arg(long, value_name = "OUT")]
-    pub mcap: Option<PathBuf>,
+}
+
+/// How a batch runs and what it prints, as eval and size take it.
+#[derive(Debug, Args)]
+pub struct RunArgs {
     /// Worker threads (default, or 0: all cores; at most 64 times the cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
@@ -61,6 +62,22 @@ pub struct EvalArgs {
     /// Print no table.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+// the two groups stand around each command's own flags, so that --help
+// lists them in the order it always has
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub files: FileArgs,
+    /// Write one per-sample trace CSV per route into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub traces: Option<PathBuf>,
+    /// Write the per-sample traces of every route as one MCAP file here.
+    #[arg(long, value_name = "OUT")]
+    pub mcap: Option<PathBuf>,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 #[derive(Debug, Args)]
@@ -82,20 +99,27 @@ pub struct SynthArgs {
     pub output: PathBuf,
 }
 
+// size's input carries "sizing" and its records are its own: the shared
+// flags keep their names, with help that says so
 #[derive(Debug, Args)]
+#[command(
+    mut_arg("input", |a| a.help(
+        "Input JSON file (settings, \"routes\" and/or a network, and \"sizing\"), or JSON Lines (`.jsonl`: one route object per line; \"sizing\" in --config)"
+    )),
+    mut_arg("config", |a| a.help(
+        "Settings, a network and \"sizing\" from this JSON file; the input's own keys override it"
+    )),
+    mut_arg("csv", |a| a.help("Write one CSV row per route here (kN, kW, kJ)")),
+    mut_arg("json", |a| a.help(
+        "Write {\"routes\": [...], \"batch\": {...}, \"fleet\": {...}} here, in SI units"
+    )),
+    mut_arg("driving", |a| a.help(
+        "Drive every route this way, overriding the file and the routes' own modes: minimum_time, drive_loop or comfort"
+    ))
+)]
 pub struct SizeArgs {
-    /// Input JSON file (settings, "routes" and/or a network, and "sizing"), or
-    /// JSON Lines (`.jsonl`: one route object per line; "sizing" in --config).
-    pub input: PathBuf,
-    /// Settings, a network and "sizing" from this JSON file; the input's own keys override it.
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
-    /// Write one CSV row per route here (kN, kW, kJ).
-    #[arg(long, value_name = "OUT")]
-    pub csv: Option<PathBuf>,
-    /// Write {"routes": [...], "batch": {...}, "fleet": {...}} here, in SI units.
-    #[arg(long, value_name = "OUT")]
-    pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub files: FileArgs,
     /// Write the force envelope over speed (0.5 m/s bins of every segment) as CSV here.
     #[arg(long, value_name = "FILE")]
     pub envelope: Option<PathBuf>,
@@ -106,22 +130,8 @@ pub struct SizeArgs {
     /// supercapacitor's deficit (sc_deficit_j) and the supply's draw (supply_power_w).
     #[arg(long, value_name = "DIR")]
     pub traces: Option<PathBuf>,
-    /// Worker threads (default, or 0: all cores; at most 64 times the cores).
-    #[arg(long, value_name = "N")]
-    pub threads: Option<usize>,
-    /// Sampling step along the track in m, overriding the file.
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
-    pub step: Option<f64>,
-    /// Head wind in m/s, overriding the file.
-    #[arg(long, value_name = "V", allow_negative_numbers = true)]
-    pub headwind: Option<f64>,
-    /// Drive every route this way, overriding the file and the routes' own
-    /// modes: minimum_time, drive_loop or comfort.
-    #[arg(long, value_name = "MODE", value_parser = driving_mode)]
-    pub driving: Option<Mode>,
-    /// Print no table.
-    #[arg(long, short)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// A driving mode by its name, as the core lists them.

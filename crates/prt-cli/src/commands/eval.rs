@@ -77,15 +77,15 @@ pub fn run(args: EvalArgs) -> Result<u8> {
             return Ok(EXIT_UNUSABLE);
         }
     };
-    if !args.quiet {
-        let errors_at = match (&args.csv, &args.json) {
+    if !args.run.quiet {
+        let errors_at = match (&args.files.csv, &args.files.json) {
             (Some(_), _) => ErrorsAt::Csv,
             (None, Some(_)) => ErrorsAt::Json,
             (None, None) => ErrorsAt::Stderr,
         };
         let table = stats.render(errors_at);
         // an output on standard output keeps it to itself: the table goes to stderr then
-        if [&args.csv, &args.json]
+        if [&args.files.csv, &args.files.json]
             .iter()
             .any(|p| p.as_deref() == Some(Path::new("-")))
         {
@@ -111,16 +111,16 @@ fn evaluate(args: &EvalArgs, done: &mut usize) -> Result<Option<TableStats>> {
     if let Err(e) = outputs.check_against_each_other() {
         return unusable(&e);
     }
-    let mut inputs = vec![("the input", args.input.clone())];
-    if let Some(cfg) = &args.config {
+    let mut inputs = vec![("the input", args.files.input.clone())];
+    if let Some(cfg) = &args.files.config {
         inputs.push(("--config", cfg.clone()));
     }
     if let Err(e) = outputs.check_against_inputs(&inputs) {
         return unusable(&e);
     }
-    let pool = batch::thread_pool(args.threads);
+    let pool = batch::thread_pool(args.run.threads);
     let cancel = Cancel::new(stop::interrupted);
-    let open = || RouteSource::open_cancellable(&args.input, args.config.as_deref(), &cancel);
+    let open = || RouteSource::open_cancellable(&args.files.input, args.files.config.as_deref(), &cancel);
     // a JSON file's routes parse on the pool too
     let opened = match &pool {
         Ok(pool) => pool.install(open),
@@ -138,9 +138,9 @@ fn evaluate(args: &EvalArgs, done: &mut usize) -> Result<Option<TableStats>> {
         }
     }
     let overrides = SettingsOverrides {
-        step_m: args.step,
-        headwind_mps: args.headwind,
-        driving_mode: args.driving,
+        step_m: args.run.step,
+        headwind_mps: args.run.headwind,
+        driving_mode: args.run.driving,
         ..SettingsOverrides::default()
     };
     let settings = match source.settings.clone().with_overrides(overrides) {
@@ -275,8 +275,8 @@ impl Outputs {
         let mut named = Vec::new();
         let mut stdout = Vec::new();
         for (flag, path) in [
-            ("--csv", &args.csv),
-            ("--json", &args.json),
+            ("--csv", &args.files.csv),
+            ("--json", &args.files.json),
             ("--mcap", &args.mcap),
         ] {
             match path {
@@ -408,7 +408,7 @@ impl Sinks {
             Some(dir) => Some(TraceFolder::open(dir, args, inputs)?),
             None => None,
         };
-        let csv = match &args.csv {
+        let csv = match &args.files.csv {
             Some(p) => {
                 // the header is written here, so that a batch with no routes still has one
                 let mut w = csv::WriterBuilder::new()
@@ -420,7 +420,7 @@ impl Sinks {
             }
             None => None,
         };
-        let json = match &args.json {
+        let json = match &args.files.json {
             Some(p) => {
                 let mut out = Out::create(p)?;
                 out.write_all(b"[")
@@ -557,8 +557,8 @@ impl TraceFolder {
         // every input and other output that lies in this folder keeps its name
         let mut reserved: HashMap<String, String> = HashMap::new();
         let others = [
-            ("--csv", &args.csv),
-            ("--json", &args.json),
+            ("--csv", &args.files.csv),
+            ("--json", &args.files.json),
             ("--mcap", &args.mcap),
         ];
         let named = inputs

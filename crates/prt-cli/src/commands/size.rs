@@ -63,7 +63,7 @@ pub fn run(args: SizeArgs) -> Result<u8> {
             return Ok(EXIT_UNUSABLE);
         }
     };
-    if !args.quiet {
+    if !args.run.quiet {
         // an output on standard output keeps it to itself: the table goes to stderr then
         if outputs(&args).iter().any(|(_, p)| p == Path::new("-")) {
             crate::stderr_text(&table);
@@ -80,8 +80,8 @@ pub fn run(args: SizeArgs) -> Result<u8> {
 fn outputs(args: &SizeArgs) -> Vec<(&'static str, PathBuf)> {
     [
         ("--traces", &args.traces),
-        ("--csv", &args.csv),
-        ("--json", &args.json),
+        ("--csv", &args.files.csv),
+        ("--json", &args.files.json),
         ("--envelope", &args.envelope),
         ("--load", &args.load),
     ]
@@ -160,16 +160,16 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         Ok(None)
     };
     let outs = outputs(args);
-    let mut inputs = vec![("the input", args.input.clone())];
-    if let Some(cfg) = &args.config {
+    let mut inputs = vec![("the input", args.files.input.clone())];
+    if let Some(cfg) = &args.files.config {
         inputs.push(("--config", cfg.clone()));
     }
     if let Err(e) = check_outputs(&outs, &inputs) {
         return unusable(&e);
     }
-    let pool = batch::thread_pool(args.threads);
+    let pool = batch::thread_pool(args.run.threads);
     let cancel = Cancel::new(stop::interrupted);
-    let open = || RouteSource::open_cancellable(&args.input, args.config.as_deref(), &cancel);
+    let open = || RouteSource::open_cancellable(&args.files.input, args.files.config.as_deref(), &cancel);
     let opened = match &pool {
         Ok(pool) => pool.install(open),
         Err(_) => open(),
@@ -186,9 +186,9 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         }
     }
     let overrides = SettingsOverrides {
-        step_m: args.step,
-        headwind_mps: args.headwind,
-        driving_mode: args.driving,
+        step_m: args.run.step,
+        headwind_mps: args.run.headwind,
+        driving_mode: args.run.driving,
         ..SettingsOverrides::default()
     };
     let settings = match source.settings.clone().with_overrides(overrides) {
@@ -211,7 +211,7 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         },
         None => None,
     };
-    let mut csv = match &args.csv {
+    let mut csv = match &args.files.csv {
         Some(p) => {
             let mut w = csv::WriterBuilder::new()
                 .has_headers(false)
@@ -222,7 +222,7 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         }
         None => None,
     };
-    let mut json = match &args.json {
+    let mut json = match &args.files.json {
         Some(p) => {
             let mut out = Out::create(p)?;
             out.write_all(b"{\"routes\": [")
