@@ -4,13 +4,17 @@
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
+mod clash;
 mod cli;
 mod commands;
 mod format;
 mod mcap_out;
 mod output;
+mod record_sink;
+mod run;
 mod size_format;
 mod stop;
+mod trace_folder;
 
 use std::io::Write;
 use std::process::ExitCode;

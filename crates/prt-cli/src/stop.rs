@@ -159,6 +159,9 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
+/// Rows of a trace (or MCAP messages) written between two looks at the interrupt flag.
+pub const ROWS_PER_CHECK: usize = 4096;
+
 /// `Err(Interrupted)` once a signal came, as an I/O error (for writers).
 /// Not of kind `io::ErrorKind::Interrupted`: that is EINTR, which writers
 /// (`BufWriter`, `write_all`) retry for ever.

@@ -10,145 +10,67 @@
 //! failed, 2 the input or an output cannot be used, 130 interrupted.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, Result};
-use prt_core::Cancel;
-use prt_core::Trace;
-use prt_core::batch::{self, SettingsOverrides};
+use anyhow::Result;
 use prt_core::memory::held_parts;
-use prt_core::network::RouteSource;
-use prt_core::sizing::{SizedRoute, Sizer, SizingReport, TraceColumns};
+use prt_core::power::TraceColumn;
+use prt_core::sizing::{Sizer, SizingReport};
 
+use crate::clash::{Clash, Outputs};
 use crate::cli::SizeArgs;
-use crate::format;
-use crate::output::{AtomicFile, Out, write_atomically};
+use crate::output::write_atomically;
+use crate::record_sink::{CsvSink, JsonSink};
+use crate::run::{self, CHUNK_ROUTES, Started};
 use crate::size_format::{
     SIZE_CSV_COLUMNS, SIZE_TABLE_ROW_LIMIT, SizeRecord, json_record, render_size_table,
 };
-use crate::stop::{self, Written};
-use crate::{EXIT_INTERRUPTED, EXIT_ROUTE_FAILED, EXIT_UNUSABLE, say};
-
-/// Routes per chunk, as eval's: enough to keep every thread busy, few
-/// enough to bound the traces in flight.
-const CHUNK_ROUTES: usize = 4096;
+use crate::stop;
+use crate::trace_folder::TraceFolder;
+use crate::{EXIT_ROUTE_FAILED, format, say};
 
 pub fn run(args: SizeArgs) -> Result<u8> {
     let mut done = 0usize;
     let result = size(&args, &mut done);
-    if stop::interrupted() {
-        let removed = stop::remove_written();
-        say!(
-            "interrupted after {} routes: {}",
-            format::thousands(done),
-            removed.describe()
-        );
-        return Ok(EXIT_INTERRUPTED);
-    }
-    let (table, all_ok) = match result {
-        Ok(Some(done)) => done,
-        Ok(None) => return Ok(EXIT_UNUSABLE),
-        Err(e) => {
-            let removed = stop::remove_written();
-            if e.chain().any(|c| {
-                c.downcast_ref::<std::io::Error>()
-                    .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
-            }) {
-                return Err(e);
-            }
-            say!("error: {e:#}");
-            if removed != stop::Removed::default() {
-                say!("the run stopped: {}", removed.describe());
-            }
-            return Ok(EXIT_UNUSABLE);
-        }
+    let (table, all_ok) = match run::settle(result, done)? {
+        Ok(done) => done,
+        Err(code) => return Ok(code),
     };
-    if !args.run.quiet {
-        // an output on standard output keeps it to itself: the table goes to stderr then
-        if outputs(&args).iter().any(|(_, p)| p == Path::new("-")) {
-            crate::stderr_text(&table);
-        } else {
-            let mut stdout = std::io::stdout().lock();
-            stdout.write_all(table.as_bytes())?;
-            stdout.flush()?;
-        }
-    }
+    run::print_table(&args.run, &outputs(&args), || table)?;
     Ok(if all_ok { 0 } else { EXIT_ROUTE_FAILED })
 }
 
 /// The outputs asked for, by flag.
-fn outputs(args: &SizeArgs) -> Vec<(&'static str, PathBuf)> {
-    [
-        ("--traces", &args.traces),
-        ("--csv", &args.files.csv),
-        ("--json", &args.files.json),
-        ("--envelope", &args.envelope),
-        ("--load", &args.load),
-    ]
-    .into_iter()
-    .filter_map(|(flag, p)| p.clone().map(|p| (flag, p)))
-    .collect()
+fn outputs(args: &SizeArgs) -> Outputs {
+    Outputs::new(
+        [
+            ("--csv", &args.files.csv),
+            ("--json", &args.files.json),
+            ("--envelope", &args.envelope),
+            ("--load", &args.load),
+        ],
+        [("--traces", &args.traces)],
+    )
 }
 
-/// What a path is, to tell two names of one file apart from two files: the
-/// real path of a file that is there, else its folder's real path and its name.
-fn identity(path: &Path) -> PathBuf {
-    if let Ok(real) = std::fs::canonicalize(path) {
-        return real;
-    }
-    let parent = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let dir = std::fs::canonicalize(parent).unwrap_or_else(|_| parent.to_owned());
-    match path.file_name() {
-        Some(name) => dir.join(name),
-        None => dir,
-    }
-}
-
-/// An output on an input or on another output: refused, whatever the spelling.
-fn check_outputs(
-    outputs: &[(&'static str, PathBuf)],
-    inputs: &[(&str, PathBuf)],
-) -> std::result::Result<(), String> {
-    let stdout: Vec<&str> = outputs
-        .iter()
-        .filter(|(_, p)| p == Path::new("-"))
-        .map(|(f, _)| *f)
-        .collect();
-    if stdout.len() > 1 {
-        return Err(format!(
+/// A clash as size has always said it: two outputs on one file named by
+/// their paths.
+fn size_wording(clash: Clash) -> String {
+    match clash {
+        Clash::SharedStdout(flags) => format!(
             "{} all write to standard output; give each output its own file",
-            stdout.join(" and ")
-        ));
+            flags.join(" and ")
+        ),
+        Clash::SameFile {
+            a: (fa, pa),
+            b: (fb, pb),
+        } => format!(
+            "{fa} {} and {fb} {} are the same file; give each output its own file",
+            pa.display(),
+            pb.display()
+        ),
+        other => other.to_string(),
     }
-    let files: Vec<_> = outputs
-        .iter()
-        .filter(|(_, p)| p != Path::new("-"))
-        .map(|(f, p)| (*f, p, identity(p)))
-        .collect();
-    for (i, (fa, pa, ka)) in files.iter().enumerate() {
-        for (fb, pb, kb) in &files[i + 1..] {
-            if ka == kb {
-                return Err(format!(
-                    "{fa} {} and {fb} {} are the same file; give each output its own file",
-                    pa.display(),
-                    pb.display()
-                ));
-            }
-        }
-        for (what, input) in inputs {
-            if std::fs::metadata(input).is_ok() && identity(input) == *ka {
-                return Err(format!(
-                    "{fa} {} is {what} {}: an output never replaces an input; give it another name",
-                    pa.display(),
-                    input.display()
-                ));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// The work of a run: `Ok(None)` when the input or an output cannot be
@@ -159,45 +81,21 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         say!("error: {message}");
         Ok(None)
     };
-    let outs = outputs(args);
-    let mut inputs = vec![("the input", args.files.input.clone())];
-    if let Some(cfg) = &args.files.config {
-        inputs.push(("--config", cfg.clone()));
+    let outputs = outputs(args);
+    let mut inputs = run::inputs(&args.files);
+    if let Err(e) = outputs
+        .check_against_each_other()
+        .and_then(|()| outputs.check_against_inputs(&inputs))
+    {
+        return unusable(&size_wording(e));
     }
-    if let Err(e) = check_outputs(&outs, &inputs) {
-        return unusable(&e);
-    }
-    let pool = batch::thread_pool(args.run.threads);
-    let cancel = Cancel::new(stop::interrupted);
-    let open = || RouteSource::open_cancellable(&args.files.input, args.files.config.as_deref(), &cancel);
-    let opened = match &pool {
-        Ok(pool) => pool.install(open),
-        Err(_) => open(),
-    };
-    let mut source = match opened {
-        Ok(source) => source,
-        Err(_) if stop::interrupted() => return Ok(None),
-        Err(e) => return unusable(&e),
-    };
-    if let Some(map) = source.loss_map_path() {
-        inputs.push(("the loss map", map.to_owned()));
-        if let Err(e) = check_outputs(&outs, &inputs) {
-            return unusable(&e);
-        }
-    }
-    let overrides = SettingsOverrides {
-        step_m: args.run.step,
-        headwind_mps: args.run.headwind,
-        driving_mode: args.run.driving,
-        ..SettingsOverrides::default()
-    };
-    let settings = match source.settings.clone().with_overrides(overrides) {
-        Ok(settings) => settings,
-        Err(e) => return unusable(&e),
-    };
-    let pool = match pool {
-        Ok(pool) => pool,
-        Err(e) => return unusable(&format_args!("--threads: {e}")),
+    let Some(Started {
+        mut source,
+        settings,
+        pool,
+    }) = run::start(&args.files, &args.run, &outputs, &mut inputs)
+    else {
+        return Ok(None);
     };
     let spec = source.sizing.clone().unwrap_or_default();
     let mut sizer = match Sizer::new(spec, args.envelope.is_some()) {
@@ -205,30 +103,25 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         Err(e) => return unusable(&e),
     };
     let mut traces = match &args.traces {
-        Some(dir) => match TraceFolder::open(dir, &outs, &inputs)? {
-            Ok(folder) => Some(folder),
-            Err(refused) => return unusable(&refused),
-        },
+        Some(dir) => {
+            let beside: Vec<(String, PathBuf)> = inputs
+                .iter()
+                .map(|(what, p)| (what.to_string(), p.clone()))
+                .chain(outputs.files_beside("--traces"))
+                .collect();
+            match TraceFolder::open(dir, &beside)? {
+                Ok(folder) => Some(folder),
+                Err(refused) => return unusable(&refused),
+            }
+        }
         None => None,
     };
     let mut csv = match &args.files.csv {
-        Some(p) => {
-            let mut w = csv::WriterBuilder::new()
-                .has_headers(false)
-                .from_writer(Out::create(p)?);
-            w.write_record(SIZE_CSV_COLUMNS)
-                .with_context(|| format!("cannot write {}", p.display()))?;
-            Some((p.clone(), w))
-        }
+        Some(p) => Some(CsvSink::create(p, &SIZE_CSV_COLUMNS)?),
         None => None,
     };
     let mut json = match &args.files.json {
-        Some(p) => {
-            let mut out = Out::create(p)?;
-            out.write_all(b"{\"routes\": [")
-                .with_context(|| format!("cannot write {}", p.display()))?;
-            Some((p.clone(), out))
-        }
+        Some(p) => Some(JsonSink::create(p, "{\"routes\": [", false)?),
         None => None,
     };
     let mut rows = Vec::new();
@@ -254,12 +147,30 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
             }
             if let Some(folder) = &mut traces {
                 for s in &mut part {
+                    // written, or refused: not held past its part
+                    let Some(traced) = s.trace.take() else {
+                        continue;
+                    };
+                    let (mut trace, columns) = *traced;
+                    if s.result.is_err() {
+                        continue;
+                    }
                     stop::check_io()?;
-                    if let Some(why) = folder.write(s)? {
+                    // the sizing's own columns follow eval's, as a trace's
+                    // extra columns (named and scaled so: kJ, kW)
+                    trace.extra.extend([
+                        TraceColumn {
+                            name: "sc_deficit_j",
+                            values: columns.sc_deficit_j,
+                        },
+                        TraceColumn {
+                            name: "supply_power_w",
+                            values: columns.supply_power_w,
+                        },
+                    ]);
+                    if let Some(why) = folder.write(&s.route_id, &trace)? {
                         refused.push((s.index, why));
                     }
-                    // written, or refused: not held past its part
-                    s.trace = None;
                 }
             }
             sized.extend(part);
@@ -280,15 +191,11 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
                     format::error_line(&s.route_id, s.index, &record.error)
                 );
             }
-            if let Some((p, w)) = &mut csv {
-                w.serialize(&record)
-                    .with_context(|| format!("cannot write {}", p.display()))?;
+            if let Some(csv) = &mut csv {
+                csv.add(&record)?;
             }
-            if let Some((p, out)) = &mut json {
-                let sep = if *done == 0 { "\n" } else { ",\n" };
-                out.write_all(sep.as_bytes())
-                    .and_then(|()| Ok(serde_json::to_writer(&mut *out, &json_record(s, refusal))?))
-                    .with_context(|| format!("cannot write {}", p.display()))?;
+            if let Some(json) = &mut json {
+                json.add(&json_record(s, refusal))?;
             }
             if rows.len() <= SIZE_TABLE_ROW_LIMIT {
                 rows.push(record);
@@ -301,15 +208,11 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         // the departures name a route the batch does not have: nothing is kept
         Err(e) => anyhow::bail!("{e}"),
     };
-    if let Some((p, w)) = csv {
-        let out = w
-            .into_inner()
-            .map_err(|e| anyhow::anyhow!("cannot write {}: {}", p.display(), e.error()))?;
-        out.finish()?;
+    if let Some(csv) = csv {
+        csv.finish()?;
     }
-    if let Some((p, mut out)) = json {
-        write_tail(&mut out, &report).with_context(|| format!("cannot write {}", p.display()))?;
-        out.finish()?;
+    if let Some(json) = json {
+        json.finish(|out| write_tail(out, &report))?;
     }
     if let Some(folder) = traces {
         folder.finish()?;
@@ -352,140 +255,3 @@ fn write_tail(out: &mut dyn Write, report: &SizingReport) -> Result<()> {
     out.write_all(b"\n}\n")?;
     Ok(())
 }
-
-/// The `--traces` folder: a CSV per route (eval's columns, and the
-/// supercapacitor's deficit and the supply's draw), and `index.csv` saying
-/// which file is whose. A name taken (by an earlier route, the index, or an
-/// input or output in the folder) gets `~2`, `~3`, ... before `.csv`, as
-/// eval's do; a trace file is never written through a symbolic link.
-struct TraceFolder {
-    dir: PathBuf,
-    /// Names in the folder no trace may take, and those this run's took.
-    taken: std::collections::HashSet<String>,
-    index: csv::Writer<AtomicFile>,
-}
-
-impl TraceFolder {
-    fn open(
-        dir: &Path,
-        outputs: &[(&'static str, PathBuf)],
-        inputs: &[(&str, PathBuf)],
-    ) -> Result<std::result::Result<TraceFolder, String>> {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the trace directory {}", dir.display()))?;
-        let real_dir = std::fs::canonicalize(dir)
-            .with_context(|| format!("cannot create the trace directory {}", dir.display()))?;
-        let mut taken = std::collections::HashSet::new();
-        let files = outputs
-            .iter()
-            .filter(|(flag, p)| *flag != "--traces" && p != Path::new("-"))
-            .map(|(_, p)| p)
-            .chain(inputs.iter().map(|(_, p)| p));
-        for path in files {
-            let place = identity(path);
-            if place.parent() == Some(real_dir.as_path())
-                && let Some(name) = place.file_name()
-            {
-                taken.insert(name.to_string_lossy().into_owned());
-            }
-        }
-        if taken.contains(TRACE_INDEX) {
-            return Ok(Err(format!(
-                "--traces {}: the trace index {} would replace an input or output; give it another folder",
-                dir.display(),
-                dir.join(TRACE_INDEX).display()
-            )));
-        }
-        taken.insert(TRACE_INDEX.to_owned());
-        let index_path = dir.join(TRACE_INDEX);
-        let index = match AtomicFile::create_in_folder(&index_path)? {
-            Ok(file) => file,
-            Err(what) => {
-                return Ok(Err(format!(
-                    "cannot write the trace index {}: it is {what}",
-                    index_path.display()
-                )));
-            }
-        };
-        let mut index = csv::Writer::from_writer(index);
-        index
-            .write_record(["route_id", "file"])
-            .with_context(|| format!("cannot write {}", index_path.display()))?;
-        Ok(Ok(TraceFolder {
-            dir: dir.to_owned(),
-            taken,
-            index,
-        }))
-    }
-
-    /// Writes a sized route's trace; `Ok(Some(why))` when its file is
-    /// refused (a symbolic link in its place), which is then its error.
-    fn write(&mut self, s: &SizedRoute) -> Result<Option<String>> {
-        let (Ok(_), Some(traced)) = (&s.result, &s.trace) else {
-            return Ok(None);
-        };
-        let (trace, columns): &(Trace, TraceColumns) = traced;
-        let stem = format::trace_file_stem(&s.route_id);
-        let mut name = format!("{stem}.csv");
-        let mut k = 1u64;
-        while !self.taken.insert(name.clone()) {
-            k += 1;
-            name = format!("{stem}~{k}.csv");
-        }
-        let path = self.dir.join(&name);
-        let mut file = match AtomicFile::create_in_folder(&path)? {
-            Ok(file) => file,
-            Err(what) => {
-                return Ok(Some(format!(
-                    "trace: {} is {what}; the trace is not written",
-                    path.display()
-                )));
-            }
-        };
-        let filled = (|| -> Result<()> {
-            let mut csv = csv::Writer::from_writer(&mut file);
-            // the sizing's own columns follow eval's, named and scaled as a
-            // trace's extra columns are (kJ, kW)
-            let added = [
-                ("sc_deficit_j", &columns.sc_deficit_j),
-                ("supply_power_w", &columns.supply_power_w),
-            ]
-            .map(|(name, values)| (format::extra_column(name), values));
-            let mut header = format::trace_header(trace);
-            header.extend(added.iter().map(|((name, _), _)| name.clone()));
-            csv.write_record(header.iter().map(|c| c.as_ref()))?;
-            let mut row = Vec::with_capacity(header.len());
-            for i in 0..trace.len() {
-                if i % ROWS_PER_CHECK == 0 {
-                    stop::check_io()?;
-                }
-                format::trace_row_into(trace, i, &mut row);
-                row.extend(added.iter().map(|((_, scale), values)| values[i] * scale));
-                csv.write_record(row.iter().map(|x| x.to_string()))?;
-            }
-            csv.flush()?;
-            Ok(())
-        })();
-        filled.with_context(|| format!("cannot write {}", path.display()))?;
-        file.commit(Written::Trace)?;
-        self.index
-            .write_record([s.route_id.as_str(), name.as_str()])
-            .with_context(|| format!("cannot write {}", self.dir.join(TRACE_INDEX).display()))?;
-        Ok(None)
-    }
-
-    fn finish(self) -> Result<()> {
-        let shown = self.dir.join(TRACE_INDEX);
-        let file = self
-            .index
-            .into_inner()
-            .map_err(|e| anyhow::anyhow!("cannot write {}: {}", shown.display(), e.error()))?;
-        file.commit(Written::Output)
-    }
-}
-
-/// The index of the trace files, beside them, as eval's.
-const TRACE_INDEX: &str = "index.csv";
-
-/// Trace rows written between two looks at the interrupt flag.
-const ROWS_PER_CHECK: usize = 4096;
