@@ -187,14 +187,16 @@ impl Outputs {
         Ok(())
     }
 
-    /// The other outputs a `--traces` folder must leave their names to, with
-    /// the flag of each.
-    pub fn files_beside(&self, folder_flag: &str) -> Vec<(String, PathBuf)> {
-        self.named
+    /// What the folder of `folder_flag` must leave their names to: the
+    /// `inputs` and the other outputs, each with what it is (`the input`, `--csv`).
+    pub fn beside(&self, folder_flag: &str, inputs: &[(&str, PathBuf)]) -> Vec<(String, PathBuf)> {
+        let inputs = inputs.iter().map(|(what, p)| (what.to_string(), p.clone()));
+        let others = self
+            .named
             .iter()
             .filter(|(flag, _)| *flag != folder_flag)
-            .map(|(flag, p)| (flag.to_string(), p.clone()))
-            .collect()
+            .map(|(flag, p)| (flag.to_string(), p.clone()));
+        inputs.chain(others).collect()
     }
 
     /// Names on stderr the temporaries of an earlier run that was killed

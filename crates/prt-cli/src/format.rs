@@ -131,7 +131,8 @@ impl<'a> JsonRecord<'a> {
 /// Up to this many routes the table has a row each; above it, totals and extremes.
 pub const TABLE_ROW_LIMIT: usize = 25;
 
-fn opt(x: Option<f64>, decimals: usize) -> String {
+/// A figure to `decimals` places, or `-` where there is none.
+pub fn opt(x: Option<f64>, decimals: usize) -> String {
     x.map_or_else(|| "-".to_owned(), |v| format!("{v:.decimals$}"))
 }
 
@@ -291,15 +292,21 @@ fn row(r: &Record) -> String {
             opt(r.peak_factor, 1)
         )
     } else {
-        format!(
-            "{:<24} error: {}\n",
-            truncate(&for_terminal(&r.route_id), 24),
-            for_terminal(&r.error)
-        )
+        error_row(&r.route_id, &r.error)
     }
 }
 
-fn truncate(s: &str, width: usize) -> String {
+/// A failed route's row in a table: its id in the first column, then the error.
+pub fn error_row(route_id: &str, error: &str) -> String {
+    format!(
+        "{:<24} error: {}\n",
+        truncate(&for_terminal(route_id), 24),
+        for_terminal(error)
+    )
+}
+
+/// `s` in at most `width` characters, cut with `…`.
+pub fn truncate(s: &str, width: usize) -> String {
     if s.chars().count() <= width {
         s.to_owned()
     } else {

@@ -9,7 +9,7 @@ use prt_core::sizing::{
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use crate::format::for_terminal;
+use crate::format::{error_row, for_terminal, opt, truncate};
 
 /// One `--csv` row: a route's sizing in kN, kW and kJ, or its error.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
@@ -152,29 +152,15 @@ pub fn json_record(s: &SizedRoute, refused: Option<&str>) -> Value {
 /// Up to this many routes the table has a row each; above it, the batch's worst.
 pub const SIZE_TABLE_ROW_LIMIT: usize = 25;
 
-fn opt(x: Option<f64>, decimals: usize) -> String {
-    x.map_or_else(|| "-".to_owned(), |v| format!("{v:.decimals$}"))
-}
-
-fn truncate(s: &str, width: usize) -> String {
-    if s.chars().count() <= width {
-        s.to_owned()
-    } else {
-        let mut t: String = s.chars().take(width - 1).collect();
-        t.push('…');
-        t
-    }
-}
-
 const HEADER: [&str; 8] = [
     "route", "F_max_kN", "F_brk_kN", "P_max_kW", "F_rms_kN", "SC_kJ", "SC_F", "noSC_kW",
 ];
 
 fn row(r: &SizeRecord) -> String {
-    let id = truncate(&for_terminal(&r.route_id), 24);
     if !r.ok() {
-        return format!("{id:<24} error: {}\n", for_terminal(&r.error));
+        return error_row(&r.route_id, &r.error);
     }
+    let id = truncate(&for_terminal(&r.route_id), 24);
     format!(
         "{id:<24} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>8}\n",
         opt(r.peak_motoring_force_kn, 3),

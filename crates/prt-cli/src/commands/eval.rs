@@ -196,11 +196,7 @@ impl Sinks {
         // the trace folder first: the names it reserves may refuse the run
         let traces = match &args.traces {
             Some(dir) => {
-                let beside: Vec<(String, PathBuf)> = inputs
-                    .iter()
-                    .map(|(what, p)| (what.to_string(), p.clone()))
-                    .chain(outputs.files_beside("--traces"))
-                    .collect();
+                let beside = outputs.beside("--traces", inputs);
                 Some(TraceFolder::open(dir, &beside)?.map_err(SinkError::Refused)?)
             }
             None => None,

@@ -10,7 +10,6 @@
 //! failed, 2 the input or an output cannot be used, 130 interrupted.
 
 use std::io::Write;
-use std::path::PathBuf;
 
 use anyhow::Result;
 use prt_core::memory::held_parts;
@@ -104,11 +103,7 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
     };
     let mut traces = match &args.traces {
         Some(dir) => {
-            let beside: Vec<(String, PathBuf)> = inputs
-                .iter()
-                .map(|(what, p)| (what.to_string(), p.clone()))
-                .chain(outputs.files_beside("--traces"))
-                .collect();
+            let beside = outputs.beside("--traces", &inputs);
             match TraceFolder::open(dir, &beside)? {
                 Ok(folder) => Some(folder),
                 Err(refused) => return unusable(&refused),
