@@ -22,6 +22,8 @@ pub enum Command {
     /// Size the drive, the supercapacitor and the substation from every route's
     /// minimum-time duty cycle (the input's "sizing" object; defaults without one).
     Size(SizeArgs),
+    /// Draw the paper's figures (Figs. 13-18) for the routes and the batch, as SVG (and PNG).
+    Plot(PlotArgs),
 }
 
 #[derive(Debug, Args)]
@@ -127,4 +129,39 @@ pub struct SizeArgs {
 /// A driving mode by its name, as the core lists them.
 fn driving_mode(name: &str) -> Result<Mode, String> {
     Mode::from_name(name).map_err(|e| e.to_string())
+}
+
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Input JSON file (settings, "routes" and/or a network), or JSON Lines.
+    pub input: PathBuf,
+    /// Settings (and a network) from this JSON file; the input's own keys override it.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// The folder the figures go into (batch/ and routes/<route>/ inside it).
+    #[arg(short, long, value_name = "DIR")]
+    pub output: PathBuf,
+    /// Draw this route's figures (repeat for more); default: every route of
+    /// a batch of at most 100.
+    #[arg(long, value_name = "ID")]
+    pub route: Vec<String>,
+    /// svg, or png for a PNG beside each SVG.
+    #[arg(long, value_enum, default_value_t = PlotFormat::Svg)]
+    pub format: PlotFormat,
+    /// Sampling step along the track in m, overriding the file.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub step: Option<f64>,
+    /// Drive every route this way: minimum_time, drive_loop or comfort.
+    #[arg(long, value_name = "MODE", value_parser = driving_mode)]
+    pub driving: Option<Mode>,
+    /// Print no summary line.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// What `plot` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlotFormat {
+    Svg,
+    Png,
 }

@@ -9,6 +9,7 @@ mod commands;
 mod format;
 mod mcap_out;
 mod output;
+mod plot;
 mod size_format;
 mod stop;
 
@@ -55,6 +56,7 @@ fn main() -> ExitCode {
         cli::Command::Eval(args) => commands::eval::run(args),
         cli::Command::Synth(args) => commands::synth::run(args),
         cli::Command::Size(args) => commands::size::run(args),
+        cli::Command::Plot(args) => commands::plot::run(args),
     };
     match result {
         Ok(code) => ExitCode::from(code),

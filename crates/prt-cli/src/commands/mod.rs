@@ -1,3 +1,4 @@
 pub mod eval;
 pub mod size;
 pub mod synth;
+pub mod plot;
