@@ -6,11 +6,11 @@
 //! `power`, `traction`, and `grade` (not flat) and `reference` (drive
 //! loop). Every route gets its own figures up to [`MAX_ROUTES_DRAWN`]
 //! routes, or those named by `--route`. Each file is written whole or not
-//! at all ([`AtomicFile`]).
+//! at all (a temporary renamed into place).
 
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context, Result};
 use prt_core::batch::{self, SettingsOverrides};
@@ -21,7 +21,6 @@ use prt_core::{Evaluation, Settings};
 use rayon::prelude::*;
 
 use crate::cli::{PlotArgs, PlotFormat};
-use crate::output::AtomicFile;
 use crate::plot::batch::LinkUse;
 use crate::plot::route::RouteData;
 use crate::plot::{self, Figure};
@@ -60,7 +59,10 @@ pub fn run(args: PlotArgs) -> Result<u8> {
 enum Done {
     /// The input, the arguments or the output folder cannot be used: nothing written.
     Unusable(String),
-    Written { files: usize, failed: usize },
+    Written {
+        files: usize,
+        failed: usize,
+    },
 }
 
 fn plot_all(args: &PlotArgs) -> Result<Done> {
@@ -130,7 +132,12 @@ fn plot_all(args: &PlotArgs) -> Result<Done> {
     }
     let summaries: HashMap<&str, &Summary> = outcomes
         .iter()
-        .filter_map(|o| o.result.as_ref().ok().map(|e| (o.route_id.as_str(), &e.summary)))
+        .filter_map(|o| {
+            o.result
+                .as_ref()
+                .ok()
+                .map(|e| (o.route_id.as_str(), &e.summary))
+        })
         .collect();
     let wanted: HashSet<&str> = if !args.route.is_empty() {
         args.route.iter().map(String::as_str).collect()
@@ -174,7 +181,9 @@ fn plot_all(args: &PlotArgs) -> Result<Done> {
     let chains: Vec<&Route> = ok_routes
         .iter()
         .copied()
-        .filter(|r| matches!(r.geometry, Geometry::Chain(_)) && summaries.contains_key(r.id.as_str()))
+        .filter(|r| {
+            matches!(r.geometry, Geometry::Chain(_)) && summaries.contains_key(r.id.as_str())
+        })
         .collect();
     if !chains.is_empty() {
         let (links, stations) = network_use(&pool, &chains, &summaries, settings.step_m)?;
@@ -224,6 +233,9 @@ fn route_figures(route: &Route, settings: &Settings) -> Result<Vec<Figure>> {
     })
 }
 
+/// The links by id, and the stations' places.
+type NetworkUse = (BTreeMap<String, LinkUse>, Vec<(f64, f64)>);
+
 /// Each link's polyline (from the first route over it) and the energy per
 /// km of every route over it; the stations (the routes' ends).
 fn network_use(
@@ -231,7 +243,7 @@ fn network_use(
     chains: &[&Route],
     summaries: &HashMap<&str, &Summary>,
     step_m: f64,
-) -> Result<(BTreeMap<String, LinkUse>, Vec<(f64, f64)>)> {
+) -> Result<NetworkUse> {
     // sampled in plan on the pool; a route whose links cannot be split is left out
     let sampled: Vec<_> = pool.install(|| {
         chains
@@ -308,15 +320,44 @@ fn write_figure(dir: &Path, f: &Figure, png: bool) -> Result<usize> {
     Ok(1)
 }
 
-fn write_file(path: &PathBuf, bytes: &[u8]) -> Result<()> {
-    let mut file = match AtomicFile::create_in_folder(path)? {
-        Ok(file) => file,
-        Err(what) => anyhow::bail!("cannot write {}: it is {what}", path.display()),
-    };
-    file.writer()?
+/// Writes `path` whole or not at all: a temporary beside it, renamed into
+/// place. Unlike `output::AtomicFile` it is not synced to the disk first: a
+/// figure is cheap to draw again, and a sync per file made the 90-route
+/// network example (538 files) take 11 s instead of 1.
+fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    if let Some(what) = crate::output::not_regular(path) {
+        anyhow::bail!("cannot write {}: it is {what}", path.display());
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let file = stop::with_registry(|r| {
+        let file = tempfile::Builder::new()
+            .prefix(".plot.")
+            .suffix(".partial")
+            .tempfile_in(dir)?;
+        r.add_temporary(file.path());
+        Ok::<_, std::io::Error>(file)
+    })
+    .with_context(|| format!("cannot write {}", path.display()))?;
+    let temporary = file.path().to_owned();
+    let mut file = file;
+    let written = file
         .write_all(bytes)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    file.commit(Written::Output)
+        .with_context(|| format!("cannot write {}", path.display()));
+    // the temporary goes as `file` drops, if it is not moved into place
+    stop::with_registry(|r| {
+        let moved = written.and_then(|()| {
+            stop::check_io()?;
+            file.persist(path)
+                .map(drop)
+                .map_err(|e| e.error)
+                .with_context(|| format!("cannot move {} into place", path.display()))
+        });
+        r.forget_temporary(&temporary);
+        if moved.is_ok() {
+            r.add_committed(path, Written::Output);
+        }
+        moved
+    })
 }
 
 /// Folder names for route ids: the id with only `[A-Za-z0-9._-]` kept
@@ -330,7 +371,13 @@ impl Stems {
     fn take(&mut self, id: &str) -> String {
         let mut stem: String = id
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .take(100)
             .collect();
         if stem.is_empty() || stem.starts_with('.') {

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use prt_core::loss_map::LossMap;
 use prt_core::power::Summary;
 
-use super::okabe_ito::{BLACK, BLUE, CYCLE};
+use super::okabe_ito::{BLACK, BLUE};
 use super::route::{colour_bar, plan_chart};
 use super::{LineChart, Series, bounds, chart_on, draw_svg, mesh, pad, viridis};
 
@@ -25,8 +25,10 @@ pub fn loss_map(map: &LossMap) -> LineChart {
     c.legend_at = SeriesLabelPosition::UpperLeft;
     let speeds = map.speeds_mps();
     let mut any_filled = false;
+    let radii = map.curvatures_per_m().len();
     for (j, &k) in map.curvatures_per_m().iter().enumerate() {
-        let color = CYCLE[j % CYCLE.len()];
+        // an ordered quantity, so an ordered scale (viridis short of its faint yellow)
+        let color = viridis(0.88 * j as f64 / (radii.max(2) - 1) as f64);
         let label = if k > 0.0 {
             format!("R = {} m", super::tick(1.0 / k))
         } else {
@@ -67,7 +69,8 @@ pub fn loss_map(map: &LossMap) -> LineChart {
         }
     }
     if any_filled {
-        c.series.push(Series::new("filled '-' cell (dashed)", BLACK, Vec::new()).dashed());
+        c.series
+            .push(Series::new("filled '-' cell (dashed)", BLACK, Vec::new()).dashed());
     }
     c
 }
@@ -99,7 +102,7 @@ pub fn energy_histogram(summaries: &[&Summary]) -> Result<String> {
     let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64;
     let title = format!("net energy per km, {} routes", values.len());
     draw_svg(|root| {
-        let mut chart = chart_on(root, &title, (lo, hi), pad(0.0, top, true))?;
+        let mut chart = chart_on(root, &title, (lo, hi), pad(0.0, top, true, 0.08))?;
         mesh(&mut chart, "net energy per km (kJ/km)", "routes")?;
         chart.draw_series(counts.iter().enumerate().map(|(i, &n)| {
             let x0 = lo + i as f64 * width;
@@ -123,7 +126,12 @@ pub fn time_energy(summaries: &[&Summary]) -> Result<String> {
     let (y0, y1) = bounds(points.iter().map(|p| p.1), true);
     let title = format!("time against net energy, {} routes", points.len());
     draw_svg(|root| {
-        let mut chart = chart_on(root, &title, pad(x0, x1, true), pad(y0, y1, true))?;
+        let mut chart = chart_on(
+            root,
+            &title,
+            pad(x0, x1, true, 0.05),
+            pad(y0, y1, true, 0.08),
+        )?;
         mesh(&mut chart, "time (s)", "net energy (kJ)")?;
         chart.draw_series(
             points
@@ -144,13 +152,15 @@ pub struct LinkUse {
 
 /// The network in plan: each link coloured by the mean net energy per km
 /// of the routes over it, the stations (the routes' ends) marked.
-pub fn network(
-    links: &BTreeMap<String, LinkUse>,
-    stations: &[(f64, f64)],
-) -> Result<String> {
+pub fn network(links: &BTreeMap<String, LinkUse>, stations: &[(f64, f64)]) -> Result<String> {
     let means: Vec<(&LinkUse, f64)> = links
         .values()
-        .map(|l| (l, l.kj_per_km.iter().sum::<f64>() / l.kj_per_km.len().max(1) as f64))
+        .map(|l| {
+            (
+                l,
+                l.kj_per_km.iter().sum::<f64>() / l.kj_per_km.len().max(1) as f64,
+            )
+        })
         .collect();
     let (lo, hi) = bounds(means.iter().map(|m| m.1), false);
     let all = links

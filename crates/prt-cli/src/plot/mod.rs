@@ -33,6 +33,7 @@ pub const SIZE_PX: (u32, u32) = (900, 520);
 pub const FONT: &str = "sans-serif";
 
 /// The Okabe–Ito palette (Okabe and Ito, 2008), in its usual order.
+#[allow(dead_code)] // the palette whole, though not every colour is used yet
 pub mod okabe_ito {
     use plotters::style::RGBColor;
     pub const BLACK: RGBColor = RGBColor(0, 0, 0);
@@ -62,7 +63,11 @@ pub fn viridis(f: f64) -> RGBColor {
         (170, 220, 50),
         (253, 231, 37),
     ];
-    let f = if f.is_finite() { f.clamp(0.0, 1.0) } else { 0.0 };
+    let f = if f.is_finite() {
+        f.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let x = f * (STOPS.len() - 1) as f64;
     let i = (x.floor() as usize).min(STOPS.len() - 2);
     let t = x - i as f64;
@@ -142,6 +147,8 @@ pub struct LineChart {
     pub markers: Vec<Marker>,
     /// The y axis starts at 0 (or lower, if the data do).
     pub y_from_zero: bool,
+    /// Room above the data, as a share of their span (for a legend to sit clear of them).
+    pub headroom: f64,
     pub legend_at: SeriesLabelPosition,
 }
 
@@ -154,6 +161,7 @@ impl LineChart {
             series: Vec::new(),
             markers: Vec::new(),
             y_from_zero: false,
+            headroom: 0.08,
             legend_at: SeriesLabelPosition::UpperRight,
         }
     }
@@ -169,7 +177,12 @@ impl LineChart {
         let marks = self.markers.iter().map(|m| &m.at);
         let (x0, x1) = bounds(points().chain(marks.clone()).map(|p| p.0), false);
         let (y0, y1) = bounds(points().chain(marks).map(|p| p.1), self.y_from_zero);
-        let mut chart = chart_on(area, &self.title, (x0, x1), pad(y0, y1, self.y_from_zero))?;
+        let mut chart = chart_on(
+            area,
+            &self.title,
+            (x0, x1),
+            pad(y0, y1, self.y_from_zero, self.headroom),
+        )?;
         mesh(&mut chart, &self.x_label, &self.y_label)?;
         for s in &self.series {
             let color = s.color;
@@ -206,7 +219,8 @@ impl LineChart {
 }
 
 /// The chart type of every figure here: f64 against f64.
-pub type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub type Chart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// A chart with the house margins and label areas on `area`.
 pub fn chart_on<'a, 'b>(
@@ -278,7 +292,8 @@ pub fn bounds(values: impl Iterator<Item = f64>, from_zero: bool) -> (f64, f64) 
         lo = lo.min(0.0);
         hi = hi.max(0.0);
     }
-    if !(lo <= hi) {
+    if lo > hi {
+        // no finite value
         return (0.0, 1.0);
     }
     if hi - lo < 1e-12 * hi.abs().max(1.0) {
@@ -290,8 +305,12 @@ pub fn bounds(values: impl Iterator<Item = f64>, from_zero: bool) -> (f64, f64) 
 
 /// A y range with room above (and below, unless it starts at 0) for the
 /// curves not to touch the frame.
-pub fn pad(lo: f64, hi: f64, from_zero: bool) -> (f64, f64) {
+pub fn pad(lo: f64, hi: f64, from_zero: bool, headroom: f64) -> (f64, f64) {
     let room = (hi - lo) * 0.08;
-    let lo = if from_zero && lo >= 0.0 { lo } else { lo - room };
-    (lo, hi + room)
+    let lo = if from_zero && lo >= 0.0 {
+        lo
+    } else {
+        lo - room
+    };
+    (lo, hi + (hi - lo) * headroom)
 }

@@ -6,15 +6,13 @@
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use prt_core::Trace;
 use prt_core::geometry::Track;
 use prt_core::power::Summary;
 use prt_core::profile::{self, Limits};
-use prt_core::Trace;
 
 use super::okabe_ito::{BLACK, BLUE, GREEN, ORANGE, PURPLE, VERMILLION};
-use super::{
-    FONT, Figure, LineChart, Marker, Series, bounds, chart_on, draw_svg, mesh, viridis,
-};
+use super::{FONT, Figure, LineChart, Marker, Series, bounds, chart_on, draw_svg, mesh, viridis};
 
 /// What a route's figures are drawn from.
 pub struct RouteData<'a> {
@@ -97,7 +95,7 @@ pub fn speed(d: &RouteData<'_>) -> LineChart {
         "speed v (m/s)",
     );
     c.y_from_zero = true;
-    c.legend_at = SeriesLabelPosition::LowerRight;
+    c.headroom = 0.35;
     c.series.push(Series::new(
         "speed limit (top speed, lateral)",
         VERMILLION,
@@ -121,8 +119,11 @@ pub fn power(d: &RouteData<'_>) -> LineChart {
         "s (m)",
         "power (kW)",
     );
-    c.series
-        .push(Series::new("P_K kinetic", BLUE, kw(&tr.s_m, &tr.power_kinetic_w)));
+    c.series.push(Series::new(
+        "P_K kinetic",
+        BLUE,
+        kw(&tr.s_m, &tr.power_kinetic_w),
+    ));
     c.series.push(Series::new(
         "P_V aerodynamic",
         ORANGE,
@@ -152,11 +153,9 @@ pub fn traction(d: &RouteData<'_>) -> LineChart {
         "time t (s)",
         "traction power P_T (kW)",
     );
-    c.series.push(Series::new(
-        "P_T",
-        BLUE,
-        kw(&tr.t_s, &tr.power_traction_w),
-    ));
+    c.headroom = 0.2;
+    c.series
+        .push(Series::new("P_T", BLUE, kw(&tr.t_s, &tr.power_traction_w)));
     let t_end = tr.t_s.last().copied().unwrap_or(s.time_s);
     let mean_kw = s.mean_power_w / 1e3;
     c.series.push(
@@ -185,17 +184,17 @@ pub fn traction(d: &RouteData<'_>) -> LineChart {
 /// A drive loop's reference speed and the speed it drove, against t.
 pub fn reference(d: &RouteData<'_>) -> Option<LineChart> {
     let tr = d.trace;
-    let reference = tr
-        .extra
-        .iter()
-        .find(|c| c.name == "reference_speed_mps")?;
+    let reference = tr.extra.iter().find(|c| c.name == "reference_speed_mps")?;
     let mut c = LineChart::new(
-        format!("{}: drive loop, reference and driven speed", d.summary.route_id),
+        format!(
+            "{}: drive loop, reference and driven speed",
+            d.summary.route_id
+        ),
         "time t (s)",
         "speed v (m/s)",
     );
     c.y_from_zero = true;
-    c.legend_at = SeriesLabelPosition::LowerRight;
+    c.headroom = 0.3;
     c.series.push(
         Series::new(
             "reference speed",
@@ -229,7 +228,11 @@ pub fn grade(d: &RouteData<'_>) -> Result<String> {
         g.series.push(Series::new(
             "",
             BLUE,
-            t.s_m.iter().zip(&t.grade).map(|(&s, &g)| (s, g * 100.0)).collect(),
+            t.s_m
+                .iter()
+                .zip(&t.grade)
+                .map(|(&s, &g)| (s, g * 100.0))
+                .collect(),
         ));
         g.draw(&top)?;
         let mut h = LineChart::new(format!("{id}: height"), "s (m)", "height z (m)");
@@ -367,7 +370,6 @@ pub fn colour_bar(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::plot::thin;
 
     #[test]
