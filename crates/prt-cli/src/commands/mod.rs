@@ -1,4 +1,4 @@
 pub mod eval;
+pub mod plot;
 pub mod size;
 pub mod synth;
-pub mod plot;
