@@ -38,6 +38,7 @@ from ._prt import (
     size_file,
     synth_routes,
 )
+from .plot import plot_loss_map
 
 __all__ = [
     "InputError",
@@ -53,6 +54,7 @@ __all__ = [
     "evaluate",
     "evaluate_file",
     "evaluate_many",
+    "plot_loss_map",
     "power_breakdown",
     "size",
     "size_file",

@@ -69,6 +69,17 @@ impl RouteResult {
         Ok(self.1.get().map(|d| d.bind(py).clone()))
     }
 
+    /// A matplotlib Figure of the trace: ``kind`` is speed, power,
+    /// traction, curvature or grade (``prt_energy.plot.plot_result``; needs
+    /// matplotlib: ``pip install prt-energy[plot]``).
+    #[pyo3(signature = (kind="speed"))]
+    fn plot<'py>(slf: &Bound<'py, Self>, kind: &str) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        py.import("prt_energy.plot")?
+            .getattr("plot_result")?
+            .call1((slf, kind))
+    }
+
     fn __repr__(&self) -> String {
         let s = &self.0.summary;
         format!(
