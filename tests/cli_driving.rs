@@ -403,7 +403,10 @@ fn size_follows_the_driving() {
     let (fastest, looped, gentle) = (peak("minimum_time"), peak("drive_loop"), peak("comfort"));
     let f = |r: &Value, k: &str| r[k].as_f64().unwrap();
     let force = "peak_motoring_force_n";
-    assert!(f(&gentle, force) < f(&fastest, force), "{gentle} vs {fastest}");
+    assert!(
+        f(&gentle, force) < f(&fastest, force),
+        "{gentle} vs {fastest}"
+    );
     assert!((f(&looped, force) / f(&fastest, force) - 1.0).abs() < 0.01);
     assert!(f(&gentle, "time_s") > f(&fastest, "time_s"));
 }
