@@ -148,7 +148,7 @@ pub struct PlotArgs {
     /// Settings (and a network) from this JSON file; the input's own keys override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// The folder the figures go into (batch/ and routes/<route>/ inside it).
+    /// The folder the figures go into (`batch/` and `routes/<route>/` inside it).
     #[arg(short, long, value_name = "DIR")]
     pub output: PathBuf,
     /// Draw this route's figures (repeat for more); default: every route of
