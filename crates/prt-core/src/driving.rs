@@ -24,6 +24,7 @@ use crate::comfort::Comfort;
 use crate::drive_loop::DriveLoop;
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::geometry::Route;
+use crate::power::Summary;
 use crate::speed_trace::SpeedTrace;
 
 /// A driving mode as the input names it, with its parameters: the file's
@@ -253,12 +254,8 @@ pub enum DrivingReport {
         steps: usize,
         /// What the loop follows: `"minimum_time"` or `"speed_trace"`.
         reference: &'static str,
-        reference_time_s: f64,
-        reference_energy_net_j: f64,
-        /// time_s / reference_time_s.
-        time_ratio: f64,
-        /// energy_net_j / reference_energy_net_j (NaN where the reference's is 0).
-        energy_ratio: f64,
+        #[serde(flatten)]
+        against: Against,
     },
     /// The comfort profile, against the minimum-time profile of the same track.
     Comfort {
@@ -266,14 +263,40 @@ pub enum DrivingReport {
         max_jerk_mps3: f64,
         /// The largest |d(v² κ_body)/dt|.
         max_lateral_jerk_mps3: f64,
-        /// The minimum-time profile's time and energy.
-        reference_time_s: f64,
-        reference_energy_net_j: f64,
-        /// time_s / reference_time_s (at least 1).
-        time_ratio: f64,
-        /// energy_net_j / reference_energy_net_j (NaN where the reference's is 0).
-        energy_ratio: f64,
+        /// Against the minimum-time profile (its time_ratio is at least 1).
+        #[serde(flatten)]
+        against: Against,
     },
+}
+
+/// A driving's time and energy against those of the profile it follows or
+/// is compared with.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Against {
+    pub reference_time_s: f64,
+    pub reference_energy_net_j: f64,
+    /// time_s / reference_time_s.
+    pub time_ratio: f64,
+    /// energy_net_j / reference_energy_net_j (NaN where the reference's is 0:
+    /// a ratio to nothing is not infinite).
+    pub energy_ratio: f64,
+}
+
+impl Against {
+    /// The driven summary against the reference's.
+    pub fn of(driven: &Summary, reference: &Summary) -> Against {
+        let e = reference.energy_net_j;
+        Against {
+            reference_time_s: reference.time_s,
+            reference_energy_net_j: e,
+            time_ratio: driven.time_s / reference.time_s,
+            energy_ratio: if e == 0.0 {
+                f64::NAN
+            } else {
+                driven.energy_net_j / e
+            },
+        }
+    }
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 
 use crate::comfort;
 use crate::drive_loop;
-use crate::driving::{BatchDriving, DrivingReport, DrivingSpec, Mode};
+use crate::driving::{Against, BatchDriving, DrivingReport, DrivingSpec, Mode};
 use crate::error::{ErrorKind, Result};
 use crate::geometry::Route;
 use crate::loss_map::LossMap;
@@ -240,17 +240,13 @@ pub(crate) fn evaluate_within(
                     values: force_n,
                 });
             }
-            let s = &evaluation.summary;
             evaluation.driving = DrivingReport::DriveLoop {
                 max_speed_error_mps: run.max_speed_error_mps,
                 max_overspeed_mps: run.max_overspeed_mps,
                 stop_error_m: run.stop_error_m,
                 steps: run.steps,
                 reference: reference_name,
-                reference_time_s: followed.time_s,
-                reference_energy_net_j: followed.energy_net_j,
-                time_ratio: s.time_s / followed.time_s,
-                energy_ratio: ratio(s.energy_net_j, followed.energy_net_j),
+                against: Against::of(&evaluation.summary, &followed),
             };
             Ok(evaluation)
         }
@@ -260,23 +256,14 @@ pub(crate) fn evaluate_within(
             let fastest = powers(&profile::minimum_time(&track, &settings.limits)?, false)?.summary;
             let jerks = comfort::jerks(&track, &profile, wheelbase_m);
             let mut evaluation = powers(&profile, with_trace)?;
-            let s = &evaluation.summary;
             evaluation.driving = DrivingReport::Comfort {
                 max_jerk_mps3: jerks.max_jerk_mps3,
                 max_lateral_jerk_mps3: jerks.max_lateral_jerk_mps3,
-                reference_time_s: fastest.time_s,
-                reference_energy_net_j: fastest.energy_net_j,
-                time_ratio: s.time_s / fastest.time_s,
-                energy_ratio: ratio(s.energy_net_j, fastest.energy_net_j),
+                against: Against::of(&evaluation.summary, &fastest),
             };
             Ok(evaluation)
         }
     }
-}
-
-/// `a / b`, NaN where `b` is 0 (a ratio to nothing is not infinite).
-fn ratio(a: f64, b: f64) -> f64 {
-    if b == 0.0 { f64::NAN } else { a / b }
 }
 
 /// A speed counts as above the limit beyond this relative margin on v²: a
