@@ -35,6 +35,29 @@ fn minimum_time_trace(dir: &std::path::Path) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
+/// `prt-energy eval INPUT --json OUT -q ARGS...`: its exit code, its
+/// standard error and the records it wrote.
+fn eval_json(
+    dir: &std::path::Path,
+    input: &std::path::Path,
+    args: &[&str],
+) -> (i32, String, Vec<Value>) {
+    let out = dir.join("out.json");
+    let (code, _, err) = run(bin()
+        .arg("eval")
+        .arg(input)
+        .arg("--json")
+        .arg(&out)
+        .arg("-q")
+        .args(args));
+    let recs = if out.exists() {
+        records(&out)
+    } else {
+        Vec::new()
+    };
+    (code, err, recs)
+}
+
 fn records(path: &std::path::Path) -> Vec<Value> {
     serde_json::from_str::<Value>(&std::fs::read_to_string(path).unwrap())
         .unwrap()
@@ -66,15 +89,8 @@ fn the_three_trace_forms_reproduce_the_minimum_time_summary() {
         {"id": "csv", "elements": line, "speed_trace": "logs/r.csv"},
     ]});
     let path = write(dir.path(), "in.json", &input.to_string());
-    let out = dir.path().join("out.json");
-    let (code, _, err) = run(bin()
-        .arg("eval")
-        .arg(&path)
-        .arg("--json")
-        .arg(&out)
-        .arg("-q"));
+    let (code, err, recs) = eval_json(dir.path(), &path, &[]);
     assert_eq!(code, 0, "{err}");
-    let recs = records(&out);
     let plain = by_id(&recs, "plain");
     assert_eq!(plain["mode"], "minimum_time");
     for id in ["json", "csv"] {
@@ -98,15 +114,9 @@ fn a_trace_over_the_limits_runs_and_is_counted() {
         "speed_trace": {"s_m": [0, 10, 110, 120], "speed_mps": [0, 12, 12, 0]}
     }]});
     let path = write(dir.path(), "in.json", &input.to_string());
-    let out = dir.path().join("out.json");
-    let (code, _, err) = run(bin()
-        .arg("eval")
-        .arg(&path)
-        .arg("--json")
-        .arg(&out)
-        .arg("-q"));
+    let (code, err, recs) = eval_json(dir.path(), &path, &[]);
     assert_eq!(code, 0, "{err}");
-    let r = &records(&out)[0];
+    let r = &recs[0];
     assert!((r["max_speed_mps"].as_f64().unwrap() - 12.0).abs() < 1e-9);
     // samples at 0.1 m: the speed passes 10 m/s at s = 10·10/12 m and falls
     // below it again at 120 − 10·10/12 m
@@ -133,15 +143,8 @@ fn bad_traces_fail_their_route_only() {
          "speed_trace": {"s_m": [0, 100], "speed_mps": [1, 1]}},
     ]});
     let path = write(dir.path(), "in.json", &input.to_string());
-    let out = dir.path().join("out.json");
-    let (code, _, _) = run(bin()
-        .arg("eval")
-        .arg(&path)
-        .arg("--json")
-        .arg(&out)
-        .arg("-q"));
+    let (code, _, recs) = eval_json(dir.path(), &path, &[]);
     assert_eq!(code, 1);
-    let recs = records(&out);
     assert_eq!(by_id(&recs, "ok")["error"], "");
     let error = |id: &str| by_id(&recs, id)["error"].as_str().unwrap().to_owned();
     assert_eq!(
@@ -175,14 +178,9 @@ fn driving_on_the_command_line_overrides_the_file() {
         {"id": "traced", "elements": line, "speed_trace": {"s_m": [0, 100], "speed_mps": [5, 5]}},
     ]});
     let path = write(dir.path(), "in.json", &input.to_string());
-    let out = dir.path().join("out.json");
-    let (code, _, err) = run(bin()
-        .arg("eval")
-        .arg(&path)
-        .args(["--driving", "minimum_time", "-q", "--json"])
-        .arg(&out));
+    let (code, err, recs) = eval_json(dir.path(), &path, &["--driving", "minimum_time"]);
     assert_eq!(code, 0, "{err}");
-    let r = &records(&out)[0];
+    let r = &recs[0];
     assert_eq!(r["mode"], "minimum_time");
     assert!((r["time_s"].as_f64().unwrap() - 20.0).abs() < 1e-9);
 
@@ -210,17 +208,15 @@ fn driving_on_the_command_line_overrides_the_file() {
 #[test]
 fn the_drive_loop_tracks_and_stops_on_the_test_section() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out.json");
     let traces = dir.path().join("traces");
-    let (code, _, err) = run(bin()
-        .arg("eval")
-        .arg(cli_support::example("paper-test-section.json"))
-        .args(["--driving", "drive_loop", "-q", "--json"])
-        .arg(&out)
-        .arg("--traces")
-        .arg(&traces));
+    let traces_arg = traces.to_str().unwrap();
+    let (code, err, recs) = eval_json(
+        dir.path(),
+        &cli_support::example("paper-test-section.json"),
+        &["--driving", "drive_loop", "--traces", traces_arg],
+    );
     assert_eq!(code, 0, "{err}");
-    let r = &records(&out)[0];
+    let r = &recs[0];
     assert_eq!(r["mode"], "drive_loop");
     assert_eq!(r["reference"], "minimum_time");
     let f = |k: &str| r[k].as_f64().unwrap();
@@ -265,15 +261,8 @@ fn a_routes_drive_loop_follows_its_trace_and_bad_parameters_are_named() {
         {"id": "typo", "elements": line, "driving": {"mode": "drive_loop", "dt": 0.01}},
     ]});
     let path = write(dir.path(), "in.json", &input.to_string());
-    let out = dir.path().join("out.json");
-    let (code, _, _) = run(bin()
-        .arg("eval")
-        .arg(&path)
-        .arg("--json")
-        .arg(&out)
-        .arg("-q"));
+    let (code, _, recs) = eval_json(dir.path(), &path, &[]);
     assert_eq!(code, 1);
-    let recs = records(&out);
     let follow = by_id(&recs, "follow");
     assert_eq!(follow["reference"], "speed_trace", "{follow}");
     assert!(follow["max_speed_error_mps"].as_f64().unwrap() < 0.1);
@@ -308,15 +297,9 @@ fn comfort_on_fig8_keeps_its_jerk_limits() {
         input["driving"] =
             json!({"mode": "comfort", "max_jerk_mps3": jerk, "max_lateral_jerk_mps3": lateral});
         let path = write(dir.path(), "fig8.json", &input.to_string());
-        let out = dir.path().join("out.json");
-        let (code, _, err) = run(bin()
-            .arg("eval")
-            .arg(&path)
-            .arg("--json")
-            .arg(&out)
-            .arg("-q"));
+        let (code, err, recs) = eval_json(dir.path(), &path, &[]);
         assert_eq!(code, 0, "{err}");
-        let r = &records(&out)[0];
+        let r = &recs[0];
         assert_eq!(r["mode"], "comfort");
         let f = |k: &str| r[k].as_f64().unwrap();
         assert!(f("max_jerk_mps3") <= jerk * (1.0 + 1e-9), "{r}");
