@@ -52,6 +52,7 @@
 //! | [`power`] | the breakdown P_T = P_K + P_V + P_D along a track, the [`Summary`], one state's [`power_breakdown`] |
 //! | [`driving`] | how a route is driven: the modes, a route's own mode and trace, the rules between them, each mode's report |
 //! | [`mod@evaluate`] | [`Settings`] (and their overrides), [`Driving`], [`evaluate_route`] |
+//! | [`fleet`] | pods a traffic simulator steps ([`fleet::Fleet`]): `advance` (the simulator moved them) and `step` (an acceleration), each step's power as the evaluation's for one segment, energies per pod; `track` (a route's columns for stepping), `step` (one pod's step), `problem` ([`fleet::PodProblem`]) |
 //! | [`batch`] | the worker pool and [`batch::evaluate_all`] |
 //! | [`memory`] | the memory policies: the working-memory budget, reused buffers, traces held for writing |
 //! | [`input`] | the JSON and JSON Lines input: serde types, settings resolution, reading files |
@@ -75,6 +76,7 @@ pub mod drive_loop;
 pub mod driving;
 pub mod error;
 pub mod evaluate;
+pub mod fleet;
 pub mod geometry;
 pub mod input;
 pub mod loss_map;

@@ -994,6 +994,35 @@ pub enum ErrorKind {
         grade_permille: f64,
         max_permille: f64,
     },
+
+    // A fleet of pods (crate::fleet).
+    /// One pod's step (or its placing) that cannot be applied; no pod was
+    /// moved. `step` is the fleet's count of applied steps before it.
+    #[error("pod {pod} ({route}), step {step}: {problem}")]
+    PodStep {
+        pod: usize,
+        route: RouteId,
+        step: u64,
+        problem: crate::fleet::PodProblem,
+    },
+
+    #[error("fleet: no route {route:?} among its {routes} route(s)")]
+    UnknownFleetRoute { route: String, routes: usize },
+
+    #[error("fleet: route {route:?} is given twice")]
+    DuplicateFleetRoute { route: String },
+
+    #[error("fleet: no pod {pod}, it has {pods}")]
+    UnknownPod { pod: usize, pods: usize },
+
+    /// An array of the wrong length: an input has one value per pod or one
+    /// for all, an output one place per pod.
+    #[error("fleet: {field} has {len} values for {pods} pod(s)")]
+    FleetColumnLength {
+        field: &'static str,
+        len: usize,
+        pods: usize,
+    },
 }
 
 #[cfg(test)]

@@ -349,6 +349,27 @@ impl Error {
                     GradeAt::Waypoints { .. } => named.field("waypoints"),
                 }
             }
+            K::PodStep { route, problem, .. } => {
+                let named = n("PodStep")
+                    .route(route)
+                    .field(problem.field())
+                    .value(problem.value());
+                let named = match problem.s_m() {
+                    Some(s_m) => named.s_m(s_m),
+                    None => named,
+                };
+                if problem.is_outside_loss_map() {
+                    named.outside_loss_map()
+                } else {
+                    named
+                }
+            }
+            K::UnknownFleetRoute { .. } => n("UnknownFleetRoute").field("route_id"),
+            K::DuplicateFleetRoute { .. } => n("DuplicateFleetRoute").field("id"),
+            K::UnknownPod { pod, .. } => n("UnknownPod").field("pod").value(*pod as f64),
+            K::FleetColumnLength { field, len, .. } => {
+                n("FleetColumnLength").field(field).value(*len as f64)
+            }
         }
     }
 }
