@@ -219,6 +219,49 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
+/// 10,000 pods on four 10 km routes stepping together, in pod-steps/s,
+/// on one thread: `step` (an acceleration each, ±0.1 m/s² in turn) and
+/// `advance` (positions and speeds given, worked out in the loop).
+fn fleet(c: &mut Criterion) {
+    use prt_core::fleet::Fleet;
+    const PODS: usize = 10_000;
+    let routes: Vec<Route> = (0..4)
+        .map(|k| Route {
+            id: format!("fleet-{k}"),
+            ..pair(10_000.0, 11 + k).0
+        })
+        .collect();
+    let mut fleet = Fleet::new(Settings::default(), routes.clone()).unwrap();
+    fleet.set_parallel_min_pods(usize::MAX);
+    let mut rng = synth::Rng::new(3);
+    for k in 0..PODS {
+        let (s, v) = (rng.uniform(0.0, 6000.0), rng.uniform(5.0, 9.0));
+        fleet.add_at(&routes[k % 4].id, s, v).unwrap();
+    }
+    let (up, down) = (vec![0.1; PODS], vec![-0.1; PODS]);
+    let mut g = c.benchmark_group("fleet");
+    g.throughput(Throughput::Elements(PODS as u64));
+    let mut flip = false;
+    g.bench_function(BenchmarkId::new("step", PODS), |b| {
+        b.iter(|| {
+            flip = !flip;
+            fleet.step(&[0.01], if flip { &up } else { &down }).unwrap()
+        })
+    });
+    let dt = 0.01;
+    let mut s: Vec<f64> = fleet.pods().iter().map(|p| p.s_m).collect();
+    let v: Vec<f64> = fleet.pods().iter().map(|p| p.speed_mps).collect();
+    g.bench_function(BenchmarkId::new("advance", PODS), |b| {
+        b.iter(|| {
+            for (s, v) in s.iter_mut().zip(&v) {
+                *s += v * dt;
+            }
+            fleet.advance(&[dt], &s, &v).unwrap()
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     geometry,
@@ -226,6 +269,7 @@ criterion_group!(
     whole_route,
     drive_loop,
     comfort,
-    batch
+    batch,
+    fleet
 );
 criterion_main!(benches);

@@ -52,6 +52,7 @@ use crate::Settings;
 use crate::error::{Error, ErrorKind, Result, RouteId};
 use crate::geometry::{Route, Track};
 use crate::input::Input;
+use crate::loss_map::Cursor;
 
 pub use problem::PodProblem;
 use step::{Physics, accelerated, advanced};
@@ -66,6 +67,8 @@ pub const POSITION_TOLERANCE_M: f64 = 1e-6;
 pub const PARALLEL_MIN_PODS: usize = 4096;
 /// The fewest pods one worker of a parallel step takes.
 pub const PARALLEL_CHUNK_PODS: usize = 1024;
+/// Pods whose track rows a step reads ahead together.
+const GROUP_PODS: usize = 16;
 
 /// One pod: where it is, what its last step cost, and what it has cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -99,6 +102,8 @@ pub struct Pod {
     pub power_traction_w: f64,
     /// E = ½ m k_W v² + ½ J_Y ω² at the pod's state, J.
     kinetic_j: f64,
+    /// The height at the pod's place, m (z linear between samples).
+    z_m: f64,
     /// The index of the route's sampled track in the fleet.
     track: u32,
 }
@@ -309,12 +314,15 @@ impl Fleet {
             .into());
         }
         let physics = self.physics();
-        let kinetic_j = physics.kinetic_j(track, track.locate(s_m), speed_mps);
+        let at = track.locate(s_m);
+        let kinetic_j = physics.kinetic_j(track, at, speed_mps);
+        let z_m = track.sample_value(at, |r| r.z_m);
         self.pods.push(Pod {
             route,
             s_m,
             speed_mps,
             kinetic_j,
+            z_m,
             track: track_index,
             ..Pod::default()
         });
@@ -388,25 +396,43 @@ impl Fleet {
         } = self;
         let physics = Physics::new(&settings.vehicle, &settings.loss_map, settings.headwind_mps);
         let tracks = &tracks[..];
-        let one = |i: usize, pod: &Pod, out: &mut Pod| {
+        let one = |i: usize, pod: &Pod, out: &mut Pod, lookup: &mut Cursor| {
             let t = &tracks[pod.track as usize];
             motion(i, t, pod)
-                .and_then(|m| physics.apply(t, pod, &m))
+                .and_then(|m| physics.apply(t, pod, &m, lookup))
                 .map(|p| *out = p)
+        };
+        // a group's track rows read first, side by side, so that their cache
+        // misses overlap instead of coming one a pod
+        let group = |first: usize, pods: &[Pod], out: &mut [Pod]| {
+            let touched: f64 = pods
+                .iter()
+                .map(|pod| tracks[pod.track as usize].rows_near(pod.s_m))
+                .sum();
+            std::hint::black_box(touched);
+            let mut lookup = settings.loss_map.cursor();
+            pods.iter()
+                .zip(out)
+                .enumerate()
+                .find_map(|(k, (pod, out))| {
+                    one(first + k, pod, out, &mut lookup)
+                        .err()
+                        .map(|e| (first + k, e))
+                })
         };
         next.resize(pods.len(), Pod::default());
         let failed = if pods.len() >= *parallel_min_pods && rayon::current_num_threads() > 1 {
-            next.par_iter_mut()
-                .zip(pods.par_iter())
+            next.par_chunks_mut(GROUP_PODS)
+                .zip(pods.par_chunks(GROUP_PODS))
                 .enumerate()
-                .with_min_len(PARALLEL_CHUNK_PODS)
-                .filter_map(|(i, (out, pod))| one(i, pod, out).err().map(|e| (i, e)))
+                .with_min_len(PARALLEL_CHUNK_PODS / GROUP_PODS)
+                .filter_map(|(g, (out, pods))| group(g * GROUP_PODS, pods, out))
                 .min_by_key(|(i, _)| *i)
         } else {
-            pods.iter()
-                .zip(next.iter_mut())
+            pods.chunks(GROUP_PODS)
+                .zip(next.chunks_mut(GROUP_PODS))
                 .enumerate()
-                .find_map(|(i, (pod, out))| one(i, pod, out).err().map(|e| (i, e)))
+                .find_map(|(g, (pods, out))| group(g * GROUP_PODS, pods, out))
         };
         if let Some((pod, problem)) = failed {
             return Err(ErrorKind::PodStep {

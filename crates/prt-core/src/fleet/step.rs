@@ -6,7 +6,7 @@ use super::problem::PodProblem;
 use super::track::{At, PodTrack};
 use super::{POSITION_TOLERANCE_M, Pod};
 use crate::error::Axis;
-use crate::loss_map::LossMap;
+use crate::loss_map::{Cursor, LossMap};
 use crate::power::{aero_power_w, grade_power_w};
 use crate::vehicle::Vehicle;
 
@@ -155,7 +155,7 @@ impl<'a> Physics<'a> {
     /// of operations, so at a sample it is the evaluation's value to the bit.
     #[inline(always)]
     pub fn kinetic_j(&self, t: &PodTrack, at: At, speed_mps: f64) -> f64 {
-        let omega = speed_mps * PodTrack::sample_value(&t.body_curvature_per_m, at);
+        let omega = speed_mps * t.sample_value(at, |r| r.body_curvature_per_m);
         self.half_m * speed_mps * speed_mps + self.half_j * omega * omega
     }
 
@@ -163,7 +163,13 @@ impl<'a> Physics<'a> {
     /// summed, computed as the evaluation computes a segment (see the
     /// module [`crate::fleet`]). The pod itself is not touched.
     #[inline(always)]
-    pub fn apply(&self, t: &PodTrack, pod: &Pod, motion: &Motion) -> Result<Pod, PodProblem> {
+    pub fn apply(
+        &self,
+        t: &PodTrack,
+        pod: &Pod,
+        motion: &Motion,
+        lookup: &mut Cursor,
+    ) -> Result<Pod, PodProblem> {
         let track = &t.track;
         let (s0, v0) = (pod.s_m, pod.speed_mps);
         let (a, b) = (t.locate(s0), t.locate(motion.s_m));
@@ -173,24 +179,24 @@ impl<'a> Physics<'a> {
         let p_kin = d_kin / dt;
         let vm = 0.5 * (v0 + motion.speed_reached_mps);
         let mut p_aero = aero_power_w(self.vehicle, vm, self.headwind_mps);
-        let z = &track.z_m;
+        let z_m = t.sample_value(b, |r| r.z_m);
         let (curvature, grade, s_mid) = if a.w == 0.0 && b.w == 0.0 && b.j == a.j + 1 {
             // exactly one segment: the evaluation's own numbers
             let i = a.j;
             (
-                track.segment_curvature_per_m[i],
-                (z[i + 1] - z[i]) / track.step_m,
+                t.rows[i].segment_curvature_per_m,
+                (z_m - pod.z_m) / track.step_m,
                 0.5 * (track.s_at(i) + track.s_at(i + 1)),
             )
         } else {
             let s_mid = 0.5 * (s0 + motion.s_m);
             let ds = motion.s_m - s0;
             let grade = if ds > 0.0 {
-                (PodTrack::sample_value(z, b) - PodTrack::sample_value(z, a)) / ds
+                (z_m - pod.z_m) / ds
             } else {
                 // standing: the slope under the pod
                 let j = a.j.min(t.segment_count() - 1);
-                (z[j + 1] - z[j]) / track.step_m
+                (t.rows[j + 1].z_m - t.rows[j].z_m) / track.step_m
             };
             (t.loss_curvature_per_m(t.locate(s_mid)), grade, s_mid)
         };
@@ -204,7 +210,7 @@ impl<'a> Physics<'a> {
                 s_m: s_mid,
             }
         };
-        let mut p_loss = map.power_loss_w(vm, curvature).map_err(outside)?;
+        let mut p_loss = lookup.power_loss_w(vm, curvature).map_err(outside)?;
         if !t.covered && !map.covers_curvature(t.sharpest_per_m(a, b)) {
             return Err(outside(Axis::Curvature));
         }
@@ -250,6 +256,7 @@ impl<'a> Physics<'a> {
         next.s_m = motion.s_m;
         next.speed_mps = motion.speed_mps;
         next.kinetic_j = kinetic_j;
+        next.z_m = z_m;
         next.steps += 1;
         Ok(next)
     }

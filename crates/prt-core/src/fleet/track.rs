@@ -9,13 +9,27 @@ use crate::geometry::{Route, Track};
 use crate::power::YawWindow;
 use crate::profile;
 
+/// What a step reads at sample j, side by side so that a step's lookups
+/// fall on one cache line, two rows to a line (pods spread over long routes
+/// would otherwise miss the cache once per column).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(align(32))]
+pub(crate) struct Row {
+    pub z_m: f64,
+    /// ω / v: [`YawWindow::curvature_per_m`], as the evaluation's kinetic
+    /// energy reads it.
+    pub body_curvature_per_m: f64,
+    pub curvature_per_m: f64,
+    /// Of segment j (from sample j to j + 1); the last row repeats the last segment's.
+    pub segment_curvature_per_m: f64,
+}
+
 /// A route's track as the fleet steps pods along it.
 #[derive(Debug, Clone)]
 pub(crate) struct PodTrack {
     pub track: Track,
-    /// ω / v at each sample: [`YawWindow::curvature_per_m`], as the
-    /// evaluation's kinetic energy reads it.
-    pub body_curvature_per_m: Vec<f64>,
+    /// Per sample: the columns a step reads.
+    pub rows: Vec<Row>,
     /// The speed limit squared at each sample ([`profile::speed_limit_squared`]).
     pub limit_speed2: Vec<f64>,
     /// The minimum-time profile's speed at each sample.
@@ -40,8 +54,17 @@ impl PodTrack {
     pub fn new(route: &Route, settings: &Settings) -> Result<PodTrack> {
         let track = route.sample_without_positions(settings.step_m)?;
         let yaw = YawWindow::new(&track, settings.vehicle.wheelbase_m);
-        let body_curvature_per_m = (0..track.sample_count())
-            .map(|i| yaw.curvature_per_m(i))
+        let n = track.segment_count();
+        let rows = (0..=n)
+            .map(|j| {
+                let segment = j.min(n - 1);
+                Row {
+                    z_m: track.z_m[j],
+                    body_curvature_per_m: yaw.curvature_per_m(j),
+                    curvature_per_m: track.curvature_per_m[j],
+                    segment_curvature_per_m: track.segment_curvature_per_m[segment],
+                }
+            })
             .collect();
         let limit_speed2 = profile::speed_limit_squared(&track, &settings.limits);
         let minimum_time_speed_mps = profile::minimum_time(&track, &settings.limits)?.speed_mps;
@@ -52,7 +75,7 @@ impl PodTrack {
             .all(|&k| map.covers_curvature(k));
         Ok(PodTrack {
             track,
-            body_curvature_per_m,
+            rows,
             limit_speed2,
             minimum_time_speed_mps,
             covered,
@@ -94,14 +117,23 @@ impl PodTrack {
         }
     }
 
-    /// A per-sample column at `at`, linear between samples; the sample's
+    /// Values of the rows about `s_m` (clamped), to bring them into the cache.
+    #[inline(always)]
+    pub fn rows_near(&self, s_m: f64) -> f64 {
+        let last = self.rows.len() - 1;
+        let j = ((s_m / self.track.step_m) as usize).min(last - 1);
+        self.rows[j].z_m + self.rows[j + 1].z_m
+    }
+
+    /// A per-sample value at `at`, linear between samples; the sample's
     /// own value where `w = 0`.
     #[inline(always)]
-    pub fn sample_value(column: &[f64], at: At) -> f64 {
+    pub fn sample_value(&self, at: At, value: impl Fn(&Row) -> f64) -> f64 {
+        let r = &self.rows;
         if at.w == 0.0 {
-            column[at.j]
+            value(&r[at.j])
         } else {
-            (1.0 - at.w) * column[at.j] + at.w * column[at.j + 1]
+            (1.0 - at.w) * value(&r[at.j]) + at.w * value(&r[at.j + 1])
         }
     }
 
@@ -110,18 +142,18 @@ impl PodTrack {
     /// the middle of a segment gives exactly that segment's value.
     #[inline(always)]
     pub fn loss_curvature_per_m(&self, at: At) -> f64 {
-        let t = &self.track;
-        let n = t.segment_count();
-        let (k, mid) = (&t.curvature_per_m, &t.segment_curvature_per_m);
-        if at.j == n {
-            return k[n];
+        let r = &self.rows;
+        let here = &r[at.j];
+        if at.w == 0.0 {
+            // at a sample (the end's only there)
+            return here.curvature_per_m;
         }
         let u = 2.0 * at.w;
         if u < 1.0 {
-            (1.0 - u) * k[at.j] + u * mid[at.j]
+            (1.0 - u) * here.curvature_per_m + u * here.segment_curvature_per_m
         } else {
             let u = u - 1.0;
-            (1.0 - u) * mid[at.j] + u * k[at.j + 1]
+            (1.0 - u) * here.segment_curvature_per_m + u * r[at.j + 1].curvature_per_m
         }
     }
 
