@@ -10,6 +10,9 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 python=${PYTHON:-python3}
 
+# prt-capi's C example runs under valgrind (crates/prt-capi/tests/c_example.rs)
+command -v valgrind >/dev/null || { apt-get update -qq && apt-get install -y -qq valgrind; }
+
 echo "== cargo test --workspace"
 cargo test --workspace --locked
 
