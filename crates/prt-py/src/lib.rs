@@ -1,7 +1,8 @@
 //! Python bindings of prt-core: thin wrappers and conversions only. The
 //! modules mirror the core's: `vehicle`, `loss_map`, `geometry` (Route),
 //! `power` (evaluate, power_breakdown), `batch` (evaluate_many,
-//! evaluate_file, synth_routes), `sizing` (size, size_file); `convert` and
+//! evaluate_file, synth_routes), `sizing` (size, size_file), `fleet` (Fleet,
+//! for simulators that step pods); `convert` and
 //! `error` hold the one place each for conversions and exceptions;
 //! `interrupt` runs the long calls so that a signal stops them.
 
@@ -15,6 +16,7 @@ use pyo3::prelude::*;
 mod batch;
 mod convert;
 mod error;
+mod fleet;
 mod geometry;
 mod interrupt;
 mod loss_map;
@@ -30,6 +32,7 @@ fn _prt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<loss_map::LossMap>()?;
     m.add_class::<geometry::Route>()?;
     m.add_class::<power::RouteResult>()?;
+    m.add_class::<fleet::Fleet>()?;
     m.add_function(wrap_pyfunction!(power::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(power::power_breakdown, m)?)?;
     m.add_function(wrap_pyfunction!(batch::evaluate_many, m)?)?;
