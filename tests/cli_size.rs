@@ -262,3 +262,87 @@ fn traces_add_the_deficit_and_the_draw() {
     assert!((max - want).abs() <= 1e-9 * want, "{max} vs {want}");
     assert_eq!(deficits[0], 0.0);
 }
+
+/// `--mcap` is eval's layout (a topic per route, a message per sample,
+/// keyed as the trace CSV's header) with the sizing's columns in each
+/// message, equal to the `--traces` files.
+#[test]
+fn the_mcap_of_a_sizing_carries_the_deficit_and_the_draw() {
+    let dir = tempfile::tempdir().unwrap();
+    let inp = write(dir.path(), "in.json", &input("{}"));
+    let (mcap_path, traces, json) = (
+        dir.path().join("s.mcap"),
+        dir.path().join("traces"),
+        dir.path().join("s.json"),
+    );
+    let (code, _, err) = run(bin()
+        .arg("size")
+        .arg(&inp)
+        .arg("--mcap")
+        .arg(&mcap_path)
+        .arg("--traces")
+        .arg(&traces)
+        .arg("--json")
+        .arg(&json)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let bytes = std::fs::read(&mcap_path).unwrap();
+    let mut per_topic: std::collections::BTreeMap<String, Vec<serde_json::Value>> =
+        Default::default();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        per_topic
+            .entry(m.channel.topic.clone())
+            .or_default()
+            .push(serde_json::from_slice(&m.data).unwrap());
+    }
+    assert_eq!(
+        per_topic.keys().collect::<Vec<_>>(),
+        ["/route/long", "/route/short"]
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for (topic, file, k) in [
+        ("/route/short", "short.csv", 0),
+        ("/route/long", "long.csv", 1),
+    ] {
+        let mut reader = csv::Reader::from_path(traces.join(file)).unwrap();
+        let header: Vec<String> = reader
+            .headers()
+            .unwrap()
+            .iter()
+            .map(str::to_owned)
+            .collect();
+        assert_eq!(
+            &header[header.len() - 2..],
+            ["sc_deficit_kj", "supply_power_kw"]
+        );
+        let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+        let messages = &per_topic[topic];
+        assert_eq!(messages.len(), rows.len(), "{topic}");
+        for (m, r) in messages.iter().zip(&rows) {
+            assert_eq!(m.as_object().unwrap().len(), header.len());
+            for (j, name) in header.iter().enumerate() {
+                assert_eq!(
+                    m[name].as_f64().unwrap(),
+                    r[j].parse::<f64>().unwrap(),
+                    "{topic} {name}"
+                );
+            }
+        }
+        // the largest deficit in the messages is the route's sc_energy_j
+        let max = messages
+            .iter()
+            .map(|m| m["sc_deficit_kj"].as_f64().unwrap() * 1000.0)
+            .fold(0.0, f64::max);
+        let want = v["routes"][k]["sc_energy_j"].as_f64().unwrap();
+        assert!(
+            (max - want).abs() <= 1e-9 * want,
+            "{topic}: {max} vs {want}"
+        );
+    }
+    // standard output cannot take it
+    let (code, _, err) = run(bin().arg("size").arg(&inp).args(["--mcap", "-"]));
+    assert_eq!(code, 2);
+    assert!(err.contains("--mcap needs a file"), "{err}");
+}

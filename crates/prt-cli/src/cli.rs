@@ -130,6 +130,10 @@ pub struct SizeArgs {
     /// supercapacitor's deficit (sc_deficit_j) and the supply's draw (supply_power_w).
     #[arg(long, value_name = "DIR")]
     pub traces: Option<PathBuf>,
+    /// Write the per-sample traces of every route as one MCAP file here, as
+    /// eval does, with the same sizing columns in each message.
+    #[arg(long, value_name = "OUT")]
+    pub mcap: Option<PathBuf>,
     #[command(flatten)]
     pub run: RunArgs,
 }

@@ -3,15 +3,20 @@
 //! trip; each route's summary as an MCAP metadata record.
 
 use std::collections::BTreeMap;
-use std::io::{Seek, Write};
+use std::fs::File;
+use std::io::{BufWriter, Seek, Write};
+use std::path::{Path, PathBuf};
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use mcap::records::{MessageHeader, Metadata};
+use prt_core::Trace;
 use prt_core::batch::Outcome;
 use serde::Serialize;
 use serde::ser::SerializeMap;
 
 use crate::format::{self, Record, TRACE_COLUMNS};
+use crate::output::AtomicFile;
+use crate::stop::{Stoppable, Written};
 
 /// JSON Schema of one trace message.
 pub fn trace_schema() -> Result<String> {
@@ -102,14 +107,27 @@ impl<W: Write + Seek> McapSink<W> {
         let Some(trace) = &eval.trace else {
             return Ok(());
         };
+        let summary = Record::from_summary(&eval.summary);
+        self.add_trace(&o.route_id, o.index, trace, &summary, rows_per_check)
+    }
+
+    /// Adds a route's trace as the messages of its channel, its extra
+    /// columns after the fixed ones as in its trace CSV, and `summary`'s
+    /// fields (but `error`) as its metadata record. Interrupted as [`McapSink::add`].
+    pub fn add_trace(
+        &mut self,
+        route_id: &str,
+        route_index: usize,
+        trace: &Trace,
+        summary: &impl Serialize,
+        rows_per_check: usize,
+    ) -> Result<()> {
+        crate::stop::check_io()?;
         let mut meta = BTreeMap::new();
-        meta.insert("route_index".to_owned(), o.index.to_string());
-        let channel = self.writer.add_channel(
-            self.schema,
-            &format!("/route/{}", o.route_id),
-            "json",
-            &meta,
-        )?;
+        meta.insert("route_index".to_owned(), route_index.to_string());
+        let channel =
+            self.writer
+                .add_channel(self.schema, &format!("/route/{route_id}"), "json", &meta)?;
         let names = format::trace_header(trace);
         let mut row = Vec::with_capacity(names.len());
         for i in 0..trace.len() {
@@ -136,16 +154,15 @@ impl<W: Write + Seek> McapSink<W> {
                 &self.message,
             )?;
         }
-        let record = Record::from_summary(&eval.summary);
         let fields: BTreeMap<String, serde_json::Value> =
-            serde_json::from_value(serde_json::to_value(&record)?)?;
+            serde_json::from_value(serde_json::to_value(summary)?)?;
         let metadata = fields
             .into_iter()
             .filter(|(k, _)| k != "error")
             .map(|(k, v)| (k, v.to_string()))
             .collect();
         self.writer.write_metadata(&Metadata {
-            name: format!("summary/{}", o.route_id),
+            name: format!("summary/{route_id}"),
             metadata,
         })?;
         Ok(())
@@ -157,6 +174,72 @@ impl<W: Write + Seek> McapSink<W> {
         let mut out = self.writer.into_inner();
         out.flush()?;
         Ok(out)
+    }
+}
+
+/// An MCAP file has 16-bit channel ids. The mcap crate (0.26) numbers them
+/// from 1 and steps past the one it hands out, which overflows after id
+/// 65,535 (a panic in a debug build): so one fewer.
+pub const MCAP_MAX_ROUTES: u64 = 65_534;
+
+/// Why a batch of `routes` routes cannot go into one MCAP file, if it cannot.
+pub fn past_room(routes: u64) -> Option<String> {
+    (routes > MCAP_MAX_ROUTES).then(|| {
+        format!(
+            "--mcap holds at most {MCAP_MAX_ROUTES} routes (one channel each), this batch has {routes}; split it"
+        )
+    })
+}
+
+/// Why `--mcap` cannot go to standard output.
+pub const MCAP_NOT_STDOUT: &str =
+    "--mcap needs a file (MCAP is written with seeks), not standard output";
+
+/// What the MCAP writer writes to: its own handle of the temporary file.
+type McapOut = BufWriter<Stoppable<File>>;
+
+/// The `--mcap` file of a run: written to a temporary beside it, put in
+/// place by [`McapFile::finish`], removed if the run stops first.
+pub struct McapFile {
+    path: PathBuf,
+    sink: McapSink<McapOut>,
+    file: AtomicFile,
+}
+
+impl McapFile {
+    pub fn create(path: &Path) -> Result<McapFile> {
+        let mut file = AtomicFile::create(path)?;
+        // the MCAP writer seeks, so it writes to its own handle of the
+        // temporary file; a signal fails its writes, so that neither a
+        // route's messages nor the writer's own finish on drop go on
+        let handle = file
+            .writer()?
+            .get_ref()
+            .as_file()
+            .try_clone()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        let sink = McapSink::new(BufWriter::new(Stoppable(handle)))
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(McapFile {
+            path: path.to_owned(),
+            sink,
+            file,
+        })
+    }
+
+    /// The sink, its errors named by the file.
+    pub fn add(&mut self, add: impl FnOnce(&mut McapSink<McapOut>) -> Result<()>) -> Result<()> {
+        add(&mut self.sink).with_context(|| format!("cannot write {}", self.path.display()))
+    }
+
+    /// Completes the file, syncs it and puts it in place.
+    pub fn finish(self) -> Result<()> {
+        let shown = || format!("cannot write {}", self.path.display());
+        let written = self.sink.finish().with_context(shown)?;
+        let (handle, _) = written.into_parts();
+        handle.0.sync_all().with_context(shown)?;
+        drop(handle);
+        self.file.commit(Written::Output)
     }
 }
 

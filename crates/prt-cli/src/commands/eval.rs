@@ -15,11 +15,9 @@
 //! A signal stops every loop within a fraction of a second (see
 //! [`crate::stop`]): what this run wrote is removed, and stderr says so.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use prt_core::batch::{self, Outcome};
 use prt_core::memory::held_parts;
 
@@ -27,12 +25,11 @@ use crate::EXIT_ROUTE_FAILED;
 use crate::clash::Outputs;
 use crate::cli::EvalArgs;
 use crate::format::{self, CSV_COLUMNS, ErrorsAt, JsonRecord, Record, TableStats};
-use crate::mcap_out::McapSink;
-use crate::output::AtomicFile;
+use crate::mcap_out::{self, McapFile};
 use crate::record_sink::{CsvSink, JsonSink};
 use crate::run::{self, CHUNK_ROUTES, Started};
 use crate::say;
-use crate::stop::{self, ROWS_PER_CHECK, Stoppable, Written};
+use crate::stop::{self, ROWS_PER_CHECK};
 use crate::trace_folder::TraceFolder;
 
 pub fn run(args: EvalArgs) -> Result<u8> {
@@ -74,7 +71,7 @@ fn evaluate(args: &EvalArgs, done: &mut usize) -> Result<Option<TableStats>> {
     let outputs = outputs(args);
     // MCAP is written with seeks
     if outputs.stdout.contains(&"--mcap") {
-        return unusable(&"--mcap needs a file (MCAP is written with seeks), not standard output");
+        return unusable(&mcap_out::MCAP_NOT_STDOUT);
     }
     if let Err(e) = outputs.check_against_each_other() {
         return unusable(&e);
@@ -102,12 +99,9 @@ fn evaluate(args: &EvalArgs, done: &mut usize) -> Result<Option<TableStats>> {
         (_, hint) => hint,
     };
     if args.mcap.is_some()
-        && let Some(n) = total
-        && n > MCAP_MAX_ROUTES
+        && let Some(full) = total.and_then(mcap_out::past_room)
     {
-        return unusable(&format_args!(
-            "--mcap holds at most {MCAP_MAX_ROUTES} routes (one channel each), this batch has {n}; split it"
-        ));
+        return unusable(&full);
     }
     let with_trace = args.traces.is_some() || args.mcap.is_some();
     outputs.warn_of_stale_partials();
@@ -157,11 +151,6 @@ fn evaluate(args: &EvalArgs, done: &mut usize) -> Result<Option<TableStats>> {
     Ok(Some(stats))
 }
 
-/// An MCAP file has 16-bit channel ids. The mcap crate (0.26) numbers them
-/// from 1 and steps past the one it hands out, which overflows after id
-/// 65,535 (a panic in a debug build): so one fewer.
-const MCAP_MAX_ROUTES: u64 = 65_534;
-
 /// Why the outputs could not be opened.
 enum SinkError {
     /// The outputs cannot be used as asked (said as an error, exit 2).
@@ -181,11 +170,8 @@ struct Sinks {
     csv: Option<CsvSink>,
     json: Option<JsonSink>,
     traces: Option<TraceFolder>,
-    mcap: Option<(PathBuf, McapSink<McapOut>, AtomicFile)>,
+    mcap: Option<McapFile>,
 }
-
-/// What the MCAP writer writes to: its own handle of the temporary file.
-type McapOut = BufWriter<Stoppable<File>>;
 
 impl Sinks {
     fn open(
@@ -210,21 +196,7 @@ impl Sinks {
             None => None,
         };
         let mcap = match &args.mcap {
-            Some(p) => {
-                let mut file = AtomicFile::create(p)?;
-                // the MCAP writer seeks, so it writes to its own handle of the
-                // temporary file; a signal fails its writes, so that neither
-                // a route's messages nor the writer's own finish on drop go on
-                let handle = file
-                    .writer()?
-                    .get_ref()
-                    .as_file()
-                    .try_clone()
-                    .with_context(|| format!("cannot write {}", p.display()))?;
-                let sink = McapSink::new(BufWriter::new(Stoppable(handle)))
-                    .with_context(|| format!("cannot write {}", p.display()))?;
-                Some((p.clone(), sink, file))
-            }
+            Some(p) => Some(McapFile::create(p)?),
             None => None,
         };
         Ok(Sinks {
@@ -260,11 +232,10 @@ impl Sinks {
                 json.add(&JsonRecord::new(r, o))?;
             }
         }
-        if let Some((p, sink, _)) = &mut self.mcap {
+        if let Some(mcap) = &mut self.mcap {
             for (o, r) in outcomes.iter().zip(&records) {
                 if r.ok() {
-                    sink.add(o, ROWS_PER_CHECK)
-                        .with_context(|| format!("cannot write {}", p.display()))?;
+                    mcap.add(|sink| sink.add(o, ROWS_PER_CHECK))?;
                 }
             }
         }
@@ -278,17 +249,8 @@ impl Sinks {
         if let Some(json) = self.json {
             json.finish(|out| Ok(out.write_all(b"\n]\n")?))?;
         }
-        if let Some((p, sink, file)) = self.mcap {
-            let written = sink
-                .finish()
-                .with_context(|| format!("cannot write {}", p.display()))?;
-            let (handle, _) = written.into_parts();
-            handle
-                .0
-                .sync_all()
-                .with_context(|| format!("cannot write {}", p.display()))?;
-            drop(handle);
-            file.commit(Written::Output)?;
+        if let Some(mcap) = self.mcap {
+            mcap.finish()?;
         }
         if let Some(traces) = self.traces {
             traces.finish()?;

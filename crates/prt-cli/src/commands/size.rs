@@ -3,7 +3,9 @@
 //!
 //! The routes' rows are written as they are sized, in input order; the
 //! batch's and the fleet's figures, the envelope and the load follow at the
-//! end, once every route is in. Every output is written to a temporary and
+//! end, once every route is in. `--traces` and `--mcap` are eval's, each
+//! trace with the sizing's columns (`sc_deficit_kj`, `supply_power_kw`) after
+//! its own, and each MCAP summary the route's `--csv` row. Every output is written to a temporary and
 //! put in place only when the whole run succeeds: a run that fails (a
 //! departure naming a route the batch does not have) or is interrupted
 //! leaves none of them. Exit codes are eval's: 0 every route sized, 1 some
@@ -18,13 +20,14 @@ use prt_core::sizing::{Sizer, SizingReport};
 
 use crate::clash::{Clash, Outputs};
 use crate::cli::SizeArgs;
+use crate::mcap_out::{self, McapFile};
 use crate::output::write_atomically;
 use crate::record_sink::{CsvSink, JsonSink};
 use crate::run::{self, CHUNK_ROUTES, Started};
 use crate::size_format::{
     SIZE_CSV_COLUMNS, SIZE_TABLE_ROW_LIMIT, SizeRecord, json_record, render_size_table,
 };
-use crate::stop;
+use crate::stop::{self, ROWS_PER_CHECK};
 use crate::trace_folder::TraceFolder;
 use crate::{EXIT_ROUTE_FAILED, format, say};
 
@@ -47,6 +50,7 @@ fn outputs(args: &SizeArgs) -> Outputs {
             ("--json", &args.files.json),
             ("--envelope", &args.envelope),
             ("--load", &args.load),
+            ("--mcap", &args.mcap),
         ],
         [("--traces", &args.traces)],
     )
@@ -81,6 +85,9 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         Ok(None)
     };
     let outputs = outputs(args);
+    if outputs.stdout.contains(&"--mcap") {
+        return unusable(&mcap_out::MCAP_NOT_STDOUT);
+    }
     let mut inputs = run::inputs(&args.files);
     if let Err(e) = outputs
         .check_against_each_other()
@@ -96,9 +103,24 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
     else {
         return Ok(None);
     };
+    if args.mcap.is_some() {
+        // an MCAP file has room for a bounded number of routes: count them
+        // first rather than fail at the one past it
+        let routes = match source.len_hint() {
+            Some(n) => n,
+            None => match source.count_routes() {
+                Ok(n) => n,
+                Err(e) => return unusable(&e),
+            },
+        };
+        if let Some(full) = mcap_out::past_room(routes) {
+            return unusable(&full);
+        }
+    }
+    let with_trace = args.traces.is_some() || args.mcap.is_some();
     let spec = source.sizing.clone().unwrap_or_default();
     let mut sizer = match Sizer::new(spec, args.envelope.is_some()) {
-        Ok(sizer) => sizer.with_traces(args.traces.is_some()),
+        Ok(sizer) => sizer.with_traces(with_trace),
         Err(e) => return unusable(&e),
     };
     let mut traces = match &args.traces {
@@ -109,6 +131,10 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
                 Err(refused) => return unusable(&refused),
             }
         }
+        None => None,
+    };
+    let mut mcap = match &args.mcap {
+        Some(p) => Some(McapFile::create(p)?),
         None => None,
     };
     let mut csv = match &args.files.csv {
@@ -131,7 +157,7 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
             break;
         }
         // with traces, parts whose traces together stay within the held bound
-        let parts = held_parts(&chunk, settings.step_m, traces.is_some());
+        let parts = held_parts(&chunk, settings.step_m, with_trace);
         let mut sized = Vec::with_capacity(chunk.len());
         // (route index, why) of traces refused: those routes fail with it
         let mut refused: Vec<(usize, String)> = Vec::new();
@@ -140,32 +166,39 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
             if stop::interrupted() {
                 return Ok(None);
             }
-            if let Some(folder) = &mut traces {
-                for s in &mut part {
-                    // written, or refused: not held past its part
-                    let Some(traced) = s.trace.take() else {
-                        continue;
-                    };
-                    let (mut trace, columns) = *traced;
-                    if s.result.is_err() {
-                        continue;
-                    }
-                    stop::check_io()?;
-                    // the sizing's own columns follow eval's, as a trace's
-                    // extra columns (named and scaled so: kJ, kW)
-                    trace.extra.extend([
-                        TraceColumn {
-                            name: "sc_deficit_j",
-                            values: columns.sc_deficit_j,
-                        },
-                        TraceColumn {
-                            name: "supply_power_w",
-                            values: columns.supply_power_w,
-                        },
-                    ]);
-                    if let Some(why) = folder.write(&s.route_id, &trace)? {
-                        refused.push((s.index, why));
-                    }
+            for s in &mut part {
+                // written, or refused: not held past its part
+                let Some(traced) = s.trace.take() else {
+                    continue;
+                };
+                let (mut trace, columns) = *traced;
+                if s.result.is_err() {
+                    continue;
+                }
+                stop::check_io()?;
+                // the sizing's own columns follow eval's, as a trace's
+                // extra columns (named and scaled so: kJ, kW)
+                trace.extra.extend([
+                    TraceColumn {
+                        name: "sc_deficit_j",
+                        values: columns.sc_deficit_j,
+                    },
+                    TraceColumn {
+                        name: "supply_power_w",
+                        values: columns.supply_power_w,
+                    },
+                ]);
+                if let Some(folder) = &mut traces
+                    && let Some(why) = folder.write(&s.route_id, &trace)?
+                {
+                    refused.push((s.index, why));
+                    continue;
+                }
+                if let Some(mcap) = &mut mcap {
+                    let summary = SizeRecord::from_sized(s);
+                    mcap.add(|sink| {
+                        sink.add_trace(&s.route_id, s.index, &trace, &summary, ROWS_PER_CHECK)
+                    })?;
                 }
             }
             sized.extend(part);
@@ -211,6 +244,9 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
     }
     if let Some(folder) = traces {
         folder.finish()?;
+    }
+    if let Some(mcap) = mcap {
+        mcap.finish()?;
     }
     if let (Some(p), Some(rows)) = (&args.envelope, &report.envelope) {
         write_atomically(p, |out| {
