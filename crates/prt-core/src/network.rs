@@ -662,6 +662,7 @@ fn resolve_link(l: &LinkSpec, node_at: &HashMap<&str, (usize, [f64; 3])>) -> Res
         id: l.id.clone(),
         geometry,
         max_speed_mps: l.max_speed_mps,
+        section: l.section.clone(),
     };
     let (start, end, length_m) = link_ends(&link)?;
     let far = |p: [f64; 3], q: [f64; 3]| (p[0] - q[0]).hypot(p[1] - q[1]).hypot(p[2] - q[2]);
@@ -720,6 +721,53 @@ mod tests {
                 "stations": [{{"id": "S1", "node": "a"}}, {{"id": "S2", "node": "c"}}, {{"id": "S3", "node": "e"}}],
                 "station_pairs": "all"}}"#
         )
+    }
+
+    /// A link's section reaches the routes over it, station pairs' and
+    /// given chains' alike, with the link's stretch of s; a route that is
+    /// not a chain has no stretches.
+    #[test]
+    fn a_links_section_goes_with_it_into_every_route() {
+        let text = loop_network("")
+            .replace(
+                r#""max_speed_mps": 6}"#,
+                r#""max_speed_mps": 6, "section": "south"}"#,
+            )
+            .replace(
+                r#""elements": [{"type": "line", "length_m": 80}]}"#,
+                r#""elements": [{"type": "line", "length_m": 80}], "section": "north"}"#,
+            )
+            .replace(
+                r#""station_pairs": "all"}"#,
+                r#""station_pairs": "all", "routes": [{"id": "r", "links": ["ef", "fg"]},
+                   {"id": "w", "waypoints": [[0, 0], [9, 0]]}]}"#,
+            );
+        let input = Input::from_json_str(&text, "net.json", Path::new(".")).unwrap();
+        let route = |id: &str| {
+            input
+                .routes
+                .iter()
+                .map(|r| r.as_ref().unwrap())
+                .find(|r| r.id == id)
+                .unwrap()
+        };
+        let q = std::f64::consts::FRAC_PI_2 * 10.0;
+        let s1s2 = route("S1->S2").link_stretches().unwrap().unwrap();
+        let got: Vec<(&str, Option<&str>)> = s1s2
+            .iter()
+            .map(|l| (l.link_id.as_str(), l.section.as_deref()))
+            .collect();
+        assert_eq!(got, [("ab", Some("south")), ("bc", None)]);
+        assert_eq!(s1s2[0].start_m, 0.0);
+        assert!((s1s2[0].end_m - 80.0).abs() < 1e-9, "{}", s1s2[0].end_m);
+        assert_eq!(s1s2[1].start_m, s1s2[0].end_m);
+        let track = route("S1->S2").sample(0.1).unwrap();
+        assert!((s1s2[1].end_m - (80.0 + q)).abs() < 1e-9);
+        assert_eq!(s1s2[1].end_m, track.length_m);
+        let r = route("r").link_stretches().unwrap().unwrap();
+        assert_eq!(r[0].section.as_deref(), Some("north"));
+        assert_eq!(r[1].section, None);
+        assert_eq!(route("w").link_stretches().unwrap(), None);
     }
 
     #[test]

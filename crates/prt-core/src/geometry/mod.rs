@@ -31,8 +31,8 @@ mod track;
 
 pub use element::{Direction, Element, ElementKind};
 pub use route::{
-    Geometry, JOINT_GAP_TOLERANCE_M, JOINT_KINK_TOLERANCE_DEG, Link, Pose, Route, SpeedZone,
-    link_ends,
+    Geometry, JOINT_GAP_TOLERANCE_M, JOINT_KINK_TOLERANCE_DEG, Link, LinkStretch, Pose, Route,
+    SpeedZone, link_ends,
 };
 pub use track::Track;
 

@@ -35,6 +35,18 @@ pub struct Link {
     pub geometry: Geometry,
     /// The link's own top speed, if lower than the limits'.
     pub max_speed_mps: Option<f64>,
+    /// The substation section that feeds it, if the network names one.
+    pub section: Option<String>,
+}
+
+/// Where along a route that follows links each of its links lies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkStretch {
+    pub link_id: String,
+    pub section: Option<String>,
+    /// From the route's start, m, as its samples' `s_m` have it.
+    pub start_m: f64,
+    pub end_m: f64,
 }
 
 /// A stretch of the route with its own top speed (e.g. a network link's).
@@ -129,6 +141,33 @@ impl Route {
             }
         }
         of(&self.geometry)
+    }
+
+    /// For a route that follows links, each link's stretch of s in order
+    /// (the last one ends at the route's length); `None` for other geometry.
+    /// A spline link's length is its arc length, so this prepares the geometry.
+    pub fn link_stretches(&self) -> Result<Option<Vec<LinkStretch>>> {
+        let Geometry::Chain(links) = &self.geometry else {
+            return Ok(None);
+        };
+        let prepared = self.prepare()?;
+        let mut start_m = 0.0;
+        let stretches = links
+            .iter()
+            .zip(&prepared.parts)
+            .map(|(link, (part, _))| {
+                let end_m = start_m + part.length_m();
+                let stretch = LinkStretch {
+                    link_id: link.id.clone(),
+                    section: link.section.clone(),
+                    start_m,
+                    end_m,
+                };
+                start_m = end_m;
+                stretch
+            })
+            .collect();
+        Ok(Some(stretches))
     }
 
     fn sample_with(&self, step_m: f64, positions: bool) -> Result<Track> {

@@ -594,6 +594,7 @@ mod tests {
                     id: format!("l{}", links.len()),
                     geometry,
                     max_speed_mps,
+                    section: None,
                 });
             };
             let (mut e, mut s0) = (0, 0.0);
@@ -697,6 +698,7 @@ mod tests {
                 elements: vec![Element::line(len)],
             },
             max_speed_mps: None,
+            section: None,
         };
         let route = Route {
             id: "r".into(),
@@ -706,6 +708,7 @@ mod tests {
                     id: "b".into(),
                     geometry: Geometry::Waypoints(vec![[2.25, 0.0, 0.0], [2.35, 0.0, 0.0]]),
                     max_speed_mps: None,
+                    section: None,
                 },
                 line("c", 2.35, 10.0),
             ]),
@@ -737,6 +740,7 @@ mod tests {
                 id: "curve".into(),
                 geometry: Geometry::Waypoints(points),
                 max_speed_mps: None,
+                section: None,
             };
             let prepared = Prepared::new(&RouteId::link("curve"), &spline.geometry).unwrap();
             let p = prepared.point_at(prepared.length_m());
@@ -752,6 +756,7 @@ mod tests {
                     elements: vec![Element::line(50.0)],
                 },
                 max_speed_mps: None,
+                section: None,
             };
             Route {
                 id: "r".into(),

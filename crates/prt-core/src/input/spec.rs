@@ -650,6 +650,10 @@ pub struct LinkSpec {
     pub start: Option<StartSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_speed_mps: Option<f64>,
+    /// The substation section that feeds the link (`prt-energy size`
+    /// reports the load per section); none if not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub section: Option<String>,
 }
 
 /// A link's elements. Each must have the keys of some element type, of
