@@ -13,12 +13,13 @@ use serde::Serialize;
 
 use super::drive::{Envelope, EnvelopeRow};
 use super::duty::duty_cycle;
-use super::fleet::{FleetFigures, LoadSeries, PodLoad, Schedule, pod_load};
+use super::fleet::{FleetFigures, FleetLoad, PodDraw, Schedule, SectionMap, pod_draw};
 use super::spec::SizingSpec;
 use super::supercap::{TraceColumns, trace_columns};
 use super::{RouteSizing, Segments, size_segments};
 use crate::error::{ErrorKind, Result};
 use crate::evaluate::{Driving, Settings, evaluate_within};
+use crate::geometry::Geometry;
 use crate::memory::{MemoryBudget, WORKING_MEMORY_BYTES};
 use crate::network::ParsedRoute;
 use crate::power::Trace;
@@ -159,7 +160,8 @@ impl BatchSizing {
 pub struct SizingReport {
     pub batch: BatchSizing,
     pub fleet: FleetFigures,
-    pub load: LoadSeries,
+    /// The substation's load, whole and per section.
+    pub load: FleetLoad,
     /// When asked for.
     pub envelope: Option<Vec<EnvelopeRow>>,
 }
@@ -176,13 +178,13 @@ pub struct SizingReport {
 /// let a = sized[0].result.as_ref().unwrap();
 /// assert!(a.drive.peak_motoring_force_n > 0.0);
 /// let report = sizer.finish()?;
-/// assert_eq!(report.fleet.pods, 1);
+/// assert_eq!(report.fleet.load.pods, 1);
 /// # Ok::<(), prt_core::Error>(())
 /// ```
 pub struct Sizer {
     spec: SizingSpec,
     schedule: Schedule,
-    load: LoadSeries,
+    load: FleetLoad,
     envelope: Option<Envelope>,
     batch: BatchSizing,
     /// The batch's route ids, when departures name routes.
@@ -195,7 +197,7 @@ pub struct Sizer {
 /// What a worker gives for one route.
 struct Worked {
     sized: SizedRoute,
-    pods: Vec<PodLoad>,
+    pods: Vec<PodDraw>,
     envelope: Option<Envelope>,
 }
 
@@ -205,7 +207,7 @@ impl Sizer {
         spec.validate()?;
         let schedule = Schedule::new(&spec.fleet);
         Ok(Sizer {
-            load: LoadSeries::new(schedule.start_s()),
+            load: FleetLoad::new(schedule.start_s()),
             schedule,
             spec,
             envelope: with_envelope.then(Envelope::default),
@@ -315,12 +317,19 @@ impl Sizer {
             };
             let segments = Segments::of(&trace, &route.id)?;
             let sizing = size_segments(&segments, spec)?;
+            // the route's links' sections, if it follows links that have any
+            let sections = match &route.geometry {
+                Geometry::Chain(links) if links.iter().any(|l| l.section.is_some()) => route
+                    .link_stretches()?
+                    .and_then(|stretches| SectionMap::new(&stretches, &segments)),
+                _ => None,
+            };
             let start = self.schedule.start_s();
             let pods = self
                 .schedule
                 .departures(index, &route.id)
                 .into_iter()
-                .map(|t| pod_load(&segments, spec, t - start))
+                .map(|t| pod_draw(&segments, spec, t - start, sections.as_ref()))
                 .collect();
             let envelope = self.envelope.as_ref().map(|_| {
                 let mut e = Envelope::default();
@@ -365,6 +374,8 @@ impl Sizer {
 
 #[cfg(test)]
 mod tests {
+    use approx::assert_relative_eq;
+
     use super::*;
     use crate::sizing::{Departure, FleetSpec, size_route};
     use crate::{Element, Route};
@@ -424,9 +435,126 @@ mod tests {
             long.supercap.sc_energy_j.unwrap()
         );
         // the two pods, at 0 and 60 s (index 2)
-        assert_eq!(report.fleet.pods, 2);
+        assert_eq!(report.fleet.load.pods, 2);
         let env = report.envelope.unwrap();
         assert!(env.iter().map(|r| r.segments).sum::<usize>() > 1000);
+    }
+
+    /// Two straight links, "west" then "east", and a third with no section.
+    fn sectioned(routes: &str) -> Vec<ParsedRoute> {
+        let text = format!(
+            r#"{{"nodes": [{{"id": "a", "x": 0, "y": 0}}, {{"id": "b", "x": 120, "y": 0}},
+                          {{"id": "c", "x": 300, "y": 0}}, {{"id": "d", "x": 400, "y": 0}}],
+                "links": [{{"id": "ab", "from": "a", "to": "b", "waypoints": [[0, 0], [120, 0]], "section": "west"}},
+                          {{"id": "bc", "from": "b", "to": "c", "waypoints": [[120, 0], [300, 0]], "section": "east"}},
+                          {{"id": "cd", "from": "c", "to": "d", "waypoints": [[300, 0], [400, 0]]}}],
+                "routes": {routes}}}"#
+        );
+        crate::network::Input::from_json_str(&text, "net.json", std::path::Path::new("."))
+            .unwrap()
+            .routes
+    }
+
+    fn sized_fleet(routes: &[ParsedRoute], headway_s: f64) -> SizingReport {
+        let spec = SizingSpec {
+            fleet: FleetSpec {
+                headway_s,
+                departures: None,
+            },
+            ..SizingSpec::default()
+        };
+        let mut sizer = Sizer::new(spec, false).unwrap();
+        let sized = sizer.size(routes, &Settings::default(), &|| true);
+        assert!(sized.iter().all(|s| s.result.is_ok()));
+        sizer.finish().unwrap()
+    }
+
+    /// A route on "west" and one on "east", at a headway longer than each
+    /// pod's trip and recharge: each section's peak is its own pod's, the
+    /// whole's the larger; nothing is unsectioned.
+    #[test]
+    fn two_sections_at_disjoint_times_peak_with_their_own_pods() {
+        let routes = sectioned(r#"[{"id": "w", "links": ["ab"]}, {"id": "e", "links": ["bc"]}]"#);
+        let alone = |k: usize| sized_fleet(&routes[k..k + 1], 0.0).fleet;
+        let (w, e) = (alone(0), alone(1));
+        // alone, a pod's only section is the whole
+        assert_eq!(w.sections.len(), 1);
+        assert_eq!(w.sections["west"].peak_load_w, w.load.peak_load_w);
+        let apart = (w.load.duration_s.max(e.load.duration_s) / 10.0).ceil() * 10.0 + 10.0;
+        let f = sized_fleet(&routes, apart).fleet;
+        assert_eq!(f.sections.keys().collect::<Vec<_>>(), ["east", "west"]);
+        assert_relative_eq!(
+            f.sections["west"].peak_load_w,
+            w.load.peak_load_w,
+            max_relative = 1e-9
+        );
+        assert_relative_eq!(
+            f.sections["east"].peak_load_w,
+            e.load.peak_load_w,
+            max_relative = 1e-9
+        );
+        assert_relative_eq!(
+            f.load.peak_load_w,
+            w.load.peak_load_w.max(e.load.peak_load_w),
+            max_relative = 1e-9
+        );
+        assert_eq!((f.sections["west"].pods, f.sections["east"].pods), (1, 1));
+        let none = f.unsectioned.unwrap();
+        assert_eq!((none.pods, none.peak_load_w), (0, 0.0));
+        // each section spans the whole's time, so their energies add up to it
+        for s in f.sections.values() {
+            assert_eq!(s.duration_s, f.load.duration_s);
+        }
+        let hourly: f64 = f.sections.values().map(|s| s.energy_per_hour_j).sum();
+        assert_relative_eq!(hourly, f.load.energy_per_hour_j, max_relative = 1e-12);
+    }
+
+    /// Pods that overlap, on routes over both sections, part over a link
+    /// without one and not over links at all: in every 0.1 s bin the
+    /// sections and the unsectioned draw add up to the whole load.
+    #[test]
+    fn the_sections_and_the_rest_are_the_whole_in_every_bin() {
+        let routes = sectioned(
+            r#"[{"id": "across", "links": ["ab", "bc"]}, {"id": "on", "links": ["bc", "cd"]},
+                {"id": "plain", "waypoints": [[0, 0], [150, 0]]}, {"id": "off", "links": ["cd"]},
+                {"id": "all", "links": ["ab", "bc", "cd"]}]"#,
+        );
+        // the unsectioned series starts past a route without sections
+        for first in [0, 2] {
+            let report = sized_fleet(&routes[first..], 4.0);
+            let load = &report.load;
+            let whole: Vec<f64> = load.rows().into_iter().map(|(_, w)| w).collect();
+            let mut sum = vec![0.0; whole.len()];
+            let names: Vec<Option<&str>> = [Some("west"), Some("east"), None].into();
+            for name in names {
+                let part = load.section_loads_w(name).unwrap();
+                assert_eq!(part.len(), whole.len(), "{name:?}");
+                assert!(part.iter().all(|&w| w >= 0.0));
+                for (s, p) in sum.iter_mut().zip(&part) {
+                    *s += p;
+                }
+            }
+            for (k, (s, w)) in sum.iter().zip(&whole).enumerate() {
+                assert!((s - w).abs() <= 1e-9 * w.max(1.0), "#{k}: {s} vs {w}");
+            }
+            let f = &report.fleet;
+            let none = f.unsectioned.as_ref().unwrap();
+            assert!(none.peak_load_w > 0.0);
+            assert_eq!(none.pods, if first == 0 { 4 } else { 3 });
+            assert_eq!(f.sections["east"].pods, if first == 0 { 3 } else { 1 });
+        }
+        // no section anywhere: none reported, the whole is unsectioned
+        let report = sized_fleet(&routes[2..4], 4.0);
+        assert!(report.fleet.sections.is_empty() && report.fleet.unsectioned.is_none());
+        assert_eq!(
+            report.load.section_loads_w(None).unwrap(),
+            report
+                .load
+                .rows()
+                .into_iter()
+                .map(|(_, w)| w)
+                .collect::<Vec<_>>()
+        );
     }
 
     #[test]

@@ -7,8 +7,19 @@
 //! stretches of constant draw are spread over the bins they overlap, by
 //! time, so the bins' energy is exact. A series of N bins covers N × 0.1 s;
 //! past the last recharge inside its last bin the load is 0.
+//!
+//! With a network, a link may name the substation section that feeds it
+//! (`"section": name`), and the load is also kept per section
+//! ([`FleetLoad`]). A pod draws in the section of the link it is on: each
+//! segment of its trip counts whole in the link that holds the segment's
+//! middle (a segment is one step, 0.1 m by default; the model's draw is a
+//! segment's mean, so there is no finer place to split it at), and its
+//! recharge after arrival in its last link's. Draws on a link without a
+//! section, and on routes that do not follow links, are in no section
+//! (`unsectioned`). Every section's series spans the whole's bins, so in
+//! each bin the sections and the unsectioned draw add up to the whole.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 
 use serde::Serialize;
 
@@ -16,6 +27,7 @@ use super::Segments;
 use super::spec::{FleetSpec, SizingSpec};
 use super::supercap::for_each_draw;
 use crate::error::{ErrorKind, Result};
+use crate::geometry::LinkStretch;
 
 /// The width of the load's time-weighted means, s.
 pub const LOAD_BIN_S: f64 = 0.1;
@@ -149,6 +161,17 @@ impl PodLoad {
 /// route of `segments`: s(t) / supply.efficiency over the trip, then the
 /// stop's recharge.
 pub fn pod_load(segments: &Segments<'_>, spec: &SizingSpec, departure_s: f64) -> PodLoad {
+    pod_load_of(segments, spec, departure_s, |_| true)
+}
+
+/// [`pod_load`] of only the segments `keep` takes, by index (the recharge
+/// after arrival is index `segments.len()`); the bins past the others are 0.
+fn pod_load_of(
+    segments: &Segments<'_>,
+    spec: &SizingSpec,
+    departure_s: f64,
+    keep: impl Fn(usize) -> bool,
+) -> PodLoad {
     let departure_s = departure_s.max(0.0);
     let first_bin = (departure_s / LOAD_BIN_S).floor() as usize;
     let mut bins = Binner {
@@ -160,7 +183,10 @@ pub fn pod_load(segments: &Segments<'_>, spec: &SizingSpec, departure_s: f64) ->
     let mut end_s = departure_s + segments.time_s();
     // the stretches come in order and mostly inside one bin: each is split
     // at the bins' edges as it passes them, no lookup per stretch
-    for_each_draw(segments, spec, |_, a, b, p| {
+    for_each_draw(segments, spec, |i, a, b, p| {
+        if !keep(i) {
+            return;
+        }
         let (mut x0, x1) = (departure_s + a, departure_s + b);
         while x1 > bins.edge_s + EDGE_SLACK * LOAD_BIN_S {
             if x0 < bins.edge_s {
@@ -188,6 +214,93 @@ pub fn pod_load(segments: &Segments<'_>, spec: &SizingSpec, departure_s: f64) ->
         energy_j: bins.energy_j,
         end_s,
     }
+}
+
+/// The section each segment of a route's trip draws in (see the module
+/// docs), and its recharge after arrival.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SectionMap {
+    names: Vec<String>,
+    /// Per segment, then the recharge: a place in `names`, or [`NO_SECTION`].
+    of_draw: Vec<u32>,
+}
+
+const NO_SECTION: u32 = u32::MAX;
+
+impl SectionMap {
+    /// The sections of `segments` on a route whose links lie along
+    /// `stretches`; `None` when no link has a section (all is unsectioned).
+    pub fn new(stretches: &[LinkStretch], segments: &Segments<'_>) -> Option<SectionMap> {
+        if stretches.iter().all(|l| l.section.is_none()) {
+            return None;
+        }
+        let mut names: Vec<String> = Vec::new();
+        let codes: Vec<u32> = stretches
+            .iter()
+            .map(|l| match &l.section {
+                None => NO_SECTION,
+                Some(name) => match names.iter().position(|n| n == name) {
+                    Some(k) => k as u32,
+                    None => {
+                        names.push(name.clone());
+                        (names.len() - 1) as u32
+                    }
+                },
+            })
+            .collect();
+        let mut of_draw = Vec::with_capacity(segments.len() + 1);
+        let mut link = 0;
+        for seg in segments.iter() {
+            let middle_m = seg.s0_m + 0.5 * seg.ds_m;
+            // the segments come in order along s: the link only moves on
+            while link + 1 < stretches.len() && middle_m >= stretches[link].end_m {
+                link += 1;
+            }
+            of_draw.push(codes[link]);
+        }
+        of_draw.push(codes.last().copied().unwrap_or(NO_SECTION));
+        Some(SectionMap { names, of_draw })
+    }
+
+    /// The sections in the order the route meets them.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+}
+
+/// One pod's draw, and the same split by section when its route has any.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PodDraw {
+    pub whole: PodLoad,
+    /// Each section the pod passes (`None`: links with no section) and its
+    /// draw there; empty when its route has no section, all of it unsectioned.
+    pub by_section: Vec<(Option<String>, PodLoad)>,
+}
+
+/// A pod's draw ([`pod_load`]), split by `sections` when given.
+pub fn pod_draw(
+    segments: &Segments<'_>,
+    spec: &SizingSpec,
+    departure_s: f64,
+    sections: Option<&SectionMap>,
+) -> PodDraw {
+    let whole = pod_load(segments, spec, departure_s);
+    let Some(map) = sections else {
+        return PodDraw {
+            whole,
+            by_section: Vec::new(),
+        };
+    };
+    let codes = (0..map.names.len() as u32).chain([NO_SECTION]);
+    let by_section = codes
+        .filter(|c| map.of_draw.contains(c))
+        .map(|c| {
+            let part = pod_load_of(segments, spec, departure_s, |i| map.of_draw[i] == c);
+            let name = map.names.get(c as usize).cloned();
+            (name, part)
+        })
+        .collect();
+    PodDraw { whole, by_section }
 }
 
 /// A pod's bins, filled in time order.
@@ -219,9 +332,23 @@ pub struct LoadSeries {
     pods: usize,
 }
 
-/// The substation's figures, under the names the output gives them.
+/// The substation's figures: the whole load's, and each section's.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FleetFigures {
+    #[serde(flatten)]
+    pub load: LoadFigures,
+    /// Each section's load by its name, over the whole's time ({} when no
+    /// link has a section).
+    pub sections: BTreeMap<String, LoadFigures>,
+    /// The draw on links without a section and on routes that do not follow
+    /// links; None when no link has a section (then it is the whole).
+    pub unsectioned: Option<LoadFigures>,
+}
+
+/// The figures of a load, under the names the output gives them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LoadFigures {
+    /// The pods that drew in it.
     pub pods: usize,
     /// The first departure, s.
     pub start_s: f64,
@@ -271,7 +398,13 @@ impl LoadSeries {
     /// The series' energy per bin, from the first departure to the bin of
     /// the last recharge's end.
     fn bins(&self) -> Vec<f64> {
-        let n = (self.end_s / LOAD_BIN_S - EDGE_SLACK).ceil().max(0.0) as usize;
+        self.bins_until(self.end_s)
+    }
+
+    /// The same to the bin of `end_s` at least, s from the series' start.
+    fn bins_until(&self, end_s: f64) -> Vec<f64> {
+        let end_s = end_s.max(self.end_s);
+        let n = (end_s / LOAD_BIN_S - EDGE_SLACK).ceil().max(0.0) as usize;
         let mut e = self.energy_j.clone();
         e.resize(n.max(e.len()), 0.0);
         e
@@ -286,14 +419,107 @@ impl LoadSeries {
             .collect()
     }
 
-    pub fn figures(&self) -> FleetFigures {
-        let loads: Vec<f64> = self.bins().iter().map(|e| e / LOAD_BIN_S).collect();
+    pub fn figures(&self) -> LoadFigures {
+        self.figures_until(self.end_s)
+    }
+
+    /// The figures over the bins to `end_s` at least (a section's over the whole's).
+    fn figures_until(&self, end_s: f64) -> LoadFigures {
+        let loads: Vec<f64> = self
+            .bins_until(end_s)
+            .iter()
+            .map(|e| e / LOAD_BIN_S)
+            .collect();
         load_figures(&loads, self.start_s, self.pods)
     }
 }
 
+/// The substation's load, whole and per section (see the module docs).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FleetLoad {
+    pub whole: LoadSeries,
+    pub sections: BTreeMap<String, LoadSeries>,
+    /// The draw in no section; kept from the first pod that draws in a
+    /// section (before it, all of the whole), None while none has.
+    pub unsectioned: Option<LoadSeries>,
+}
+
+impl FleetLoad {
+    pub fn new(start_s: f64) -> FleetLoad {
+        FleetLoad {
+            whole: LoadSeries::new(start_s),
+            ..FleetLoad::default()
+        }
+    }
+
+    /// Adds a pod's draw, to the whole and to the sections it passes.
+    pub fn add(&mut self, pod: &PodDraw) {
+        if !pod.by_section.is_empty() && self.unsectioned.is_none() {
+            self.unsectioned = Some(self.whole.clone());
+        }
+        self.whole.add(&pod.whole);
+        if pod.by_section.is_empty() {
+            if let Some(none) = &mut self.unsectioned {
+                none.add(&pod.whole);
+            }
+            return;
+        }
+        let start_s = self.whole.start_s;
+        for (name, part) in &pod.by_section {
+            let series = match name {
+                Some(name) => self
+                    .sections
+                    .entry(name.clone())
+                    .or_insert_with(|| LoadSeries::new(start_s)),
+                None => self
+                    .unsectioned
+                    .get_or_insert_with(|| LoadSeries::new(start_s)),
+            };
+            series.add(part);
+        }
+    }
+
+    /// `(t_s, load_w)` of each bin of the whole.
+    pub fn rows(&self) -> Vec<(f64, f64)> {
+        self.whole.rows()
+    }
+
+    /// `load_w` of each bin of the whole (as [`FleetLoad::rows`] has them)
+    /// in the section `name` (None: in no section); None for a section no
+    /// pod passed.
+    pub fn section_loads_w(&self, name: Option<&str>) -> Option<Vec<f64>> {
+        let series = match name {
+            Some(name) => self.sections.get(name)?,
+            None => match &self.unsectioned {
+                Some(series) => series,
+                None => &self.whole,
+            },
+        };
+        Some(
+            series
+                .bins_until(self.whole.end_s)
+                .iter()
+                .map(|e| e / LOAD_BIN_S)
+                .collect(),
+        )
+    }
+
+    pub fn figures(&self) -> FleetFigures {
+        let end_s = self.whole.end_s;
+        FleetFigures {
+            load: self.whole.figures(),
+            sections: self
+                .sections
+                .iter()
+                .map(|(name, series)| (name.clone(), series.figures_until(end_s)))
+                .collect(),
+            unsectioned: self.unsectioned.as_ref().map(|s| s.figures_until(end_s)),
+        }
+    }
+}
+
 /// The figures of a load given as 0.1 s means.
-fn load_figures(loads_w: &[f64], start_s: f64, pods: usize) -> FleetFigures {
+fn load_figures(loads_w: &[f64], start_s: f64, pods: usize) -> LoadFigures {
     let n = loads_w.len();
     let peak = loads_w.iter().copied().fold(0.0, f64::max);
     let mut prefix = Vec::with_capacity(n + 1);
@@ -315,7 +541,7 @@ fn load_figures(loads_w: &[f64], start_s: f64, pods: usize) -> FleetFigures {
     };
     let [r1, r60, r600, r3600] = ROLLING_WINDOWS_S.map(rolling);
     let mean = if n > 0 { sum / n as f64 } else { 0.0 };
-    FleetFigures {
+    LoadFigures {
         pods,
         start_s,
         duration_s: n as f64 * LOAD_BIN_S,
@@ -499,6 +725,86 @@ mod tests {
                 );
             }
         }
+    }
+
+    fn stretch(section: Option<&str>, start_m: f64, end_m: f64) -> LinkStretch {
+        LinkStretch {
+            link_id: format!("{start_m}"),
+            section: section.map(str::to_owned),
+            start_m,
+            end_m,
+        }
+    }
+
+    /// The trapezoid (50 m of ramp from s = 0, 100 m of cruise, 50 m of
+    /// braking) on three links: "a" to 50.25 m, none to 150 m, "b" after.
+    /// A segment counts where its middle is, the recharge in the last link's
+    /// section, and the parts add up to the pod's draw in every bin.
+    #[test]
+    fn a_pod_draws_in_the_section_of_each_segments_middle() {
+        let tr = trapezoid(0.1);
+        let segs = Segments::of(&tr, "t").unwrap();
+        let links = [
+            stretch(Some("a"), 0.0, 50.25),
+            stretch(None, 50.25, 150.0),
+            stretch(Some("b"), 150.0, 200.0),
+        ];
+        let map = SectionMap::new(&links, &segs).unwrap();
+        assert_eq!(map.names(), ["a", "b"]);
+        assert_eq!(map.of_draw.len(), segs.len() + 1);
+        // the first cruise segment [50, 51) has its middle in the unsectioned link
+        let first_cruise = 100;
+        assert_relative_eq!(segs.get(first_cruise).s0_m, 50.0, max_relative = 1e-9);
+        assert_eq!(map.of_draw[first_cruise - 1], 0);
+        assert_eq!(map.of_draw[first_cruise], NO_SECTION);
+        assert_eq!(map.of_draw[segs.len()], 1);
+        // no section at all: none to keep
+        let plain = [stretch(None, 0.0, 100.0), stretch(None, 100.0, 200.0)];
+        assert_eq!(SectionMap::new(&plain, &segs), None);
+
+        // S = 500 W: the pod draws its limit from 0.4 s to past arrival
+        let spec = SizingSpec {
+            supply: SupplySpec {
+                max_power_w: 500.0,
+                efficiency: 1.0,
+            },
+            ..SizingSpec::default()
+        };
+        let pod = pod_draw(&segs, &spec, 3.37, Some(&map));
+        let names: Vec<Option<&str>> = pod.by_section.iter().map(|(n, _)| n.as_deref()).collect();
+        assert_eq!(names, [Some("a"), Some("b"), None]);
+        let bin = |e: &[f64], k: usize| e.get(k).copied().unwrap_or(0.0);
+        for k in 0..pod.whole.energy_j.len() {
+            let parts: f64 = pod
+                .by_section
+                .iter()
+                .map(|(_, p)| {
+                    assert_eq!(p.first_bin, pod.whole.first_bin);
+                    bin(&p.energy_j, k)
+                })
+                .sum();
+            let whole = pod.whole.energy_j[k];
+            assert!(
+                (parts - whole).abs() <= 1e-9 * whole.max(1.0),
+                "#{k}: {parts} vs {whole}"
+            );
+        }
+        // "a" is the ramp's 10 s: P_dc = 1100 vm / 0.9 up to 0.4 s, where it
+        // passes S, then S; "b" the braking from 20 s, the deficit still
+        // above 0, and the recharge, at S
+        let energy = |e: &[f64]| e.iter().sum::<f64>();
+        let sc = supercap_figures(&segs, &spec).unwrap();
+        let busy_s = 30.0 + sc.recharge_time_s.unwrap();
+        let in_a = energy(&pod.by_section[0].1.energy_j);
+        let below_s_j = 1100.0 * (0.05 + 0.15 + 0.25 + 0.35) / 0.9 * 0.1;
+        assert_relative_eq!(in_a, below_s_j + 500.0 * 9.6, max_relative = 1e-9);
+        let in_b = energy(&pod.by_section[1].1.energy_j);
+        assert_relative_eq!(in_b, 500.0 * (busy_s - 20.0), max_relative = 1e-9);
+        assert_relative_eq!(
+            energy(&pod.by_section[2].1.energy_j),
+            500.0 * 10.0,
+            max_relative = 1e-9
+        );
     }
 
     #[test]

@@ -16,7 +16,7 @@
 //! | `spec` | the `"sizing"` input object ([`SizingSpec`]), its defaults and checks |
 //! | `drive` | the drive characteristic of a route ([`DriveFigures`]) and the batch's [`Envelope`] |
 //! | `supercap` | the sequent-peak deficit, the capacitance, the inverse supply ([`SupercapFigures`]) |
-//! | `fleet` | dispatch, each pod's draw and the substation load ([`LoadSeries`], [`FleetFigures`]) |
+//! | `fleet` | dispatch, each pod's draw and the substation load ([`LoadSeries`], [`FleetFigures`], per section [`FleetLoad`]) |
 //! | `duty` | a route's duty cycle through the evaluation's fast path: the four columns of a trace sizing reads |
 //! | `batch` | a batch sized on the worker pool, the worst route of each figure ([`Sizer`]) |
 
@@ -34,7 +34,10 @@ use crate::power::Trace;
 
 pub use batch::{BatchSizing, SizedRoute, Sizer, SizingReport, Worst};
 pub use drive::{DriveFigures, ENVELOPE_BIN_MPS, Envelope, EnvelopeRow, drive_figures, percentile};
-pub use fleet::{FleetFigures, LOAD_BIN_S, LoadSeries, PodLoad, Schedule, pod_load};
+pub use fleet::{
+    FleetFigures, FleetLoad, LOAD_BIN_S, LoadFigures, LoadSeries, PodDraw, PodLoad, Schedule,
+    SectionMap, pod_draw, pod_load,
+};
 pub use spec::{Departure, DriveSpec, FleetSpec, SizingSpec, SupercapSpec, SupplySpec};
 pub use supercap::{
     SupercapFigures, TraceColumns, min_supply_power_w, supercap_figures, trace_columns,
