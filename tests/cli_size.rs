@@ -346,3 +346,138 @@ fn the_mcap_of_a_sizing_carries_the_deficit_and_the_draw() {
     assert_eq!(code, 2);
     assert!(err.contains("--mcap needs a file"), "{err}");
 }
+
+/// Two straight links on sections "west" and "east" and one on none.
+fn sectioned_input(routes: &str) -> String {
+    format!(
+        r#"{{"sizing": {{"fleet": {{"headway_s": 4}}}},
+            "nodes": [{{"id": "a", "x_m": 0, "y_m": 0}}, {{"id": "b", "x_m": 120, "y_m": 0}},
+                      {{"id": "c", "x_m": 300, "y_m": 0}}, {{"id": "d", "x_m": 400, "y_m": 0}}],
+            "links": [{{"id": "ab", "from": "a", "to": "b", "waypoints": [[0, 0], [120, 0]], "section": "west"}},
+                      {{"id": "bc", "from": "b", "to": "c", "waypoints": [[120, 0], [300, 0]], "section": "east"}},
+                      {{"id": "cd", "from": "c", "to": "d", "waypoints": [[300, 0], [400, 0]]}}],
+            "routes": {routes}}}"#
+    )
+}
+
+/// With links on sections, the JSON's fleet, the table and
+/// `--section-loads` give the load per section; over links that all have a
+/// section, the sections' rows add up to `--load`'s in every bin.
+#[test]
+fn the_load_is_reported_per_section() {
+    let dir = tempfile::tempdir().unwrap();
+    let inp = write(
+        dir.path(),
+        "net.json",
+        &sectioned_input(
+            r#"[{"id": "across", "links": ["ab", "bc"]}, {"id": "east", "links": ["bc"]},
+                {"id": "west", "links": ["ab"]}]"#,
+        ),
+    );
+    let (json, load, sections) = (
+        dir.path().join("s.json"),
+        dir.path().join("load.csv"),
+        dir.path().join("sections.csv"),
+    );
+    let (code, out, err) = run(bin()
+        .arg("size")
+        .arg(&inp)
+        .arg("--json")
+        .arg(&json)
+        .arg("--load")
+        .arg(&load)
+        .arg("--section-loads")
+        .arg(&sections));
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("\n  section east: 2 pods; peak "), "{out}");
+    assert!(out.contains("\n  section west: 2 pods; peak "), "{out}");
+    assert!(
+        out.contains("\n  no section: 0 pods; peak 0.00 kW"),
+        "{out}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let fleet = &v["fleet"];
+    let names: Vec<&String> = fleet["sections"].as_object().unwrap().keys().collect();
+    assert_eq!(names, ["east", "west"]);
+    for name in ["east", "west"] {
+        let s = &fleet["sections"][name];
+        for key in [
+            "peak_load_w",
+            "rolling_mean_1s_w",
+            "rms_load_w",
+            "load_factor",
+            "energy_per_hour_j",
+        ] {
+            assert!(s[key].as_f64().unwrap() > 0.0, "{name} {key}");
+        }
+        assert!(s["peak_load_w"].as_f64() <= fleet["peak_load_w"].as_f64());
+        assert_eq!(s["duration_s"], fleet["duration_s"]);
+    }
+    assert_eq!(fleet["unsectioned"]["peak_load_w"], 0.0);
+
+    let rows = |path: &std::path::Path| -> Vec<csv::StringRecord> {
+        csv::Reader::from_path(path)
+            .unwrap()
+            .records()
+            .map(Result::unwrap)
+            .collect()
+    };
+    let whole = rows(&load);
+    let parts = rows(&sections);
+    assert_eq!(
+        csv::Reader::from_path(&sections)
+            .unwrap()
+            .headers()
+            .unwrap(),
+        vec!["section", "t_s", "load_w"]
+    );
+    assert_eq!(parts.len(), 2 * whole.len());
+    let (east, west) = parts.split_at(whole.len());
+    for ((w, e), x) in whole.iter().zip(east).zip(west) {
+        assert_eq!((&e[0], &x[0]), ("east", "west"));
+        assert_eq!((&e[1], &x[1]), (&w[0], &w[0]));
+        let f = |r: &csv::StringRecord, k: usize| r[k].parse::<f64>().unwrap();
+        let (sum, all) = (f(e, 2) + f(x, 2), f(w, 1));
+        assert!(
+            (sum - all).abs() <= 1e-9 * all.max(1.0),
+            "{}: {sum} vs {all}",
+            &w[0]
+        );
+    }
+}
+
+/// Without links on sections there are none: `{}` and a null unsectioned
+/// in the JSON, no line in the table, and a `--section-loads` of its header.
+#[test]
+fn routes_without_sections_report_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let (json, sections) = (dir.path().join("s.json"), dir.path().join("sections.csv"));
+    for inp in [
+        write(dir.path(), "in.json", &input("{}")),
+        write(
+            dir.path(),
+            "net.json",
+            &sectioned_input(r#"[{"id": "off", "links": ["cd"]}]"#),
+        ),
+    ] {
+        let (code, out, err) = run(bin()
+            .arg("size")
+            .arg(&inp)
+            .arg("--json")
+            .arg(&json)
+            .arg("--section-loads")
+            .arg(&sections));
+        assert_eq!(code, 0, "{err}");
+        assert!(!out.contains("section"), "{out}");
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(v["fleet"]["sections"], serde_json::json!({}));
+        assert!(v["fleet"]["unsectioned"].is_null());
+        assert!(v["fleet"]["peak_load_w"].as_f64().unwrap() > 0.0);
+        assert_eq!(
+            std::fs::read_to_string(&sections).unwrap(),
+            "section,t_s,load_w\n"
+        );
+    }
+}

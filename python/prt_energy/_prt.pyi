@@ -41,8 +41,10 @@ _SpeedTrace = dict[str, Union[Sequence[float], npt.NDArray[Any]]]
 # driving: a mode's name, or {"mode": name, **its parameters}
 _Driving = Union[str, dict[str, Any]]
 # size: {"routes": [per route: route_id, peak_motoring_force_n, ..., sc_energy_j, ..., error],
-#        "batch": {figure: {"route_id", "value"}}, "fleet": {peak_load_w, rolling_mean_*_w, ...},
-#        "envelope": {column: array}, "load": {"t_s": array, "load_w": array}}
+#        "batch": {figure: {"route_id", "value"}}, "fleet": {peak_load_w, rolling_mean_*_w, ...,
+#        "sections": {name: {peak_load_w, ...}}, "unsectioned": {peak_load_w, ...} or None},
+#        "envelope": {column: array},
+#        "load": {"t_s": array, "load_w": array, "sections": {name: load_w array}}}
 _Sizing = dict[str, Any]
 
 class PrtEnergyError(ValueError):

@@ -75,3 +75,33 @@ def test_size_file_is_the_cli(tmp_path, cli):
     # the argument replaces the file's object
     other = pe.size_file(inp, sizing={"supply": {"max_power_w": 3000}})
     assert other["routes"][0]["sc_energy_j"] > from_py["routes"][0]["sc_energy_j"]
+
+
+def test_the_load_per_section_adds_up_to_the_whole(tmp_path, cli):
+    net = {
+        "sizing": {"fleet": {"headway_s": 4}},
+        "nodes": [{"id": "a", "x_m": 0, "y_m": 0}, {"id": "b", "x_m": 120, "y_m": 0}, {"id": "c", "x_m": 300, "y_m": 0}],
+        "links": [{"id": "ab", "from": "a", "to": "b", "waypoints": [[0, 0], [120, 0]], "section": "west"},
+                  {"id": "bc", "from": "b", "to": "c", "waypoints": [[120, 0], [300, 0]], "section": "east"}],
+        "routes": [{"id": "across", "links": ["ab", "bc"]}, {"id": "east", "links": ["bc"]}],
+    }
+    inp = tmp_path / "net.json"
+    inp.write_text(json.dumps(net))
+    out = pe.size_file(inp)
+    fleet = out["fleet"]
+    assert sorted(fleet["sections"]) == ["east", "west"]
+    assert fleet["sections"]["west"]["pods"] == 1 and fleet["sections"]["east"]["pods"] == 2
+    assert fleet["unsectioned"]["peak_load_w"] == 0
+    load = out["load"]
+    parts = load["sections"]["east"] + load["sections"]["west"]
+    assert parts.shape == load["load_w"].shape
+    np.testing.assert_allclose(parts, load["load_w"], rtol=1e-9, atol=1e-9)
+    assert math.isclose(load["sections"]["west"].max(), fleet["sections"]["west"]["peak_load_w"], rel_tol=1e-12)
+    # the CLI's JSON has the same fleet
+    js = tmp_path / "out.json"
+    cli("size", inp, "--json", js, "-q")
+    assert json.loads(js.read_text())["fleet"] == fleet
+    # routes without sections: none
+    plain = pe.size([straight(100, "a")])
+    assert plain["fleet"]["sections"] == {} and plain["fleet"]["unsectioned"] is None
+    assert plain["load"]["sections"] == {}

@@ -126,6 +126,10 @@ pub struct SizeArgs {
     /// Write the substation load as 0.1 s means, CSV `t_s,load_w`, here.
     #[arg(long, value_name = "FILE")]
     pub load: Option<PathBuf>,
+    /// Write each section's load (network links with "section") as 0.1 s
+    /// means over --load's bins, CSV `section,t_s,load_w`, here.
+    #[arg(long, value_name = "FILE")]
+    pub section_loads: Option<PathBuf>,
     /// Write one per-sample trace CSV per route into this directory, with the
     /// supercapacitor's deficit (sc_deficit_j) and the supply's draw (supply_power_w).
     #[arg(long, value_name = "DIR")]

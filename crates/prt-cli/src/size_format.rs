@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use prt_core::sizing::{
-    BatchSizing, FleetFigures, ROUTE_SIZING_FIELDS, RouteSizing, SizedRoute, Worst,
+    BatchSizing, FleetFigures, LoadFigures, ROUTE_SIZING_FIELDS, RouteSizing, SizedRoute, Worst,
 };
 use serde::Serialize;
 use serde_json::{Map, Value};
@@ -275,23 +275,49 @@ pub fn render_size_table(rows: &[SizeRecord], batch: &BatchSizing, fleet: &Fleet
             batch.uncovered_segments
         );
     }
+    let f = &fleet.load;
     let _ = writeln!(
         out,
-        "fleet: {} pods over {:.1} s; substation peak {} kW, rolling means 1 s {} / 60 s {} / 600 s {} / 3600 s {} kW, RMS {} kW, load factor {}, {} kWh per hour",
-        fleet.pods,
-        fleet.duration_s,
-        fleet_value(Some(fleet.peak_load_w)),
-        fleet_value(fleet.rolling_mean_1s_w),
-        fleet_value(fleet.rolling_mean_60s_w),
-        fleet_value(fleet.rolling_mean_600s_w),
-        fleet_value(fleet.rolling_mean_3600s_w),
-        fleet_value(Some(fleet.rms_load_w)),
-        fleet
-            .load_factor
-            .map_or_else(|| "-".to_owned(), |f| format!("{f:.3}")),
-        format_args!("{:.3}", fleet.energy_per_hour_j / 3.6e6),
+        "fleet: {} pods over {:.1} s; substation peak {}",
+        f.pods,
+        f.duration_s,
+        load_figures(f)
     );
+    // a line per section, and the draw in none, when any link has a section
+    for (name, f) in &fleet.sections {
+        let _ = writeln!(
+            out,
+            "  section {}: {} pods; peak {}",
+            for_terminal(name),
+            f.pods,
+            load_figures(f)
+        );
+    }
+    if let Some(f) = &fleet.unsectioned {
+        let _ = writeln!(
+            out,
+            "  no section: {} pods; peak {}",
+            f.pods,
+            load_figures(f)
+        );
+    }
     out
+}
+
+/// A load's figures after "peak ": in kW, its energy in kWh per hour.
+fn load_figures(f: &LoadFigures) -> String {
+    format!(
+        "{} kW, rolling means 1 s {} / 60 s {} / 600 s {} / 3600 s {} kW, RMS {} kW, load factor {}, {} kWh per hour",
+        fleet_value(Some(f.peak_load_w)),
+        fleet_value(f.rolling_mean_1s_w),
+        fleet_value(f.rolling_mean_60s_w),
+        fleet_value(f.rolling_mean_600s_w),
+        fleet_value(f.rolling_mean_3600s_w),
+        fleet_value(Some(f.rms_load_w)),
+        f.load_factor
+            .map_or_else(|| "-".to_owned(), |x| format!("{x:.3}")),
+        format_args!("{:.3}", f.energy_per_hour_j / 3.6e6),
+    )
 }
 
 #[cfg(test)]
@@ -355,7 +381,7 @@ mod tests {
                 failed: 1,
                 ..BatchSizing::default()
             },
-            &prt_core::sizing::LoadSeries::new(0.0).figures(),
+            &prt_core::sizing::FleetLoad::new(0.0).figures(),
         );
         assert!(
             table.contains("b                        error: route \"b\": no elements given"),

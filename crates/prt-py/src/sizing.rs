@@ -68,7 +68,8 @@ fn column<'py>(
 }
 
 /// `{"routes": [...], "batch": {...}, "fleet": {...}, "envelope": {...},
-/// "load": {...}}`: the CLI's JSON, and its envelope and load as arrays.
+/// "load": {...}}`: the CLI's JSON, and its envelope and load as arrays
+/// (the load's `"sections"`: each section's `load_w` by name).
 fn report_dict<'py>(
     py: Python<'py>,
     sized: &[SizedRoute],
@@ -127,6 +128,13 @@ fn report_dict<'py>(
     let load = PyDict::new(py);
     load.set_item("t_s", PyArray1::from_vec(py, t))?;
     load.set_item("load_w", PyArray1::from_vec(py, w))?;
+    // each section's load_w over the same bins ({} without sections)
+    let sections = PyDict::new(py);
+    for name in report.load.sections.keys() {
+        let w = report.load.section_loads_w(Some(name)).unwrap_or_default();
+        sections.set_item(name, PyArray1::from_vec(py, w))?;
+    }
+    load.set_item("sections", sections)?;
     out.set_item("load", load)?;
     Ok(out)
 }

@@ -3,13 +3,17 @@
 //!
 //! The routes' rows are written as they are sized, in input order; the
 //! batch's and the fleet's figures, the envelope and the load follow at the
-//! end, once every route is in. `--traces` and `--mcap` are eval's, each
-//! trace with the sizing's columns (`sc_deficit_kj`, `supply_power_kw`) after
-//! its own, and each MCAP summary the route's `--csv` row. Every output is written to a temporary and
-//! put in place only when the whole run succeeds: a run that fails (a
-//! departure naming a route the batch does not have) or is interrupted
-//! leaves none of them. Exit codes are eval's: 0 every route sized, 1 some
-//! failed, 2 the input or an output cannot be used, 130 interrupted.
+//! end, once every route is in. `--load` is the whole's `t_s,load_w`;
+//! `--section-loads` each section's over the same bins, a long CSV
+//! `section,t_s,load_w`. `--traces` and `--mcap` are eval's, each trace with
+//! the sizing's columns (`sc_deficit_kj`, `supply_power_kw`) after its own,
+//! and each MCAP summary the route's `--csv` row.
+//!
+//! Every output is written to a temporary and put in place only when the
+//! whole run succeeds: a run that fails (a departure naming a route the
+//! batch does not have) or is interrupted leaves none of them. Exit codes
+//! are eval's: 0 every route sized, 1 some failed, 2 the input or an output
+//! cannot be used, 130 interrupted.
 
 use std::io::Write;
 
@@ -50,6 +54,7 @@ fn outputs(args: &SizeArgs) -> Outputs {
             ("--json", &args.files.json),
             ("--envelope", &args.envelope),
             ("--load", &args.load),
+            ("--section-loads", &args.section_loads),
             ("--mcap", &args.mcap),
         ],
         [("--traces", &args.traces)],
@@ -263,9 +268,25 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
             let mut w = csv::Writer::from_writer(out);
             w.write_record(["t_s", "load_w"])?;
             for (t, load) in report.load.rows() {
-                // the bin's start to the microsecond: no 0.30000000000000004
-                let t = (t * 1e6).round() / 1e6;
-                w.write_record([t.to_string(), load.to_string()])?;
+                w.write_record([bin_start(t), load.to_string()])?;
+            }
+            w.flush()?;
+            Ok(())
+        })?;
+    }
+    if let Some(p) = &args.section_loads {
+        // section by section in name order, each over the whole's bins; the
+        // draw in no section is --load's less these
+        write_atomically(p, |out| {
+            let mut w = csv::Writer::from_writer(out);
+            w.write_record(["section", "t_s", "load_w"])?;
+            let times: Vec<f64> = report.load.rows().into_iter().map(|(t, _)| t).collect();
+            for name in report.load.sections.keys() {
+                stop::check_io()?;
+                let loads = report.load.section_loads_w(Some(name)).unwrap_or_default();
+                for (t, load) in times.iter().zip(loads) {
+                    w.write_record([name.clone(), bin_start(*t), load.to_string()])?;
+                }
             }
             w.flush()?;
             Ok(())
@@ -275,6 +296,11 @@ fn size(args: &SizeArgs, done: &mut usize) -> Result<Option<(String, bool)>> {
         render_size_table(&rows, &report.batch, &report.fleet),
         all_ok,
     )))
+}
+
+/// A bin's start to the microsecond: no 0.30000000000000004.
+fn bin_start(t_s: f64) -> String {
+    ((t_s * 1e6).round() / 1e6).to_string()
 }
 
 /// The end of the JSON: the routes' array closed, the batch and the fleet.
