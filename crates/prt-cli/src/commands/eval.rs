@@ -3,8 +3,9 @@
 //! Routes go through in chunks: each chunk runs on the worker threads, and
 //! its rows are written out, in input order, before the next is read. A JSON
 //! Lines input is read a chunk at a time, and a network's station pairs are
-//! made a chunk at a time ([`RouteSource`]), so a batch of millions of
-//! routes runs in bounded memory.
+//! made a chunk at a time
+//! ([`RouteSource`](prt_core::network::RouteSource)), so a batch of
+//! millions of routes runs in bounded memory.
 //!
 //! Before anything is read, every output is checked against the inputs and
 //! the other outputs ([`crate::clash`]): an output never replaces an input
