@@ -262,3 +262,222 @@ fn traces_add_the_deficit_and_the_draw() {
     assert!((max - want).abs() <= 1e-9 * want, "{max} vs {want}");
     assert_eq!(deficits[0], 0.0);
 }
+
+/// `--mcap` is eval's layout (a topic per route, a message per sample,
+/// keyed as the trace CSV's header) with the sizing's columns in each
+/// message, equal to the `--traces` files.
+#[test]
+fn the_mcap_of_a_sizing_carries_the_deficit_and_the_draw() {
+    let dir = tempfile::tempdir().unwrap();
+    let inp = write(dir.path(), "in.json", &input("{}"));
+    let (mcap_path, traces, json) = (
+        dir.path().join("s.mcap"),
+        dir.path().join("traces"),
+        dir.path().join("s.json"),
+    );
+    let (code, _, err) = run(bin()
+        .arg("size")
+        .arg(&inp)
+        .arg("--mcap")
+        .arg(&mcap_path)
+        .arg("--traces")
+        .arg(&traces)
+        .arg("--json")
+        .arg(&json)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let bytes = std::fs::read(&mcap_path).unwrap();
+    let mut per_topic: std::collections::BTreeMap<String, Vec<serde_json::Value>> =
+        Default::default();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        per_topic
+            .entry(m.channel.topic.clone())
+            .or_default()
+            .push(serde_json::from_slice(&m.data).unwrap());
+    }
+    assert_eq!(
+        per_topic.keys().collect::<Vec<_>>(),
+        ["/route/long", "/route/short"]
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for (topic, file, k) in [
+        ("/route/short", "short.csv", 0),
+        ("/route/long", "long.csv", 1),
+    ] {
+        let mut reader = csv::Reader::from_path(traces.join(file)).unwrap();
+        let header: Vec<String> = reader
+            .headers()
+            .unwrap()
+            .iter()
+            .map(str::to_owned)
+            .collect();
+        assert_eq!(
+            &header[header.len() - 2..],
+            ["sc_deficit_kj", "supply_power_kw"]
+        );
+        let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+        let messages = &per_topic[topic];
+        assert_eq!(messages.len(), rows.len(), "{topic}");
+        for (m, r) in messages.iter().zip(&rows) {
+            assert_eq!(m.as_object().unwrap().len(), header.len());
+            for (j, name) in header.iter().enumerate() {
+                assert_eq!(
+                    m[name].as_f64().unwrap(),
+                    r[j].parse::<f64>().unwrap(),
+                    "{topic} {name}"
+                );
+            }
+        }
+        // the largest deficit in the messages is the route's sc_energy_j
+        let max = messages
+            .iter()
+            .map(|m| m["sc_deficit_kj"].as_f64().unwrap() * 1000.0)
+            .fold(0.0, f64::max);
+        let want = v["routes"][k]["sc_energy_j"].as_f64().unwrap();
+        assert!(
+            (max - want).abs() <= 1e-9 * want,
+            "{topic}: {max} vs {want}"
+        );
+    }
+    // standard output cannot take it
+    let (code, _, err) = run(bin().arg("size").arg(&inp).args(["--mcap", "-"]));
+    assert_eq!(code, 2);
+    assert!(err.contains("--mcap needs a file"), "{err}");
+}
+
+/// Two straight links on sections "west" and "east" and one on none.
+fn sectioned_input(routes: &str) -> String {
+    format!(
+        r#"{{"sizing": {{"fleet": {{"headway_s": 4}}}},
+            "nodes": [{{"id": "a", "x_m": 0, "y_m": 0}}, {{"id": "b", "x_m": 120, "y_m": 0}},
+                      {{"id": "c", "x_m": 300, "y_m": 0}}, {{"id": "d", "x_m": 400, "y_m": 0}}],
+            "links": [{{"id": "ab", "from": "a", "to": "b", "waypoints": [[0, 0], [120, 0]], "section": "west"}},
+                      {{"id": "bc", "from": "b", "to": "c", "waypoints": [[120, 0], [300, 0]], "section": "east"}},
+                      {{"id": "cd", "from": "c", "to": "d", "waypoints": [[300, 0], [400, 0]]}}],
+            "routes": {routes}}}"#
+    )
+}
+
+/// With links on sections, the JSON's fleet, the table and
+/// `--section-loads` give the load per section; over links that all have a
+/// section, the sections' rows add up to `--load`'s in every bin.
+#[test]
+fn the_load_is_reported_per_section() {
+    let dir = tempfile::tempdir().unwrap();
+    let inp = write(
+        dir.path(),
+        "net.json",
+        &sectioned_input(
+            r#"[{"id": "across", "links": ["ab", "bc"]}, {"id": "east", "links": ["bc"]},
+                {"id": "west", "links": ["ab"]}]"#,
+        ),
+    );
+    let (json, load, sections) = (
+        dir.path().join("s.json"),
+        dir.path().join("load.csv"),
+        dir.path().join("sections.csv"),
+    );
+    let (code, out, err) = run(bin()
+        .arg("size")
+        .arg(&inp)
+        .arg("--json")
+        .arg(&json)
+        .arg("--load")
+        .arg(&load)
+        .arg("--section-loads")
+        .arg(&sections));
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("\n  section east: 2 pods; peak "), "{out}");
+    assert!(out.contains("\n  section west: 2 pods; peak "), "{out}");
+    assert!(
+        out.contains("\n  no section: 0 pods; peak 0.00 kW"),
+        "{out}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let fleet = &v["fleet"];
+    let names: Vec<&String> = fleet["sections"].as_object().unwrap().keys().collect();
+    assert_eq!(names, ["east", "west"]);
+    for name in ["east", "west"] {
+        let s = &fleet["sections"][name];
+        for key in [
+            "peak_load_w",
+            "rolling_mean_1s_w",
+            "rms_load_w",
+            "load_factor",
+            "energy_per_hour_j",
+        ] {
+            assert!(s[key].as_f64().unwrap() > 0.0, "{name} {key}");
+        }
+        assert!(s["peak_load_w"].as_f64() <= fleet["peak_load_w"].as_f64());
+        assert_eq!(s["duration_s"], fleet["duration_s"]);
+    }
+    assert_eq!(fleet["unsectioned"]["peak_load_w"], 0.0);
+
+    let rows = |path: &std::path::Path| -> Vec<csv::StringRecord> {
+        csv::Reader::from_path(path)
+            .unwrap()
+            .records()
+            .map(Result::unwrap)
+            .collect()
+    };
+    let whole = rows(&load);
+    let parts = rows(&sections);
+    assert_eq!(
+        csv::Reader::from_path(&sections)
+            .unwrap()
+            .headers()
+            .unwrap(),
+        vec!["section", "t_s", "load_w"]
+    );
+    assert_eq!(parts.len(), 2 * whole.len());
+    let (east, west) = parts.split_at(whole.len());
+    for ((w, e), x) in whole.iter().zip(east).zip(west) {
+        assert_eq!((&e[0], &x[0]), ("east", "west"));
+        assert_eq!((&e[1], &x[1]), (&w[0], &w[0]));
+        let f = |r: &csv::StringRecord, k: usize| r[k].parse::<f64>().unwrap();
+        let (sum, all) = (f(e, 2) + f(x, 2), f(w, 1));
+        assert!(
+            (sum - all).abs() <= 1e-9 * all.max(1.0),
+            "{}: {sum} vs {all}",
+            &w[0]
+        );
+    }
+}
+
+/// Without links on sections there are none: `{}` and a null unsectioned
+/// in the JSON, no line in the table, and a `--section-loads` of its header.
+#[test]
+fn routes_without_sections_report_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let (json, sections) = (dir.path().join("s.json"), dir.path().join("sections.csv"));
+    for inp in [
+        write(dir.path(), "in.json", &input("{}")),
+        write(
+            dir.path(),
+            "net.json",
+            &sectioned_input(r#"[{"id": "off", "links": ["cd"]}]"#),
+        ),
+    ] {
+        let (code, out, err) = run(bin()
+            .arg("size")
+            .arg(&inp)
+            .arg("--json")
+            .arg(&json)
+            .arg("--section-loads")
+            .arg(&sections));
+        assert_eq!(code, 0, "{err}");
+        assert!(!out.contains("section"), "{out}");
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(v["fleet"]["sections"], serde_json::json!({}));
+        assert!(v["fleet"]["unsectioned"].is_null());
+        assert!(v["fleet"]["peak_load_w"].as_f64().unwrap() > 0.0);
+        assert_eq!(
+            std::fs::read_to_string(&sections).unwrap(),
+            "section,t_s,load_w\n"
+        );
+    }
+}

@@ -152,7 +152,9 @@ impl Fleet {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = per_pod(py, s_m, "s_m", self.0.len())?;
         let mut out = vec![0.0; self.0.len()];
-        self.0.minimum_time_speeds_mps(&s, &mut out).map_err(to_py)?;
+        self.0
+            .minimum_time_speeds_mps(&s, &mut out)
+            .map_err(to_py)?;
         Ok(PyArray1::from_vec(py, out))
     }
 
