@@ -20,6 +20,7 @@ Everything is SI and named with its unit: ``speed_mps``, ``energy_net_j``,
 """
 
 from ._prt import (
+    Fleet,
     InputError,
     Limits,
     LossMap,
@@ -41,6 +42,7 @@ from ._prt import (
 from .plot import plot_loss_map
 
 __all__ = [
+    "Fleet",
     "InputError",
     "Limits",
     "LossMap",
