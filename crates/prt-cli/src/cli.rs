@@ -164,6 +164,13 @@ pub struct PlotArgs {
     /// Drive every route this way: minimum_time, drive_loop or comfort.
     #[arg(long, value_name = "MODE", value_parser = driving_mode)]
     pub driving: Option<Mode>,
+    /// Size the batch as `size` does (the input's "sizing" object, defaults
+    /// otherwise) and draw its figures too: `batch/envelope` (the F–v
+    /// envelope with the suggested characteristic), `batch/load` (the
+    /// substation's load with its rolling means) and each drawn route's
+    /// `sc-deficit` (the supercapacitor's deficit against time).
+    #[arg(long)]
+    pub sizing: bool,
     /// Print no summary line.
     #[arg(long, short)]
     pub quiet: bool,

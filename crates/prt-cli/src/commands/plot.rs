@@ -4,7 +4,11 @@
 //! `time-energy`, and `network` when routes follow network links.
 //! `DIR/routes/<route>/` holds a route's: `plan`, `curvature`, `speed`,
 //! `power`, `traction`, and `grade` (not flat) and `reference` (drive
-//! loop). Every route gets its own figures up to [`MAX_ROUTES_DRAWN`]
+//! loop). With `--sizing` the batch is sized as `size` sizes it, and
+//! `DIR/batch/` gets `envelope` (the F–v envelope and the suggested
+//! characteristic) and `load` (the substation's load), each drawn route
+//! `sc-deficit` (its supercapacitor's deficit; not without one).
+//! Every route gets its own figures up to [`MAX_ROUTES_DRAWN`]
 //! routes, or those named by `--route`. Each file is written whole or not
 //! at all (a temporary renamed into place).
 
@@ -15,8 +19,9 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use prt_core::batch::{self, SettingsOverrides};
 use prt_core::geometry::{Geometry, Route, link_ends};
-use prt_core::input::Input;
+use prt_core::input::RouteSource;
 use prt_core::power::Summary;
+use prt_core::sizing::{Segments, Sizer, SizingReport, SizingSpec, trace_columns};
 use prt_core::{Evaluation, Settings};
 use rayon::prelude::*;
 
@@ -73,9 +78,22 @@ fn plot_all(args: &PlotArgs) -> Result<Done> {
             out.display()
         )));
     }
-    let input = match Input::from_path(&args.input, args.config.as_deref()) {
-        Ok(input) => input,
+    let read = RouteSource::open(&args.input, args.config.as_deref()).and_then(|source| {
+        let spec = source.sizing.clone();
+        Ok((source.into_input()?, spec))
+    });
+    let (input, spec) = match read {
+        Ok(read) => read,
         Err(e) => return Ok(Done::Unusable(e.to_string())),
+    };
+    // the sizing's spec checked before anything is evaluated
+    let sizer = if args.sizing {
+        match Sizer::new(spec.unwrap_or_default(), true) {
+            Ok(sizer) => Some(sizer),
+            Err(e) => return Ok(Done::Unusable(format!("sizing: {e}"))),
+        }
+    } else {
+        None
     };
     let overrides = SettingsOverrides {
         step_m: args.step,
@@ -151,13 +169,30 @@ fn plot_all(args: &PlotArgs) -> Result<Done> {
         HashSet::new()
     };
     let ok_routes: Vec<&Route> = routes.iter().filter_map(|r| r.as_ref().ok()).collect();
+    let sizing = match sizer {
+        Some(sizer) => match size_batch(&pool, sizer, &routes, &settings, &summaries) {
+            Ok((report, spec, sizing_failed)) => {
+                failed += sizing_failed;
+                Some((report, spec))
+            }
+            Err(message) => return Ok(Done::Unusable(message)),
+        },
+        None => None,
+    };
+    if let Some((_, spec)) = &sizing
+        && spec.supercapacitor.is_none()
+        && !wanted.is_empty()
+    {
+        say!("note: the sizing has no supercapacitor, so no route gets an sc-deficit figure");
+    }
+    let sized_spec = sizing.as_ref().map(|(_, spec)| spec);
 
     // every figure, drawn on the pool
     let route_figures: Vec<(String, Result<Vec<Figure>>)> = pool.install(|| {
         ok_routes
             .par_iter()
             .filter(|r| wanted.contains(r.id.as_str()) && summaries.contains_key(r.id.as_str()))
-            .map(|r| (r.id.clone(), route_figures(r, &settings)))
+            .map(|r| (r.id.clone(), route_figures(r, &settings, sized_spec)))
             .collect()
     });
     let mut batch_figures = vec![Figure {
@@ -177,6 +212,9 @@ fn plot_all(args: &PlotArgs) -> Result<Done> {
             name: "time-energy".into(),
             svg: plot::batch::time_energy(&ok)?,
         });
+    }
+    if let Some((report, _)) = &sizing {
+        batch_figures.extend(sizing_figures(report)?);
     }
     let chains: Vec<&Route> = ok_routes
         .iter()
@@ -220,17 +258,94 @@ fn plot_all(args: &PlotArgs) -> Result<Done> {
     Ok(Done::Written { files, failed })
 }
 
-/// A route's figures, from its evaluation with a trace and its sampled plan.
-fn route_figures(route: &Route, settings: &Settings) -> Result<Vec<Figure>> {
+/// A route's figures, from its evaluation with a trace and its sampled
+/// plan; with a sizing that has a supercapacitor, its deficit too (not for
+/// a route that cannot be sized: the sizing said why).
+fn route_figures(
+    route: &Route,
+    settings: &Settings,
+    sizing: Option<&SizingSpec>,
+) -> Result<Vec<Figure>> {
     let Evaluation { summary, trace, .. } = prt_core::evaluate_as_given(route, settings, true)?;
     let trace = trace.context("the evaluation gave no trace")?;
     let track = route.sample(settings.step_m)?;
-    plot::route::figures(&RouteData {
+    let mut figures = plot::route::figures(&RouteData {
         track: &track,
         trace: &trace,
         summary: &summary,
         limits: &settings.limits,
-    })
+    })?;
+    if let Some(spec) = sizing
+        && let Some(sc) = &spec.supercapacitor
+        && let Ok(segments) = Segments::of(&trace, &route.id)
+    {
+        let columns = trace_columns(&segments, spec);
+        figures.push(Figure {
+            name: "sc-deficit".into(),
+            svg: plot::sizing::sc_deficit(
+                &route.id,
+                &trace.t_s,
+                &columns.sc_deficit_j,
+                &spec.supply,
+                sc,
+            )
+            .svg()?,
+        });
+    }
+    Ok(figures)
+}
+
+/// The batch sized as `size` sizes it, on the pool: its report, the spec it
+/// was sized with, and how many routes that evaluated could not be sized
+/// (each said on stderr); `Err` with the message when the sizing as a
+/// whole cannot be had (departures naming a route the batch lacks).
+fn size_batch(
+    pool: &rayon::ThreadPool,
+    mut sizer: Sizer,
+    routes: &[prt_core::network::ParsedRoute],
+    settings: &Settings,
+    evaluated: &HashMap<&str, &Summary>,
+) -> std::result::Result<(SizingReport, SizingSpec, usize), String> {
+    let going = || !stop::interrupted();
+    let sized = pool.install(|| sizer.size(routes, settings, &going));
+    let mut failed = 0;
+    for s in &sized {
+        // a route that did not evaluate has been reported already
+        if let Err(e) = &s.result
+            && evaluated.contains_key(s.route_id.as_str())
+        {
+            say!(
+                "error: route {:?} (index {}): sizing: {e}",
+                s.route_id,
+                s.index
+            );
+            failed += 1;
+        }
+    }
+    let spec = sizer.spec().clone();
+    let report = sizer.finish().map_err(|e| format!("sizing: {e}"))?;
+    Ok((report, spec, failed))
+}
+
+/// The batch's sizing figures: the envelope and the load, where there is
+/// something to draw.
+fn sizing_figures(report: &SizingReport) -> Result<Vec<Figure>> {
+    let mut out = Vec::new();
+    if let Some(rows) = &report.envelope
+        && rows.iter().any(|r| r.segments > 0)
+    {
+        out.push(Figure {
+            name: "envelope".into(),
+            svg: plot::sizing::envelope(rows, &report.batch).svg()?,
+        });
+    }
+    if report.fleet.pods > 0 {
+        out.push(Figure {
+            name: "load".into(),
+            svg: plot::sizing::load(&report.load.rows(), &report.fleet).svg()?,
+        });
+    }
+    Ok(out)
 }
 
 /// The links by id, and the stations' places.

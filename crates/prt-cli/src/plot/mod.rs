@@ -1,7 +1,8 @@
 //! Figures as SVG text, drawn with plotters' SVG backend: one file per
 //! figure kind ([`route`] for a route's Figs. 14–18, [`batch`] for the
-//! loss map and the batch's spread), the shared chart helpers here, and
-//! [`png`] for the optional PNG copy.
+//! loss map and the batch's spread, [`sizing`] for the envelope, the
+//! supercapacitor's deficit and the substation's load), the shared chart
+//! helpers here, and [`png`] for the optional PNG copy.
 //!
 //! Text: the SVG backend writes `<text>` elements with `font-family
 //! "sans-serif"` and lays labels out by its own estimate of their width, so
@@ -13,6 +14,7 @@
 pub mod batch;
 pub mod png;
 pub mod route;
+pub mod sizing;
 
 use anyhow::Result;
 use plotters::coord::Shift;
@@ -205,10 +207,19 @@ impl LineChart {
             }
         }
         for m in &self.markers {
+            // the note to the right of the dot, or to its left near the right edge
+            let (x_px, _) = chart.backend_coord(&m.at);
+            let right_px = chart.plotting_area().get_pixel_range().0.end;
+            let note_px = note_width_px(&m.note);
+            let dx = if x_px + 8 + note_px > right_px {
+                -8 - note_px
+            } else {
+                8
+            };
             chart.draw_series(std::iter::once(
                 EmptyElement::at(m.at)
                     + Circle::new((0, 0), 5, m.color.filled())
-                    + Text::new(m.note.clone(), (8, -18), (FONT, 15).into_font()),
+                    + Text::new(m.note.clone(), (dx, -18), (FONT, 15).into_font()),
             ))?;
         }
         if self.series.iter().any(|s| !s.label.is_empty()) {
@@ -216,6 +227,12 @@ impl LineChart {
         }
         Ok(())
     }
+}
+
+/// About how wide a note of 15 px text is, px (the SVG backend's own
+/// estimate is not at hand; a character is at most about 0.6 em).
+fn note_width_px(note: &str) -> i32 {
+    (note.chars().count() as f64 * 15.0 * 0.6).ceil() as i32
 }
 
 /// The chart type of every figure here: f64 against f64.
