@@ -22,6 +22,9 @@ const FONT: &[u8] = include_bytes!("../crates/prt-cli/assets/DejaVuSans.ttf");
 /// The driven speed's colour in the speed figure.
 const DRIVEN_RGB: (u8, u8, u8) = (0, 114, 178);
 
+/// The suggested characteristic's colour in the envelope figure (Okabe–Ito vermillion).
+const CHARACTERISTIC_RGB: (u8, u8, u8) = (213, 94, 0);
+
 fn render(path: &Path) -> tiny_skia::Pixmap {
     let text = std::fs::read_to_string(path).unwrap();
     let mut db = usvg::fontdb::Database::new();
@@ -76,6 +79,33 @@ fn tick_row(svg: &str, label: &str) -> f64 {
     node.attribute("y").unwrap().parse().unwrap()
 }
 
+/// The `x` of the x-axis tick label whose text is `label`: plotters
+/// centres it on its tick (`text-anchor="middle"`, pushed below the axis
+/// by `dy="0.76em"`).
+fn tick_column(svg: &str, label: &str) -> f64 {
+    let doc = usvg::roxmltree::Document::parse(svg).unwrap();
+    let node = doc
+        .descendants()
+        .find(|n| {
+            n.has_tag_name("text")
+                && n.attribute("text-anchor") == Some("middle")
+                && n.attribute("dy") == Some("0.76em")
+                && n.attribute("transform").is_none()
+                && n.text().map(str::trim) == Some(label)
+        })
+        .unwrap_or_else(|| panic!("no x tick labelled {label}"));
+    node.attribute("x").unwrap().parse().unwrap()
+}
+
+/// The mean row of the pixels of `colour` in column `x`.
+fn colour_row(p: &tiny_skia::Pixmap, x: u32, colour: (u8, u8, u8)) -> f64 {
+    let rows: Vec<u32> = (0..p.height())
+        .filter(|&y| rgb(p, x, y) == colour)
+        .collect();
+    assert!(!rows.is_empty(), "no pixel of {colour:?} in column {x}");
+    rows.iter().map(|&y| y as f64 + 0.5).sum::<f64>() / rows.len() as f64
+}
+
 fn straight_input(dir: &Path) -> std::path::PathBuf {
     write(
         dir,
@@ -96,12 +126,7 @@ fn the_flat_top_of_a_straight_lies_on_the_10_mps_tick() {
     let svg = std::fs::read_to_string(&speed).unwrap();
     let tick_y = tick_row(&svg, "10");
     let pixmap = render(&speed);
-    let x = pixmap.width() / 2;
-    let rows: Vec<u32> = (0..pixmap.height())
-        .filter(|&y| rgb(&pixmap, x, y) == DRIVEN_RGB)
-        .collect();
-    assert!(!rows.is_empty(), "no driven-speed pixel in column {x}");
-    let centre = rows.iter().map(|&y| y as f64 + 0.5).sum::<f64>() / rows.len() as f64;
+    let centre = colour_row(&pixmap, pixmap.width() / 2, DRIVEN_RGB);
     assert!(
         (centre - tick_y).abs() <= 2.0,
         "flat top at row {centre}, the 10 m/s tick at {tick_y}"
@@ -148,6 +173,12 @@ fn every_figure_parses_and_is_not_blank() {
             "{want} missing from {seen:?}"
         );
     }
+    // the sizing's figures only when asked for
+    assert!(!out.join("batch/envelope.svg").exists());
+    assert!(
+        !out.join("routes/paper-test-section/sc-deficit.svg")
+            .exists()
+    );
     // the PNG is a real PNG, text and all
     let png = tiny_skia::Pixmap::load_png(out.join("batch/loss-map.png")).unwrap();
     assert!(inked_in_middle(&png) > 500);
@@ -213,5 +244,107 @@ fn an_empty_batch_is_refused() {
     let (code, _, err) = run(bin().arg("plot").arg(&input).arg("-o").arg(&out));
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("the batch has no routes"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn the_sizing_figures_parse_and_are_not_blank() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("figs");
+    let (code, _, err) = run(bin()
+        .arg("plot")
+        .arg(example("paper-test-section.json"))
+        .arg("-o")
+        .arg(&out)
+        .arg("--sizing"));
+    assert_eq!(code, 0, "{err}");
+    for name in [
+        "batch/envelope.svg",
+        "batch/load.svg",
+        "routes/paper-test-section/sc-deficit.svg",
+    ] {
+        let path = out.join(name);
+        assert!(path.is_file(), "{name} missing");
+        assert!(inked_in_middle(&render(&path)) > 500, "{name} is blank");
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            ["(m/s)", "(kN)", "(kW)", "(kJ)", "(s)"]
+                .iter()
+                .any(|unit| svg.contains(unit)),
+            "{name}: no axis with a unit"
+        );
+        assert!(svg.contains("paper-test-section") || !name.starts_with("routes/"));
+    }
+}
+
+/// The suggested characteristic F(v) = min(rated_force_n, rated_power_w /
+/// v) is flat at rated_force_n below the base speed: at 2 m/s (a column
+/// just past the tick, clear of the envelope's bin edge) it lies where
+/// rated_force_n falls between the 0 and 1 kN ticks, within 2 px. The
+/// rating is the one `size` reports for the same input.
+#[test]
+fn the_characteristic_is_flat_at_the_rated_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = straight_input(dir.path());
+    let json = dir.path().join("size.json");
+    let (code, _, err) = run(bin()
+        .arg("size")
+        .arg(&input)
+        .arg("--json")
+        .arg(&json)
+        .arg("-q"));
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rated_kn = v["batch"]["rated_force_n"]["value"].as_f64().unwrap() / 1e3;
+    let base_mps = v["batch"]["base_speed_mps"].as_f64().unwrap();
+    assert!(
+        base_mps > 3.0,
+        "base speed {base_mps} m/s: no flat part at 2 m/s"
+    );
+
+    let out = dir.path().join("figs");
+    let (code, _, err) = run(bin()
+        .arg("plot")
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .arg("--sizing"));
+    assert_eq!(code, 0, "{err}");
+    let envelope = out.join("batch/envelope.svg");
+    let svg = std::fs::read_to_string(&envelope).unwrap();
+    let (zero_y, one_y) = (tick_row(&svg, "0"), tick_row(&svg, "1"));
+    let want_y = zero_y + (one_y - zero_y) * rated_kn;
+    let x = tick_column(&svg, "2") + 6.0;
+    let pixmap = render(&envelope);
+    let got_y = colour_row(&pixmap, x as u32, CHARACTERISTIC_RGB);
+    eprintln!("characteristic at row {got_y}, {rated_kn} kN at {want_y}");
+    assert!(
+        (got_y - want_y).abs() <= 2.0,
+        "characteristic at row {got_y}, {rated_kn} kN at {want_y}"
+    );
+}
+
+#[test]
+fn a_sizing_that_cannot_be_had_is_refused_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(
+        dir.path(),
+        "bad-sizing.json",
+        r#"{"routes": [{"id": "a", "elements": [{"type": "line", "length_m": 100}]}],
+            "sizing": {"fleet": {"departures": [{"route": "nowhere", "t_s": 0}]}}}"#,
+    );
+    let out = dir.path().join("figs");
+    let (code, _, err) = run(bin()
+        .arg("plot")
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .arg("--sizing"));
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("sizing:") && err.contains("\"nowhere\""),
+        "{err}"
+    );
     assert!(!out.exists());
 }
