@@ -79,19 +79,44 @@ def plot_result(result: Any, kind: str = "speed") -> Any:
 
 def plot_loss_map(loss_map: Optional[Any] = None) -> Any:
     """Fig. 13: P_D against speed, a curve per radius of ``loss_map``'s table
-    (the eco-mobility preset by default)."""
+    (the eco-mobility preset by default). A stretch that touches a cell the
+    source left ``-`` (filled by the map's rule, ``loss_map.given`` False) is
+    dashed, as in the CLI's figure."""
     from ._prt import LossMap
 
     plt = _pyplot()
     m = loss_map if loss_map is not None else LossMap.preset("eco-mobility")
     speeds = [float(v) for v in m.speeds_mps]
     curvatures = [float(k) for k in m.curvatures_per_m]
+    given = m.given
     cmap = plt.get_cmap("viridis")
     fig, ax = plt.subplots(figsize=(9, 5.2))
+    any_filled = False
     for j, k in enumerate(curvatures):
         label = "straight" if k == 0 else f"R = {1.0 / k:g} m"
+        color = cmap(0.88 * j / max(len(curvatures) - 1, 1))
         p_kw = [m.power_loss_w(v, k) / 1e3 for v in speeds]
-        ax.plot(speeds, p_kw, color=cmap(0.88 * j / max(len(curvatures) - 1, 1)), label=label)
+        # runs of stretches between given cells solid, of stretches touching a filled cell dashed
+        labelled = False
+        i = 0
+        while i + 1 < len(speeds):
+            dashed = not (given[i, j] and given[i + 1, j])
+            start = i
+            while i + 1 < len(speeds) and (not (given[i, j] and given[i + 1, j])) == dashed:
+                i += 1
+            name = "_nolegend_"
+            if not labelled:
+                name, labelled = label, True
+            ax.plot(
+                speeds[start : i + 1],
+                p_kw[start : i + 1],
+                "--" if dashed else "-",
+                color=color,
+                label=name,
+            )
+            any_filled |= dashed
+    if any_filled:
+        ax.plot([], [], "--", color="#000000", label="filled '-' cell (dashed)")
     ax.set(xlabel="speed v (m/s)", ylabel="loss power P_D (kW)", title="loss map: P_D against speed")
     ax.set_ylim(bottom=0)
     ax.grid(True, color="#e6e6e6")

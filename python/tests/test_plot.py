@@ -54,8 +54,48 @@ def test_an_unknown_kind_or_no_trace_is_a_value_error():
 def test_the_loss_map_has_a_curve_per_radius():
     fig = pe.plot_loss_map()
     m = pe.LossMap.preset("eco-mobility")
-    assert len(fig.axes[0].lines) == len(m.curvatures_per_m)
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    radii = [t for t in legend if t == "straight" or t.startswith("R = ")]
+    assert len(radii) == len(m.curvatures_per_m)
     assert fig.axes[0].get_xlabel() == "speed v (m/s)"
+
+
+def test_the_loss_map_draws_its_filled_cells_dashed():
+    m = pe.LossMap.preset("eco-mobility")
+    given = m.given
+    assert given.dtype == bool
+    assert given.shape == (len(m.speeds_mps), len(m.curvatures_per_m))
+    assert given[0].all(), "the implied row of zeros at 0 m/s counts as given"
+    assert not given.all(), "the preset has '-' cells"
+    ax = pe.plot_loss_map(m).axes[0]
+    speeds = [float(v) for v in m.speeds_mps]
+    # each curve's stretches, by (curve colour, start speed): dashed or not
+    drawn = {}
+    for line in ax.lines:
+        xs = list(line.get_xdata())
+        for a in xs[:-1]:
+            key = (tuple(line.get_color()), speeds.index(a))
+            assert key not in drawn, "a stretch is drawn once"
+            drawn[key] = line.get_linestyle() == "--"
+    colours = sorted({key[0] for key in drawn})
+    assert len(colours) == len(m.curvatures_per_m)
+    n_dashed = 0
+    for colour in colours:
+        j = next(j for j, _ in enumerate(m.curvatures_per_m) if _curve_colour(m, j) == colour)
+        for i in range(len(speeds) - 1):
+            filled = not (given[i, j] and given[i + 1, j])
+            assert drawn[(colour, i)] == filled, f"curve {j}, stretch {i}"
+            n_dashed += filled
+    assert n_dashed > 0
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "filled '-' cell (dashed)" in labels
+
+
+def _curve_colour(m, j):
+    import matplotlib.pyplot as plt
+
+    n = len(m.curvatures_per_m)
+    return tuple(plt.get_cmap("viridis")(0.88 * j / max(n - 1, 1)))
 
 
 def test_without_matplotlib_the_error_says_how_to_install_it(monkeypatch):

@@ -1,6 +1,6 @@
 //! `LossMap`.
 
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use prt_core::{LossMap as CoreLossMap, OutOfRange};
 use pyo3::prelude::*;
 
@@ -57,6 +57,19 @@ impl LossMap {
     #[getter]
     fn curvatures_per_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.0.curvatures_per_m())
+    }
+
+    /// Which cells of the table the source gave, a bool array indexed
+    /// ``[speed index, curvature index]`` like the two axes: False where a
+    /// ``-`` cell was filled by the map's rule (the implied row of zeros at
+    /// 0 m/s counts as given).
+    #[getter]
+    fn given<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let (rows, cols) = (self.0.speeds_mps().len(), self.0.curvatures_per_m().len());
+        let flat: Vec<bool> = (0..rows)
+            .flat_map(|i| (0..cols).map(move |j| self.0.cell_given(i, j)))
+            .collect();
+        PyArray1::from_vec(py, flat).reshape([rows, cols])
     }
 
     #[getter]
