@@ -339,10 +339,10 @@ fn sizing_figures(report: &SizingReport) -> Result<Vec<Figure>> {
             svg: plot::sizing::envelope(rows, &report.batch).svg()?,
         });
     }
-    if report.fleet.pods > 0 {
+    if report.fleet.load.pods > 0 {
         out.push(Figure {
             name: "load".into(),
-            svg: plot::sizing::load(&report.load.rows(), &report.fleet).svg()?,
+            svg: plot::sizing::load(&report.load.rows(), &report.fleet.load).svg()?,
         });
     }
     Ok(out)

@@ -10,7 +10,7 @@
 
 use plotters::prelude::SeriesLabelPosition;
 use prt_core::sizing::{
-    BatchSizing, EnvelopeRow, FleetFigures, LOAD_BIN_S, SupercapSpec, SupplySpec,
+    BatchSizing, EnvelopeRow, LOAD_BIN_S, LoadFigures, SupercapSpec, SupplySpec,
 };
 
 use super::okabe_ito::{BLACK, BLUE, GREEN, ORANGE, PURPLE, SKY_BLUE, VERMILLION};
@@ -190,7 +190,7 @@ const NARROWEST_WINDOW_SHARE: f64 = 300.0;
 /// pixel's lowest and highest, so that no peak is thinned away), the
 /// rolling means over the windows that fit in the series, centred on their
 /// windows, the mean as a line and the peak marked.
-pub fn load(rows: &[(f64, f64)], fleet: &FleetFigures) -> LineChart {
+pub fn load(rows: &[(f64, f64)], fleet: &LoadFigures) -> LineChart {
     let mut c = LineChart::new(
         format!("substation load of {}", counted(fleet.pods, "pod")),
         "time t (s)",
