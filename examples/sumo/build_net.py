@@ -12,6 +12,7 @@ The nodes and the edges' shape points carry heights (z), which netconvert
 keeps, so the lanes' shapes are 3-D and SUMO's slope follows the hill.
 """
 
+import argparse
 import os
 import pathlib
 import shutil
@@ -42,13 +43,17 @@ def netconvert() -> str:
     sys.exit("netconvert not found: pip install eclipse-sumo, or set SUMO_HOME")
 
 
-def main() -> None:
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description="Regenerate prt.net.xml from prt.nod.xml and prt.edg.xml.")
+    parser.add_argument("--output", type=pathlib.Path, default=HERE / "prt.net.xml",
+                        help="where to write the network (default: prt.net.xml beside this script)")
+    out = parser.parse_args(argv).output.resolve()
     subprocess.run(
         [
             netconvert(),
             "--node-files", "prt.nod.xml",
             "--edge-files", "prt.edg.xml",
-            "--output-file", "prt.net.xml",
+            "--output-file", str(out) if out != HERE / "prt.net.xml" else "prt.net.xml",
             "--no-turnarounds",
             "--offset.disable-normalization",
             "--junctions.corner-detail", "0",

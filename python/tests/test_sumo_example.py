@@ -38,3 +38,17 @@ def test_sumo_example_agrees_with_sumo_energy_model(tmp_path):
         # SUMO's lane positions map onto the track: the distances agree to the junctions' 0.1 m lanes
         assert abs(float(r["distance_m"]) - float(r["distance_sumo_m"])) < 1.0, r
         assert float(r["distance_m"]) <= float(r["route_length_m"]) + 1e-6
+
+
+def test_sumo_network_is_built_from_its_plain_files(tmp_path):
+    """prt.net.xml is what build_net.py makes of prt.nod.xml and prt.edg.xml (but for the header's date)."""
+    out = tmp_path / "prt.net.xml"
+    subprocess.run([sys.executable, str(EXAMPLE.parent / "build_net.py"), "--output", str(out)],
+                   check=True, capture_output=True, text=True)
+
+    def body(text):
+        return [line for line in text.splitlines() if "generated on" not in line and "<output-file " not in line]
+
+    committed = (EXAMPLE.parent / "prt.net.xml").read_text()
+    assert body(out.read_text()) == body(committed), "prt.net.xml is stale: python examples/sumo/build_net.py"
+    assert 'z="3.00"' in committed  # the hill's heights survived netconvert
