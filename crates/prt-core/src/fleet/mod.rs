@@ -40,6 +40,7 @@
 //! # Ok::<(), prt_core::Error>(())
 //! ```
 
+mod near;
 mod problem;
 mod step;
 mod track;
@@ -52,9 +53,9 @@ use crate::Settings;
 use crate::error::{Error, ErrorKind, Result, RouteId};
 use crate::geometry::{Route, Track};
 use crate::input::Input;
-use crate::loss_map::Cursor;
 
 pub use problem::PodProblem;
+use near::Near;
 use step::{Physics, accelerated, advanced};
 use track::PodTrack;
 
@@ -67,8 +68,6 @@ pub const POSITION_TOLERANCE_M: f64 = 1e-6;
 pub const PARALLEL_MIN_PODS: usize = 4096;
 /// The fewest pods one worker of a parallel step takes.
 pub const PARALLEL_CHUNK_PODS: usize = 1024;
-/// Pods whose track rows a step reads ahead together.
-const GROUP_PODS: usize = 16;
 
 /// One pod: where it is, what its last step cost, and what it has cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -224,6 +223,9 @@ pub struct Fleet {
     /// The pods as the step in progress leaves them; swapped in when every
     /// pod's step is good.
     next: Vec<Pod>,
+    /// Per pod, its segment's rows and its loss-map cell: a cache, kept
+    /// out of [`Pod`] so that a failed step may leave it moved.
+    near: Vec<Near>,
     steps: u64,
     parallel_min_pods: usize,
 }
@@ -255,6 +257,7 @@ impl Fleet {
             tracks: Vec::new(),
             pods: Vec::new(),
             next: Vec::new(),
+            near: Vec::new(),
             steps: 0,
             parallel_min_pods: PARALLEL_MIN_PODS,
         };
@@ -315,8 +318,11 @@ impl Fleet {
         }
         let physics = self.physics();
         let at = track.locate(s_m);
-        let kinetic_j = physics.kinetic_j(track, at, speed_mps);
+        let kinetic_j = physics.kinetic_j(&track.rows[..], at, speed_mps);
         let z_m = track.sample_value(at, |r| r.z_m);
+        let mut near = Near::default();
+        near.refill(track, at);
+        self.near.push(near);
         self.pods.push(Pod {
             route,
             s_m,
@@ -391,48 +397,41 @@ impl Fleet {
             tracks,
             pods,
             next,
+            near,
             parallel_min_pods,
             ..
         } = self;
         let physics = Physics::new(&settings.vehicle, &settings.loss_map, settings.headwind_mps);
         let tracks = &tracks[..];
-        let one = |i: usize, pod: &Pod, out: &mut Pod, lookup: &mut Cursor| {
+        let one = |i: usize, pod: &Pod, out: &mut Pod, near: &mut Near| {
             let t = &tracks[pod.track as usize];
             motion(i, t, pod)
-                .and_then(|m| physics.apply(t, pod, &m, lookup))
+                .and_then(|m| physics.step(t, pod, &m, near))
                 .map(|p| *out = p)
         };
-        // a group's track rows read first, side by side, so that their cache
-        // misses overlap instead of coming one a pod
-        let group = |first: usize, pods: &[Pod], out: &mut [Pod]| {
-            let touched: f64 = pods
-                .iter()
-                .map(|pod| tracks[pod.track as usize].rows_near(pod.s_m))
-                .sum();
-            std::hint::black_box(touched);
-            let mut lookup = settings.loss_map.cursor();
+        let chunk = |first: usize, pods: &[Pod], out: &mut [Pod], near: &mut [Near]| {
             pods.iter()
                 .zip(out)
+                .zip(near)
                 .enumerate()
-                .find_map(|(k, (pod, out))| {
-                    one(first + k, pod, out, &mut lookup)
+                .find_map(|(k, ((pod, out), near))| {
+                    one(first + k, pod, out, near)
                         .err()
                         .map(|e| (first + k, e))
                 })
         };
         next.resize(pods.len(), Pod::default());
         let failed = if pods.len() >= *parallel_min_pods && rayon::current_num_threads() > 1 {
-            next.par_chunks_mut(GROUP_PODS)
-                .zip(pods.par_chunks(GROUP_PODS))
+            next.par_chunks_mut(PARALLEL_CHUNK_PODS)
+                .zip(pods.par_chunks(PARALLEL_CHUNK_PODS))
+                .zip(near.par_chunks_mut(PARALLEL_CHUNK_PODS))
                 .enumerate()
-                .with_min_len(PARALLEL_CHUNK_PODS / GROUP_PODS)
-                .filter_map(|(g, (out, pods))| group(g * GROUP_PODS, pods, out))
+                .filter_map(|(g, ((out, pods), near))| {
+                    chunk(g * PARALLEL_CHUNK_PODS, pods, out, near)
+                })
                 .min_by_key(|(i, _)| *i)
         } else {
-            pods.chunks(GROUP_PODS)
-                .zip(next.chunks_mut(GROUP_PODS))
-                .enumerate()
-                .find_map(|(g, (pods, out))| group(g * GROUP_PODS, pods, out))
+            chunk(0, pods, next, near)
         };
         if let Some((pod, problem)) = failed {
             return Err(ErrorKind::PodStep {
@@ -568,6 +567,12 @@ impl Fleet {
     /// Sets from how many pods on a step runs in parallel (`usize::MAX`: never).
     pub fn set_parallel_min_pods(&mut self, pods: usize) {
         self.parallel_min_pods = pods;
+    }
+
+    /// Empties every pod's window, so that the next step reads the track.
+    #[cfg(test)]
+    fn forget_near(&mut self) {
+        self.near.fill(Near::default());
     }
 
     fn pod(&self, pod: usize) -> Result<&Pod> {

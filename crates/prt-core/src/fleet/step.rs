@@ -3,10 +3,11 @@
 //! [`crate::power::evaluate`] computes one segment's.
 
 use super::problem::PodProblem;
-use super::track::{At, PodTrack};
+use super::near::{self, Hint, Near};
+use super::track::{At, PodTrack, Rows, loss_curvature_per_m, sample_value};
 use super::{POSITION_TOLERANCE_M, Pod};
 use crate::error::Axis;
-use crate::loss_map::{Cursor, LossMap};
+use crate::loss_map::LossMap;
 use crate::power::{aero_power_w, grade_power_w};
 use crate::vehicle::Vehicle;
 
@@ -154,37 +155,70 @@ impl<'a> Physics<'a> {
     /// E = ½ m k_W v² + ½ J_Y ω², ω = v κ_body: in the evaluation's order
     /// of operations, so at a sample it is the evaluation's value to the bit.
     #[inline(always)]
-    pub fn kinetic_j(&self, t: &PodTrack, at: At, speed_mps: f64) -> f64 {
-        let omega = speed_mps * t.sample_value(at, |r| r.body_curvature_per_m);
+    pub fn kinetic_j<R: Rows + ?Sized>(&self, rows: &R, at: At, speed_mps: f64) -> f64 {
+        let omega = speed_mps * sample_value(rows, at, |r| r.body_curvature_per_m);
         self.half_m * speed_mps * speed_mps + self.half_j * omega * omega
     }
 
-    /// The pod after `motion`: powers over the step and the energies
-    /// summed, computed as the evaluation computes a segment (see the
-    /// module [`crate::fleet`]). The pod itself is not touched.
+    /// The pod after `motion` ([`Physics::apply`]), read from the pod's
+    /// window when the step stays inside its segment, else from the track
+    /// (and the window moved to where the pod ends up).
     #[inline(always)]
-    pub fn apply(
+    pub fn step(
         &self,
         t: &PodTrack,
         pod: &Pod,
         motion: &Motion,
-        lookup: &mut Cursor,
+        near: &mut Near,
     ) -> Result<Pod, PodProblem> {
+        if near.holds(pod.s_m, motion.s_m) {
+            // PodTrack::locate's sample and fraction, to the bit: the
+            // window's segment holds both ends and everything between
+            let (j, s_lo_m, step_m) = (near.window.j, near.s_lo_m, t.track.step_m);
+            let locate = |s_m: f64| At {
+                j,
+                w: (s_m - s_lo_m) / step_m,
+            };
+            let (next, _) = self.apply(t, &near.window, locate, pod, motion, &mut near.hint)?;
+            Ok(next)
+        } else {
+            let locate = |s_m: f64| t.locate(s_m);
+            let (next, b) = self.apply(t, &t.rows[..], locate, pod, motion, &mut near.hint)?;
+            near.refill(t, b);
+            Ok(next)
+        }
+    }
+
+    /// The pod after `motion`, and where it ends up: powers over the step
+    /// and the energies summed, computed as the evaluation computes a
+    /// segment (see the module [`crate::fleet`]), from `rows` (which hold
+    /// every sample the stretch touches) as `locate` places arc lengths.
+    /// The pod itself is not touched.
+    #[inline(always)]
+    fn apply<R: Rows + ?Sized>(
+        &self,
+        t: &PodTrack,
+        rows: &R,
+        locate: impl Fn(f64) -> At,
+        pod: &Pod,
+        motion: &Motion,
+        hint: &mut Hint,
+    ) -> Result<(Pod, At), PodProblem> {
         let track = &t.track;
         let (s0, v0) = (pod.s_m, pod.speed_mps);
-        let (a, b) = (t.locate(s0), t.locate(motion.s_m));
-        let kinetic_j = self.kinetic_j(t, b, motion.speed_mps);
+        let (a, b) = (locate(s0), locate(motion.s_m));
+        let kinetic_j = self.kinetic_j(rows, b, motion.speed_mps);
         let d_kin = kinetic_j - pod.kinetic_j;
         let dt = motion.dt_s;
         let p_kin = d_kin / dt;
         let vm = 0.5 * (v0 + motion.speed_reached_mps);
         let mut p_aero = aero_power_w(self.vehicle, vm, self.headwind_mps);
-        let z_m = t.sample_value(b, |r| r.z_m);
+        let z_m = sample_value(rows, b, |r| r.z_m);
         let (curvature, grade, s_mid) = if a.w == 0.0 && b.w == 0.0 && b.j == a.j + 1 {
             // exactly one segment: the evaluation's own numbers
             let i = a.j;
             (
-                t.rows[i].segment_curvature_per_m,
+                rows.row(i).segment_curvature_per_m,
                 (z_m - pod.z_m) / track.step_m,
                 0.5 * (track.s_at(i) + track.s_at(i + 1)),
             )
@@ -196,9 +230,9 @@ impl<'a> Physics<'a> {
             } else {
                 // standing: the slope under the pod
                 let j = a.j.min(t.segment_count() - 1);
-                (t.rows[j + 1].z_m - t.rows[j].z_m) / track.step_m
+                (rows.row(j + 1).z_m - rows.row(j).z_m) / track.step_m
             };
-            (t.loss_curvature_per_m(t.locate(s_mid)), grade, s_mid)
+            (loss_curvature_per_m(rows, locate(s_mid)), grade, s_mid)
         };
         let map = self.loss_map;
         let outside = |axis: Axis| {
@@ -210,7 +244,7 @@ impl<'a> Physics<'a> {
                 s_m: s_mid,
             }
         };
-        let mut p_loss = lookup.power_loss_w(vm, curvature).map_err(outside)?;
+        let mut p_loss = near::power_loss_w(map, hint, vm, curvature).map_err(outside)?;
         if !t.covered && !map.covers_curvature(t.sharpest_per_m(a, b)) {
             return Err(outside(Axis::Curvature));
         }
@@ -258,6 +292,6 @@ impl<'a> Physics<'a> {
         next.kinetic_j = kinetic_j;
         next.z_m = z_m;
         next.steps += 1;
-        Ok(next)
+        Ok((next, b))
     }
 }

@@ -517,3 +517,78 @@ fn columns_read_into_caller_arrays() {
         "fleet: energy_net_j has 1 values for 2 pod(s)"
     );
 }
+
+/// A step read from the pod's window gives the bits of the same step read
+/// from the track: two fleets under the same steps (standing, short
+/// steps inside a segment, long ones across many, steps onto samples and
+/// to the end), one made to read the track every time.
+#[test]
+fn the_pods_window_gives_the_tracks_numbers() {
+    let routes = vec![curved(), graded()];
+    let mut cached = Fleet::new(Settings::default(), routes.clone()).unwrap();
+    for k in 0..40 {
+        let s = 0.37 * k as f64;
+        cached.add_at(&routes[k % 2].id, s, 0.1 * (k % 9) as f64).unwrap();
+    }
+    let mut fresh = cached.clone();
+    let mut rng = crate::synth::Rng::new(7);
+    let n = cached.len();
+    for step in 0..3000 {
+        fresh.forget_near();
+        if step % 3 == 0 {
+            let dt: Vec<f64> = (0..n).map(|_| rng.uniform(0.001, 0.05)).collect();
+            let accel: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.2)).collect();
+            cached.step(&dt, &accel).unwrap();
+            fresh.step(&dt, &accel).unwrap();
+        } else {
+            let mut s = vec![0.0; n];
+            let mut v = vec![0.0; n];
+            for (k, pod) in cached.pods().iter().enumerate() {
+                let length_m = cached.length_m(k).unwrap();
+                let ds = match rng.uniform(0.0, 1.0) {
+                    r if r < 0.1 => 0.0,
+                    r if r < 0.2 => {
+                        // onto the next sample
+                        let step_m = cached.track(k).unwrap().step_m;
+                        (pod.s_m / step_m).floor() * step_m + step_m - pod.s_m
+                    }
+                    r => 0.4 * r,
+                };
+                s[k] = (pod.s_m + ds.max(0.0)).min(length_m);
+                v[k] = rng.uniform(0.0, 8.0);
+            }
+            cached.advance(&[0.02], &s, &v).unwrap();
+            fresh.advance(&[0.02], &s, &v).unwrap();
+        }
+        assert_eq!(cached.pods(), fresh.pods(), "step {step}");
+    }
+    assert!(cached.pods().iter().any(|p| p.s_m == cached.length_m(0).unwrap()));
+}
+
+/// The lookup from the pod's last cell gives the map's bits, inside,
+/// on the grid, at the edges and outside, from any cell it last fell in.
+#[test]
+fn the_pods_loss_map_cell_gives_the_maps_numbers() {
+    let map = Settings::default().loss_map;
+    let (speeds, curvatures) = (map.speeds_mps().to_vec(), map.curvatures_per_m().to_vec());
+    let mut xs: Vec<f64> = speeds.clone();
+    xs.extend(speeds.windows(2).map(|w| 0.3 * w[0] + 0.7 * w[1]));
+    xs.extend([map.max_speed_mps() * (1.0 + 1e-12), map.max_speed_mps() * 1.1, f64::NAN]);
+    let mut ks: Vec<f64> = curvatures.iter().flat_map(|&k| [k, -k]).collect();
+    ks.extend(curvatures.windows(2).map(|w| 0.6 * w[0] + 0.4 * w[1]));
+    ks.extend([map.max_curvature_per_m() * 1.5]);
+    let mut hint = near::Hint::default();
+    for round in 0..2 {
+        for &x in &xs {
+            for &k in &ks {
+                let want = map.power_loss_w(x, k);
+                let got = near::power_loss_w(&map, &mut hint, x, k);
+                match (want, got) {
+                    (Ok(a), Ok(b)) => assert_eq!(a.to_bits(), b.to_bits(), "{x} {k} {round}"),
+                    (a, b) => assert_eq!(a, b, "{x} {k} {round}"),
+                }
+            }
+        }
+        xs.reverse();
+    }
+}

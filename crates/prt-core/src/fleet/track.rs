@@ -24,6 +24,49 @@ pub(crate) struct Row {
     pub segment_curvature_per_m: f64,
 }
 
+/// Rows by sample index: a track's, or the copy of one segment's that a
+/// pod keeps ([`super::near::Window`]), read by the same functions.
+pub(crate) trait Rows {
+    fn row(&self, j: usize) -> &Row;
+}
+
+impl Rows for [Row] {
+    #[inline(always)]
+    fn row(&self, j: usize) -> &Row {
+        &self[j]
+    }
+}
+
+/// A per-sample value at `at`, linear between samples; the sample's own
+/// value where `w = 0`.
+#[inline(always)]
+pub(crate) fn sample_value<R: Rows + ?Sized>(r: &R, at: At, value: impl Fn(&Row) -> f64) -> f64 {
+    if at.w == 0.0 {
+        value(r.row(at.j))
+    } else {
+        (1.0 - at.w) * value(r.row(at.j)) + at.w * value(r.row(at.j + 1))
+    }
+}
+
+/// The signed curvature at `at` for the loss map: piecewise linear
+/// through the sample curvatures and each segment's middle value, so the
+/// middle of a segment gives exactly that segment's value.
+#[inline(always)]
+pub(crate) fn loss_curvature_per_m<R: Rows + ?Sized>(r: &R, at: At) -> f64 {
+    let here = r.row(at.j);
+    if at.w == 0.0 {
+        // at a sample (the end's only there)
+        return here.curvature_per_m;
+    }
+    let u = 2.0 * at.w;
+    if u < 1.0 {
+        (1.0 - u) * here.curvature_per_m + u * here.segment_curvature_per_m
+    } else {
+        let u = u - 1.0;
+        (1.0 - u) * here.segment_curvature_per_m + u * r.row(at.j + 1).curvature_per_m
+    }
+}
+
 /// A route's track as the fleet steps pods along it.
 #[derive(Debug, Clone)]
 pub(crate) struct PodTrack {
@@ -117,44 +160,11 @@ impl PodTrack {
         }
     }
 
-    /// Values of the rows about `s_m` (clamped), to bring them into the cache.
-    #[inline(always)]
-    pub fn rows_near(&self, s_m: f64) -> f64 {
-        let last = self.rows.len() - 1;
-        let j = ((s_m / self.track.step_m) as usize).min(last - 1);
-        self.rows[j].z_m + self.rows[j + 1].z_m
-    }
-
     /// A per-sample value at `at`, linear between samples; the sample's
     /// own value where `w = 0`.
     #[inline(always)]
     pub fn sample_value(&self, at: At, value: impl Fn(&Row) -> f64) -> f64 {
-        let r = &self.rows;
-        if at.w == 0.0 {
-            value(&r[at.j])
-        } else {
-            (1.0 - at.w) * value(&r[at.j]) + at.w * value(&r[at.j + 1])
-        }
-    }
-
-    /// The signed curvature at `at` for the loss map: piecewise linear
-    /// through the sample curvatures and each segment's middle value, so
-    /// the middle of a segment gives exactly that segment's value.
-    #[inline(always)]
-    pub fn loss_curvature_per_m(&self, at: At) -> f64 {
-        let r = &self.rows;
-        let here = &r[at.j];
-        if at.w == 0.0 {
-            // at a sample (the end's only there)
-            return here.curvature_per_m;
-        }
-        let u = 2.0 * at.w;
-        if u < 1.0 {
-            (1.0 - u) * here.curvature_per_m + u * here.segment_curvature_per_m
-        } else {
-            let u = u - 1.0;
-            (1.0 - u) * here.segment_curvature_per_m + u * r[at.j + 1].curvature_per_m
-        }
+        sample_value(&self.rows[..], at, value)
     }
 
     /// The sharpest curvature (magnitude) on the segments a stretch from

@@ -1,0 +1,154 @@
+//! What a pod keeps of the track under it and of the loss map's cell it
+//! last fell in, so that a step that stays inside one segment reads no
+//! track memory and searches no axis: pods spread over long routes would
+//! otherwise miss the cache on their track row at every step.
+//!
+//! The copy is only a cache: it holds the rows of one segment exactly as
+//! the track has them, and is used only when both ends of a step fall in
+//! that segment, so it need not follow the fleet's commit (a failed step
+//! may leave it on a segment the pod never reached; the next step then
+//! reads the track).
+
+use super::track::{At, PodTrack, Row, Rows};
+use crate::error::Axis;
+use crate::loss_map::LossMap;
+
+/// Rows j and j + 1 of a track: all that a stretch inside segment j reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Window {
+    pub j: usize,
+    pub rows: [Row; 2],
+}
+
+impl Rows for Window {
+    #[inline(always)]
+    fn row(&self, j: usize) -> &Row {
+        if j == self.j {
+            &self.rows[0]
+        } else {
+            &self.rows[1]
+        }
+    }
+}
+
+/// The loss map's cell (speed and curvature brackets) a pod's last
+/// lookup fell in; its next one usually falls there too.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Hint {
+    speed_index: u16,
+    curvature_index: u16,
+}
+
+/// A pod's segment ([`Window`], between `s_lo_m` and `s_hi_m`) and its
+/// loss-map [`Hint`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Near {
+    /// The arc lengths of samples j and j + 1 ([`crate::Track::s_at`]);
+    /// NaN when the window holds nothing, which no position falls in.
+    pub s_lo_m: f64,
+    pub s_hi_m: f64,
+    pub window: Window,
+    pub hint: Hint,
+}
+
+impl Default for Near {
+    fn default() -> Near {
+        Near {
+            s_lo_m: f64::NAN,
+            s_hi_m: f64::NAN,
+            window: Window {
+                j: 0,
+                rows: [Row::default(); 2],
+            },
+            hint: Hint::default(),
+        }
+    }
+}
+
+impl Near {
+    /// Whether a stretch from `s0_m` to `s1_m` (not before it) lies inside
+    /// the window's segment: at or after sample j, before sample j + 1.
+    #[inline(always)]
+    pub fn holds(&self, s0_m: f64, s1_m: f64) -> bool {
+        self.s_lo_m <= s0_m && s1_m < self.s_hi_m
+    }
+
+    /// Takes the segment under `at` from the track (none at the end), and
+    /// asks for the row a pod moving on needs next.
+    #[inline(always)]
+    pub fn refill(&mut self, t: &PodTrack, at: At) {
+        let j = at.j;
+        if j + 1 >= t.rows.len() {
+            self.s_lo_m = f64::NAN;
+            self.s_hi_m = f64::NAN;
+            return;
+        }
+        self.s_lo_m = t.track.s_at(j);
+        self.s_hi_m = t.track.s_at(j + 1);
+        self.window = Window {
+            j,
+            rows: [t.rows[j], t.rows[j + 1]],
+        };
+        if let Some(ahead) = t.rows.get(j + 2) {
+            prefetch(ahead);
+        }
+    }
+}
+
+/// Asks the cache for the line holding `row` without waiting for it: the
+/// pod crosses into the next segment some steps later, by when it is there.
+#[inline(always)]
+fn prefetch(row: &Row) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: a prefetch reads nothing and cannot fault; the pointer
+        // comes from a reference, and SSE is part of every x86_64 target.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((row as *const Row).cast::<i8>()) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = row;
+}
+
+/// [`LossMap::power_loss_w`], trying the pod's last cell first: inside
+/// it, the map's own bracket weights and bilinear interpolation in the
+/// map's order of operations (so the same bits); elsewhere the map's
+/// lookup, and the cell it fell in remembered.
+#[inline(always)]
+pub(crate) fn power_loss_w(
+    map: &LossMap,
+    hint: &mut Hint,
+    speed_mps: f64,
+    curvature_per_m: f64,
+) -> Result<f64, Axis> {
+    let (speeds, curvatures) = (map.speeds_mps(), map.curvatures_per_m());
+    let k = curvature_per_m.abs();
+    let (i, j) = (hint.speed_index as usize, hint.curvature_index as usize);
+    if let (Some(si), Some(cj)) = (inside(speeds, i, speed_mps), inside(curvatures, j, k)) {
+        let lerp = |a: f64, b: f64, t: f64| (1.0 - t) * a + t * b;
+        return Ok(lerp(
+            lerp(map.cell_w(i, j), map.cell_w(i, j + 1), cj),
+            lerp(map.cell_w(i + 1, j), map.cell_w(i + 1, j + 1), cj),
+            si,
+        ));
+    }
+    let p = map.power_loss_w(speed_mps, curvature_per_m)?;
+    hint.speed_index = cell_of(speeds, speed_mps);
+    hint.curvature_index = cell_of(curvatures, k);
+    Ok(p)
+}
+
+/// The weight of `x` in `axis`'s cell `i`, if it lies there (at or after
+/// its start, before its end), as the map works it out.
+#[inline(always)]
+fn inside(axis: &[f64], i: usize, x: f64) -> Option<f64> {
+    let (a, b) = (*axis.get(i)?, *axis.get(i + 1)?);
+    (a <= x && x < b).then(|| (x - a) / (b - a))
+}
+
+/// The cell of `axis` that `x` falls in (clamped to the axis), as a hint.
+fn cell_of(axis: &[f64], x: f64) -> u16 {
+    let upper = axis.partition_point(|&a| a <= x);
+    let cell = upper.saturating_sub(1).min(axis.len().saturating_sub(2));
+    u16::try_from(cell).unwrap_or(0)
+}
