@@ -54,8 +54,8 @@ use crate::error::{Error, ErrorKind, Result, RouteId};
 use crate::geometry::{Route, Track};
 use crate::input::Input;
 
-pub use problem::PodProblem;
 use near::Near;
+pub use problem::PodProblem;
 use step::{Physics, accelerated, advanced};
 use track::PodTrack;
 
@@ -68,6 +68,9 @@ pub const POSITION_TOLERANCE_M: f64 = 1e-6;
 pub const PARALLEL_MIN_PODS: usize = 4096;
 /// The fewest pods one worker of a parallel step takes.
 pub const PARALLEL_CHUNK_PODS: usize = 1024;
+/// How many pods ahead a step asks for the track rows a pod leaving its
+/// segment reads: enough steps of arithmetic to cover a miss.
+const PREFETCH_PODS: usize = 8;
 
 /// One pod: where it is, what its last step cost, and what it has cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -410,15 +413,17 @@ impl Fleet {
                 .map(|p| *out = p)
         };
         let chunk = |first: usize, pods: &[Pod], out: &mut [Pod], near: &mut [Near]| {
-            pods.iter()
-                .zip(out)
-                .zip(near)
-                .enumerate()
-                .find_map(|(k, ((pod, out), near))| {
-                    one(first + k, pod, out, near)
-                        .err()
-                        .map(|e| (first + k, e))
-                })
+            for k in 0..pods.len() {
+                if let (Some(p), Some(n)) =
+                    (pods.get(k + PREFETCH_PODS), near.get(k + PREFETCH_PODS))
+                {
+                    n.prefetch_next(&tracks[p.track as usize]);
+                }
+                if let Err(e) = one(first + k, &pods[k], &mut out[k], &mut near[k]) {
+                    return Some((first + k, e));
+                }
+            }
+            None
         };
         next.resize(pods.len(), Pod::default());
         let failed = if pods.len() >= *parallel_min_pods && rayon::current_num_threads() > 1 {

@@ -73,8 +73,7 @@ impl Near {
         self.s_lo_m <= s0_m && s1_m < self.s_hi_m
     }
 
-    /// Takes the segment under `at` from the track (none at the end), and
-    /// asks for the row a pod moving on needs next.
+    /// Takes the segment under `at` from the track (none at the end).
     #[inline(always)]
     pub fn refill(&mut self, t: &PodTrack, at: At) {
         let j = at.j;
@@ -89,14 +88,28 @@ impl Near {
             j,
             rows: [t.rows[j], t.rows[j + 1]],
         };
-        if let Some(ahead) = t.rows.get(j + 2) {
-            prefetch(ahead);
+    }
+
+    /// Asks the cache for the track rows a step out of the window into the
+    /// next segment reads (j + 1 and j + 2), without waiting for them:
+    /// done some pods ahead, the step finds them there. They come from
+    /// memory, or a cache level far from the core, at most pods' crossings.
+    #[inline(always)]
+    pub fn prefetch_next(&self, t: &PodTrack) {
+        if self.s_lo_m.is_nan() {
+            return;
+        }
+        let j = self.window.j;
+        if let Some(row) = t.rows.get(j + 1) {
+            prefetch(row);
+        }
+        if let Some(row) = t.rows.get(j + 2) {
+            prefetch(row);
         }
     }
 }
 
-/// Asks the cache for the line holding `row` without waiting for it: the
-/// pod crosses into the next segment some steps later, by when it is there.
+/// Asks the cache for the line holding `row`.
 #[inline(always)]
 fn prefetch(row: &Row) {
     #[cfg(target_arch = "x86_64")]

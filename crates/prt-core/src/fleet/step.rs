@@ -2,8 +2,8 @@
 //! an acceleration) checked, and the power over it computed as
 //! [`crate::power::evaluate`] computes one segment's.
 
-use super::problem::PodProblem;
 use super::near::{self, Hint, Near};
+use super::problem::PodProblem;
 use super::track::{At, PodTrack, Rows, loss_curvature_per_m, sample_value};
 use super::{POSITION_TOLERANCE_M, Pod};
 use crate::error::Axis;

@@ -528,7 +528,9 @@ fn the_pods_window_gives_the_tracks_numbers() {
     let mut cached = Fleet::new(Settings::default(), routes.clone()).unwrap();
     for k in 0..40 {
         let s = 0.37 * k as f64;
-        cached.add_at(&routes[k % 2].id, s, 0.1 * (k % 9) as f64).unwrap();
+        cached
+            .add_at(&routes[k % 2].id, s, 0.1 * (k % 9) as f64)
+            .unwrap();
     }
     let mut fresh = cached.clone();
     let mut rng = crate::synth::Rng::new(7);
@@ -562,7 +564,12 @@ fn the_pods_window_gives_the_tracks_numbers() {
         }
         assert_eq!(cached.pods(), fresh.pods(), "step {step}");
     }
-    assert!(cached.pods().iter().any(|p| p.s_m == cached.length_m(0).unwrap()));
+    assert!(
+        cached
+            .pods()
+            .iter()
+            .any(|p| p.s_m == cached.length_m(0).unwrap())
+    );
 }
 
 /// The lookup from the pod's last cell gives the map's bits, inside,
@@ -573,7 +580,11 @@ fn the_pods_loss_map_cell_gives_the_maps_numbers() {
     let (speeds, curvatures) = (map.speeds_mps().to_vec(), map.curvatures_per_m().to_vec());
     let mut xs: Vec<f64> = speeds.clone();
     xs.extend(speeds.windows(2).map(|w| 0.3 * w[0] + 0.7 * w[1]));
-    xs.extend([map.max_speed_mps() * (1.0 + 1e-12), map.max_speed_mps() * 1.1, f64::NAN]);
+    xs.extend([
+        map.max_speed_mps() * (1.0 + 1e-12),
+        map.max_speed_mps() * 1.1,
+        f64::NAN,
+    ]);
     let mut ks: Vec<f64> = curvatures.iter().flat_map(|&k| [k, -k]).collect();
     ks.extend(curvatures.windows(2).map(|w| 0.6 * w[0] + 0.4 * w[1]));
     ks.extend([map.max_curvature_per_m() * 1.5]);
