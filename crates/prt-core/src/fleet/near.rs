@@ -31,6 +31,26 @@ impl Rows for Window {
     }
 }
 
+/// A window's rows and the track's next one (j + 2): all that a stretch
+/// from segment j into segment j + 1 reads.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Span<'a> {
+    pub j: usize,
+    pub rows: &'a [Row; 2],
+    pub next: &'a Row,
+}
+
+impl Rows for Span<'_> {
+    #[inline(always)]
+    fn row(&self, j: usize) -> &Row {
+        match j.wrapping_sub(self.j) {
+            0 => &self.rows[0],
+            1 => &self.rows[1],
+            _ => self.next,
+        }
+    }
+}
+
 /// The loss map's cell (speed and curvature brackets) a pod's last
 /// lookup fell in; its next one usually falls there too.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -71,6 +91,25 @@ impl Near {
     #[inline(always)]
     pub fn holds(&self, s0_m: f64, s1_m: f64) -> bool {
         self.s_lo_m <= s0_m && s1_m < self.s_hi_m
+    }
+
+    /// The arc length of sample j + 2 and the track's row there, when a
+    /// stretch from `s0_m` to `s1_m` goes from the window's segment into
+    /// the next one and ends there (before sample j + 2).
+    #[inline(always)]
+    pub fn next_segment<'a>(
+        &self,
+        t: &'a PodTrack,
+        s0_m: f64,
+        s1_m: f64,
+    ) -> Option<(f64, &'a Row)> {
+        if !(self.s_lo_m <= s0_m && s0_m < self.s_hi_m && self.s_hi_m <= s1_m) {
+            return None;
+        }
+        let j = self.window.j + 2;
+        let next = t.rows.get(j)?;
+        let s_next_m = t.track.s_at(j);
+        (s1_m < s_next_m).then_some((s_next_m, next))
     }
 
     /// Takes the segment under `at` from the track (none at the end).

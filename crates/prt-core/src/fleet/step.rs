@@ -2,7 +2,7 @@
 //! an acceleration) checked, and the power over it computed as
 //! [`crate::power::evaluate`] computes one segment's.
 
-use super::near::{self, Hint, Near};
+use super::near::{self, Hint, Near, Span};
 use super::problem::PodProblem;
 use super::track::{At, PodTrack, Rows, loss_curvature_per_m, sample_value};
 use super::{POSITION_TOLERANCE_M, Pod};
@@ -180,6 +180,33 @@ impl<'a> Physics<'a> {
                 w: (s_m - s_lo_m) / step_m,
             };
             let (next, _) = self.apply(t, &near.window, locate, pod, motion, &mut near.hint)?;
+            Ok(next)
+        } else if let Some((s_next_m, next)) = near.next_segment(t, pod.s_m, motion.s_m) {
+            // into the next segment: PodTrack::locate's numbers again, with
+            // the window's two rows and the one after them
+            let (j, s_lo_m, s_hi_m) = (near.window.j, near.s_lo_m, near.s_hi_m);
+            let step_m = t.track.step_m;
+            debug_assert!(motion.s_m < s_next_m);
+            let locate = |s_m: f64| {
+                if s_m < s_hi_m {
+                    At {
+                        j,
+                        w: (s_m - s_lo_m) / step_m,
+                    }
+                } else {
+                    At {
+                        j: j + 1,
+                        w: (s_m - s_hi_m) / step_m,
+                    }
+                }
+            };
+            let span = Span {
+                j,
+                rows: &near.window.rows,
+                next,
+            };
+            let (next, b) = self.apply(t, &span, locate, pod, motion, &mut near.hint)?;
+            near.refill(t, b);
             Ok(next)
         } else {
             let locate = |s_m: f64| t.locate(s_m);
