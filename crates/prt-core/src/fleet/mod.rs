@@ -71,6 +71,8 @@ pub const PARALLEL_CHUNK_PODS: usize = 1024;
 /// How many pods ahead a step asks for the track rows a pod leaving its
 /// segment reads: enough steps of arithmetic to cover a miss.
 const PREFETCH_PODS: usize = 8;
+/// How many pods ahead a step asks for the pods' own state.
+const STREAM_PODS: usize = 16;
 
 /// One pod: where it is, what its last step cost, and what it has cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -414,6 +416,15 @@ impl Fleet {
         };
         let chunk = |first: usize, pods: &[Pod], out: &mut [Pod], near: &mut [Near]| {
             for k in 0..pods.len() {
+                if let (Some(p), Some(o), Some(n)) = (
+                    pods.get(k + STREAM_PODS),
+                    out.get(k + STREAM_PODS),
+                    near.get(k + STREAM_PODS),
+                ) {
+                    near::prefetch_lines(p);
+                    near::prefetch_lines(o);
+                    near::prefetch_lines(n);
+                }
                 if let (Some(p), Some(n)) =
                     (pods.get(k + PREFETCH_PODS), near.get(k + PREFETCH_PODS))
                 {

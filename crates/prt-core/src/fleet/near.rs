@@ -151,15 +151,35 @@ impl Near {
 /// Asks the cache for the line holding `row`.
 #[inline(always)]
 fn prefetch(row: &Row) {
+    prefetch_at((row as *const Row).cast::<i8>());
+}
+
+/// Asks the cache for every line `item` lies on: the pod state a step
+/// streams through, some pods ahead, as the hardware's prefetcher does
+/// not keep up with three streams and the track's rows at once.
+#[inline(always)]
+pub(crate) fn prefetch_lines<T>(item: &T) {
+    let start = (item as *const T).cast::<i8>();
+    let mut offset = 0;
+    while offset < std::mem::size_of::<T>() + 63 {
+        // a prefetch past the item reads nothing: wrapping_add keeps the
+        // arithmetic defined without a dereference
+        prefetch_at(start.wrapping_add(offset));
+        offset += 64;
+    }
+}
+
+#[inline(always)]
+fn prefetch_at(address: *const i8) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        // SAFETY: a prefetch reads nothing and cannot fault; the pointer
-        // comes from a reference, and SSE is part of every x86_64 target.
-        unsafe { _mm_prefetch::<_MM_HINT_T0>((row as *const Row).cast::<i8>()) }
+        // SAFETY: a prefetch reads nothing and cannot fault, whatever the
+        // address; SSE is part of every x86_64 target.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(address) }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = row;
+    let _ = address;
 }
 
 /// [`LossMap::power_loss_w`], trying the pod's last cell first: inside
