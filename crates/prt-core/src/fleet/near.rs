@@ -4,10 +4,10 @@
 //! otherwise miss the cache on their track row at every step.
 //!
 //! The copy is only a cache: it holds the rows of one segment exactly as
-//! the track has them, and is used only when both ends of a step fall in
-//! that segment, so it need not follow the fleet's commit (a failed step
-//! may leave it on a segment the pod never reached; the next step then
-//! reads the track).
+//! the track has them, and is used only when a step starts in that segment
+//! and ends in it or in the next one, so it need not follow the fleet's
+//! commit (a failed step may leave it on a segment the pod never reached;
+//! the next step then reads the track).
 
 use super::track::{At, PodTrack, Row, Rows};
 use crate::error::Axis;
