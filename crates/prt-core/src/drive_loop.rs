@@ -378,13 +378,7 @@ pub fn drive(
     params.validate()?;
     vehicle.validate()?;
     limits.validate()?;
-    if !headwind_mps.is_finite() {
-        return Err(ErrorKind::InvalidParameter {
-            field: "headwind_mps",
-            value: headwind_mps,
-        }
-        .into());
-    }
+    crate::power::check_headwind(headwind_mps)?;
     let route = || RouteId::from(track.route_id.as_str());
     let samples = track.sample_count();
     let v_ref = &reference.speed_mps;

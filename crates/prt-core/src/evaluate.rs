@@ -67,13 +67,7 @@ impl Settings {
         if !(self.step_m.is_finite() && self.step_m > 0.0) {
             return Err(ErrorKind::InvalidSettingsStep { value: self.step_m }.into());
         }
-        if !self.headwind_mps.is_finite() {
-            return Err(ErrorKind::InvalidParameter {
-                field: "headwind_mps",
-                value: self.headwind_mps,
-            }
-            .into());
-        }
+        power::check_headwind(self.headwind_mps)?;
         self.limits.validate()?;
         self.driving.spec.validate()?;
         self.vehicle.validate()

@@ -44,6 +44,19 @@ pub fn aero_power_w(vehicle: &Vehicle, speed_mps: f64, headwind_mps: f64) -> f64
     vehicle.drag_factor_kgpm() * air * air.abs() * speed_mps
 }
 
+/// A head wind must be finite; the error names the field and the value.
+pub(crate) fn check_headwind(headwind_mps: f64) -> Result<()> {
+    if headwind_mps.is_finite() {
+        Ok(())
+    } else {
+        Err(ErrorKind::InvalidParameter {
+            field: "headwind_mps",
+            value: headwind_mps,
+        }
+        .into())
+    }
+}
+
 /// m g i v: the grade part of eq. (8).
 pub fn grade_power_w(vehicle: &Vehicle, grade: f64, speed_mps: f64) -> f64 {
     vehicle.mass_kg * GRAVITY_MPS2 * grade * speed_mps
@@ -529,13 +542,7 @@ fn evaluate_driven<R: Rows>(
     mut trace: Option<&mut R>,
 ) -> Result<Summary> {
     vehicle.validate()?;
-    if !headwind_mps.is_finite() {
-        return Err(ErrorKind::InvalidParameter {
-            field: "headwind_mps",
-            value: headwind_mps,
-        }
-        .into());
-    }
+    check_headwind(headwind_mps)?;
     let route = || RouteId::from(track.route_id.as_str());
     let n = track.segment_count();
     let bad_speed = |i: usize, speed_mps: f64| {

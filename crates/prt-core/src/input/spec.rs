@@ -573,13 +573,7 @@ impl SettingsSpec {
             settings.limits = limits;
         }
         if let Some(w) = self.headwind_mps {
-            if !w.is_finite() {
-                return Err(ErrorKind::InvalidParameter {
-                    field: "headwind_mps",
-                    value: w,
-                }
-                .into());
-            }
+            crate::power::check_headwind(w)?;
             settings.headwind_mps = w;
         }
         settings.step_m = self.step_m.unwrap_or(DEFAULT_STEP_M);
