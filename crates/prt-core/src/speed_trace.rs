@@ -34,7 +34,48 @@ pub fn trace_length_tolerance_m(length_m: f64) -> f64 {
     TRACE_LENGTH_TOLERANCE_M.max(TRACE_LENGTH_TOLERANCE * length_m)
 }
 
+/// The axis of a trace given as named columns (a JSON object, a Python
+/// dict), from its keys: `"t_s"` or `"s_m"`, beside `"speed_mps"`; else
+/// what is wrong with the keys, as the input's message says it.
+pub fn axis_of_keys<'a>(
+    keys: impl IntoIterator<Item = &'a str> + Clone,
+) -> std::result::Result<&'static str, String> {
+    let has = |key: &str| keys.clone().into_iter().any(|k| k == key);
+    let axis = match (has("t_s"), has("s_m")) {
+        (true, false) => "t_s",
+        (false, true) => "s_m",
+        _ => {
+            return Err("give exactly one of t_s (against time) and s_m (against distance)".into());
+        }
+    };
+    if let Some(other) = keys
+        .into_iter()
+        .find(|k| !["t_s", "s_m", "speed_mps"].contains(k))
+    {
+        return Err(format!(
+            "unknown key {other:?}; the keys are t_s or s_m, and speed_mps"
+        ));
+    }
+    Ok(axis)
+}
+
 impl SpeedTrace {
+    /// The trace of columns named by [`axis_of_keys`]: against time for
+    /// `"t_s"`, against distance otherwise.
+    pub fn from_columns(axis: &str, axis_values: Vec<f64>, speed_mps: Vec<f64>) -> SpeedTrace {
+        if axis == "t_s" {
+            SpeedTrace::Time {
+                t_s: axis_values,
+                speed_mps,
+            }
+        } else {
+            SpeedTrace::Distance {
+                s_m: axis_values,
+                speed_mps,
+            }
+        }
+    }
+
     /// The name of the axis column, `"t_s"` or `"s_m"`, and the two columns.
     pub fn columns(&self) -> (&'static str, &[f64], &[f64]) {
         match self {

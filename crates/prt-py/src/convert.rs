@@ -319,15 +319,13 @@ pub fn speed_trace_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<prt_c
             "speed_trace: expected a dict of t_s (or s_m) and speed_mps arrays",
         )
     })?;
-    for key in dict.keys() {
-        let key: String = key.extract().unwrap_or_default();
-        if !["t_s", "s_m", "speed_mps"].contains(&key.as_str()) {
-            return Err(argument_input(
-                "speed_trace",
-                format!("speed_trace: unknown key {key:?}; the keys are t_s or s_m, and speed_mps"),
-            ));
-        }
-    }
+    let keys: Vec<String> = dict
+        .keys()
+        .iter()
+        .map(|k| k.str().map(|s| s.to_string()))
+        .collect::<PyResult<_>>()?;
+    let axis = prt_core::speed_trace::axis_of_keys(keys.iter().map(String::as_str))
+        .map_err(|problem| argument_input("speed_trace", format!("speed_trace: {problem}")))?;
     let column = |key: &str| -> PyResult<Vec<f64>> {
         let Some(item) = dict.get_item(key)? else {
             return Err(argument_input(
@@ -340,20 +338,11 @@ pub fn speed_trace_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<prt_c
         Ok(values.as_array().iter().copied().collect())
     };
     let speed_mps = column("speed_mps")?;
-    match (dict.contains("t_s")?, dict.contains("s_m")?) {
-        (true, false) => Ok(prt_core::SpeedTrace::Time {
-            t_s: column("t_s")?,
-            speed_mps,
-        }),
-        (false, true) => Ok(prt_core::SpeedTrace::Distance {
-            s_m: column("s_m")?,
-            speed_mps,
-        }),
-        _ => Err(argument_input(
-            "speed_trace",
-            "speed_trace: give exactly one of t_s (against time) and s_m (against distance)",
-        )),
-    }
+    Ok(prt_core::SpeedTrace::from_columns(
+        axis,
+        column(axis)?,
+        speed_mps,
+    ))
 }
 
 /// A failed route: every summary key None but the id, and the error text.

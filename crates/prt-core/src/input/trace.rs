@@ -16,7 +16,7 @@ use serde_json::Value;
 
 use crate::error::{Error, ErrorKind, IoCause, Result, RouteId};
 use crate::read::{Cancel, Expect};
-use crate::speed_trace::SpeedTrace;
+use crate::speed_trace::{SpeedTrace, axis_of_keys};
 
 /// The largest speed-trace CSV read, bytes: a day of samples at 100 Hz is
 /// about 200 MB, and a trip between two stops takes minutes.
@@ -46,36 +46,9 @@ pub(super) fn speed_trace_of(value: &Value, route: &RouteId, dir: &Path) -> Resu
                     })
                     .collect()
             };
-            let axis = match (map.contains_key("t_s"), map.contains_key("s_m")) {
-                (true, false) => "t_s",
-                (false, true) => "s_m",
-                _ => {
-                    return Err(form(
-                        "give exactly one of t_s (against time) and s_m (against distance)".into(),
-                    ));
-                }
-            };
-            if let Some(other) = map
-                .keys()
-                .find(|k| !["t_s", "s_m", "speed_mps"].contains(&k.as_str()))
-            {
-                return Err(form(format!(
-                    "unknown key {other:?}; the keys are t_s or s_m, and speed_mps"
-                )));
-            }
+            let axis = axis_of_keys(map.keys().map(String::as_str)).map_err(form)?;
             let speed_mps = column("speed_mps")?;
-            let axis_values = column(axis)?;
-            Ok(if axis == "t_s" {
-                SpeedTrace::Time {
-                    t_s: axis_values,
-                    speed_mps,
-                }
-            } else {
-                SpeedTrace::Distance {
-                    s_m: axis_values,
-                    speed_mps,
-                }
-            })
+            Ok(SpeedTrace::from_columns(axis, column(axis)?, speed_mps))
         }
         other => Err(form(format!(
             "expected {{\"t_s\" or \"s_m\": [...], \"speed_mps\": [...]}} or a CSV path, found {other}"
@@ -148,17 +121,11 @@ pub fn from_csv_str(text: &str, path: &Path, route: &RouteId) -> Result<SpeedTra
         axis.push(cell(0)?);
         speed.push(cell(1)?);
     }
-    Ok(if time {
-        SpeedTrace::Time {
-            t_s: axis,
-            speed_mps: speed,
-        }
-    } else {
-        SpeedTrace::Distance {
-            s_m: axis,
-            speed_mps: speed,
-        }
-    })
+    Ok(SpeedTrace::from_columns(
+        if time { "t_s" } else { "s_m" },
+        axis,
+        speed,
+    ))
 }
 
 /// The JSON form of a trace, as [`speed_trace_of`] reads it back.
