@@ -57,6 +57,20 @@ impl Fleet {
         Ok(PyArray1::from_vec(py, out))
     }
 
+    /// A per-pod query of the core at positions `s_m` (one per pod, or one
+    /// for all), as an array over the pods.
+    fn at_positions<'py>(
+        &self,
+        py: Python<'py>,
+        s_m: &Bound<'py, PyAny>,
+        query: fn(&CoreFleet, &[f64], &mut [f64]) -> prt_core::Result<()>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = per_pod(py, s_m, "s_m", self.0.len())?;
+        let mut out = vec![0.0; self.0.len()];
+        query(&self.0, &s, &mut out).map_err(to_py)?;
+        Ok(PyArray1::from_vec(py, out))
+    }
+
     fn powers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
         for column in POWERS {
@@ -137,10 +151,7 @@ impl Fleet {
         py: Python<'py>,
         s_m: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = per_pod(py, s_m, "s_m", self.0.len())?;
-        let mut out = vec![0.0; self.0.len()];
-        self.0.speed_limits_mps(&s, &mut out).map_err(to_py)?;
-        Ok(PyArray1::from_vec(py, out))
+        self.at_positions(py, s_m, CoreFleet::speed_limits_mps)
     }
 
     /// The minimum-time profile's speed at ``s_m`` (one value per pod, or
@@ -150,12 +161,7 @@ impl Fleet {
         py: Python<'py>,
         s_m: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = per_pod(py, s_m, "s_m", self.0.len())?;
-        let mut out = vec![0.0; self.0.len()];
-        self.0
-            .minimum_time_speeds_mps(&s, &mut out)
-            .map_err(to_py)?;
-        Ok(PyArray1::from_vec(py, out))
+        self.at_positions(py, s_m, CoreFleet::minimum_time_speeds_mps)
     }
 
     fn __len__(&self) -> usize {
