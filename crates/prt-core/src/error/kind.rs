@@ -233,6 +233,23 @@ pub enum ErrorKind {
     )]
     InputNotObject { source_name: String },
 
+    /// A `.geojson` input whose top level is not a FeatureCollection
+    /// (`found`: its `"type"`, if it has one).
+    #[error("{source_name}: a GeoJSON input must be a FeatureCollection, found {}",
+        found.as_ref().map_or_else(|| "no \"type\"".to_owned(), |t| format!("type {t:?}")))]
+    NotFeatureCollection {
+        source_name: String,
+        found: Option<String>,
+    },
+
+    /// A GeoJSON feature that is no route (see [`crate::input::GeoJsonFault`]).
+    #[error("{route} (feature #{index}): {fault}")]
+    GeoJsonFeature {
+        route: RouteId,
+        index: usize,
+        fault: crate::input::GeoJsonFault,
+    },
+
     /// The input is not JSON, or not of the input's form: `message` is
     /// serde_json's, its position apart (`line` 0 when it has none).
     #[error("{source_name}: {message}{}", json_at(*line, *column))]

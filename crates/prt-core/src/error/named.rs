@@ -81,6 +81,18 @@ impl Error {
             K::ChainInLink { route } => n("ChainInLink").route(route),
             K::EmptyInput { .. } => n("EmptyInput"),
             K::InputNotObject { .. } => n("InputNotObject"),
+            K::NotFeatureCollection { .. } => n("NotFeatureCollection"),
+            K::GeoJsonFeature { route, fault, .. } => {
+                let named = n("GeoJsonFeature").route(route);
+                let named = match fault.field() {
+                    Some(field) => named.field(field),
+                    None => named,
+                };
+                match fault.value() {
+                    Some(value) => named.value(value),
+                    None => named,
+                }
+            }
             K::InvalidJson { .. } => n("InvalidJson"),
             K::InvalidRouteText { route, .. } => n("InvalidRouteText").route(route),
             K::DuplicateKey { route, key, .. } => n("DuplicateKey").route(route).field(key),

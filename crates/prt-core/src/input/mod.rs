@@ -33,8 +33,11 @@
 //!
 //! A network (`"nodes"`, `"links"`, `"stations"`, `"station_pairs"`) is
 //! read by [`crate::network`]. JSON Lines input (one route object per line,
-//! settings from a config) is read a chunk at a time by [`LineRoutes`].
+//! settings from a config) is read a chunk at a time by [`LineRoutes`], and
+//! GeoJSON (a FeatureCollection of LineStrings, settings from a config) by
+//! [`geojson`](mod@geojson).
 
+pub mod geojson;
 mod jsonl;
 mod source;
 mod spec;
@@ -48,6 +51,7 @@ use crate::error::{Error, ErrorKind, IoCause, Result, RouteId};
 use crate::geometry::Route;
 use crate::read::{Cancel, Expect};
 
+pub use geojson::{GeoJsonFault, is_geojson};
 pub use jsonl::{LineRoutes, MAX_LINE_BYTES};
 pub use source::RouteSource;
 pub(crate) use spec::geometry_of;
@@ -68,8 +72,9 @@ pub struct Input {
 }
 
 impl Input {
-    /// Reads a JSON input file, or JSON Lines (one route object per line) if
-    /// its name ends in `.jsonl` or `.ndjson`; `config` holds settings (and a
+    /// Reads a JSON input file, JSON Lines (one route object per line) if
+    /// its name ends in `.jsonl` or `.ndjson`, or GeoJSON if it ends in
+    /// `.geojson` ([`geojson`](mod@geojson)); `config` holds settings (and a
     /// network) as a JSON file without routes. Keys in the input override the
     /// config's. Paths in either are relative to the file they are in.
     ///

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::jsonl::LineRoutes;
 use super::spec::{InputSpec, StationPairs};
-use super::{Input, is_json_lines, merge, parse_spec, read_config, read_text};
+use super::{Input, is_geojson, is_json_lines, merge, parse_spec, read_config, read_text};
 use crate::Settings;
 use crate::error::{ErrorKind, Result};
 use crate::loss_map::LossMap;
@@ -54,8 +54,9 @@ enum Routes {
 }
 
 impl RouteSource {
-    /// Opens a JSON input file, or JSON Lines (one route object per line) if
-    /// its name ends in `.jsonl` or `.ndjson`, as [`Input::from_path`] reads
+    /// Opens a JSON input file, JSON Lines (one route object per line) if
+    /// its name ends in `.jsonl` or `.ndjson`, or GeoJSON if it ends in
+    /// `.geojson` ([`super::geojson`]), as [`Input::from_path`] reads
     /// them: `config` holds settings (and a network) as a JSON file without
     /// routes; keys in the input override the config's; paths in either are
     /// relative to the file they are in. A JSON file is read and its routes
@@ -113,6 +114,32 @@ impl RouteSource {
                 loss_map_path,
                 path: path.to_owned(),
                 sizing,
+            });
+        }
+        if is_geojson(path) {
+            // settings (and a network) from the config alone, as for JSON Lines
+            let routes = match super::geojson::routes_from_path(path, cancel) {
+                Err(e) if matches!(e.kind(), ErrorKind::Cancelled) => {
+                    return Err(ErrorKind::ReadCancelled {
+                        path: path.to_owned(),
+                    }
+                    .into());
+                }
+                routes => routes?,
+            };
+            let settings = spec.settings().resolve_cancellable(&base_dir, cancel)?;
+            let pairs = match (spec.network()?, spec.station_pairs.take()) {
+                (Some(net), Some(pairs)) => Some(PairRoutes::new(net, pairs, routes.len())?),
+                _ => None,
+            };
+            return Ok(RouteSource {
+                settings,
+                routes: Routes::Whole(routes.into_iter()),
+                pairs,
+                emitted: 0,
+                loss_map_path: loss_map_path(&spec, &base_dir),
+                path: path.to_owned(),
+                sizing: spec.sizing,
             });
         }
         let text = read_text(path, cancel)?;
