@@ -243,7 +243,7 @@ pub enum ErrorKind {
     },
 
     /// A GeoJSON feature that is no route (see [`crate::input::GeoJsonFault`]).
-    #[error("{route} (feature #{index}): {fault}")]
+    #[error("{route} (#{index}): GeoJSON feature {index}: {fault}")]
     GeoJsonFeature {
         route: RouteId,
         index: usize,

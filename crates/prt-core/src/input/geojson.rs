@@ -208,6 +208,18 @@ struct Collection<'a> {
     crs: Option<Value>,
 }
 
+/// A feature's ids alone, read from an entry that is not a Feature.
+#[derive(Deserialize)]
+struct IdsOnly {
+    id: Option<Value>,
+    properties: Option<PropertyId>,
+}
+
+#[derive(Deserialize)]
+struct PropertyId {
+    id: Option<Value>,
+}
+
 /// A feature read as far as it goes: its id, and its positions or fault.
 struct Read {
     id: String,
@@ -302,10 +314,14 @@ fn read_feature(raw: &RawValue, index: usize, text: &str) -> Read {
     let feature: ::geojson::Feature = match serde_json::from_str(raw.get()) {
         Ok(f) => f,
         Err(e) => {
-            // the id, if the entry is at least an object that has one
-            let id = serde_json::from_str::<Value>(raw.get())
+            // the id, if the entry is at least an object that has one (the
+            // rest is skipped unread: a number beyond f64 there is no bar)
+            let id = serde_json::from_str::<IdsOnly>(raw.get())
                 .ok()
-                .and_then(|v| id_of(v.get("properties"), v.get("id")).ok().flatten())
+                .and_then(|v| {
+                    let property = v.properties.and_then(|p| p.id);
+                    id_of(property.as_ref(), v.id.as_ref()).ok().flatten()
+                })
                 .unwrap_or_else(fallback);
             let (line, column) = position_in(text, raw.get(), &e);
             let message = super::split_json_error(&e).2;
@@ -560,7 +576,7 @@ mod tests {
         assert_eq!(routes[2].as_ref().unwrap().id, "#2");
         assert_eq!(
             message(&routes[3]),
-            "route \"#3\" (feature #3): property id must be a string or an integer, found 1.5"
+            "route \"#3\" (#3): GeoJSON feature 3: property id must be a string or an integer, found 1.5"
         );
     }
 
@@ -581,7 +597,7 @@ mod tests {
         ));
         assert_eq!(
             message(&routes[0]),
-            "route \"z\" (feature #0): has both Z heights and property grade_permille; give the heights or the grade, not both"
+            "route \"z\" (#0): GeoJSON feature 0: has both Z heights and property grade_permille; give the heights or the grade, not both"
         );
     }
 
@@ -603,31 +619,32 @@ mod tests {
         assert!(routes[0].is_ok());
         assert_eq!(
             message(&routes[1]),
-            "route \"pt\" (feature #1): geometry is a Point; a route is a LineString (split a MultiLineString into one feature a line)"
+            "route \"pt\" (#1): GeoJSON feature 1: geometry is a Point; a route is a LineString (split a MultiLineString into one feature a line)"
         );
         assert_eq!(
             message(&routes[2]),
-            "route \"one\" (feature #2): LineString has 1 position; a route needs at least 2"
+            "route \"one\" (#2): GeoJSON feature 2: LineString has 1 position; a route needs at least 2"
         );
         let big = message(&routes[3]);
         assert!(
-            big.starts_with("route \"#3\" (feature #3): not a GeoJSON Feature: number out of range at line 1 column"),
+            big.starts_with("route \"big\" (#3): GeoJSON feature 3: not a GeoJSON Feature: number out of range at line 1 column"),
             "{big}"
         );
         assert_eq!(
             message(&routes[4]),
-            "route \"mixed\" (feature #4): position 1 has 3 coordinates, expected 2 ([x, y] or [x, y, z], like position 0)"
+            "route \"mixed\" (#4): GeoJSON feature 4: position 1 has 3 coordinates, expected 2 ([x, y] or [x, y, z], like position 0)"
         );
         assert_eq!(
             message(&routes[5]),
-            "route \"v\" (feature #5): property max_speed_mps must be a number, found \"fast\""
+            "route \"v\" (#5): GeoJSON feature 5: property max_speed_mps must be a number, found \"fast\""
         );
         assert_eq!(
             message(&routes[6]),
-            "route \"none\" (feature #6): has no geometry (null); a route is a LineString"
+            "route \"none\" (#6): GeoJSON feature 6: has no geometry (null); a route is a LineString"
         );
         assert!(
-            message(&routes[7]).starts_with("route \"#7\" (feature #7): not a GeoJSON Feature")
+            message(&routes[7])
+                .starts_with("route \"#7\" (#7): GeoJSON feature 7: not a GeoJSON Feature")
         );
         assert!(message(&routes[8]).contains("position 0 has 4 coordinates, expected 2"));
         let e = &routes[5].as_ref().unwrap_err().1;
@@ -681,7 +698,7 @@ mod tests {
         let routes = routes_from_str(&text, "t.geojson", &Cancel::never()).unwrap();
         let m = message(&routes[0]);
         assert!(
-            m.starts_with("route \"lonlat\" (feature #0): coordinates are longitude/latitude (the collection's crs is urn:ogc:def:crs:OGC:1.3:CRS84), not metres; reproject"),
+            m.starts_with("route \"lonlat\" (#0): GeoJSON feature 0: coordinates are longitude/latitude (the collection's crs is urn:ogc:def:crs:OGC:1.3:CRS84), not metres; reproject"),
             "{m}"
         );
         assert!(m.contains("ogr2ogr -t_srs EPSG:"), "{m}");
@@ -701,7 +718,7 @@ mod tests {
             let m = message(r);
             assert!(
                 m.contains(&format!(
-                    "(feature #{k}): coordinates look like longitude/latitude (no crs"
+                    "(#{k}): GeoJSON feature {k}: coordinates look like longitude/latitude (no crs"
                 )),
                 "{m}"
             );
