@@ -30,8 +30,9 @@ pub enum Command {
 /// (size words their help its own way: see [`SizeArgs`]).
 #[derive(Debug, Args)]
 pub struct FileArgs {
-    /// Input JSON file (settings, "routes" and/or a network), or JSON Lines
-    /// (`.jsonl`: one route object per line).
+    /// Input JSON file (settings, "routes" and/or a network), JSON Lines
+    /// (`.jsonl`: one route object per line), or GeoJSON (`.geojson`: a
+    /// FeatureCollection of LineStrings in a projected CRS, metres).
     pub input: PathBuf,
     /// Settings (and a network) from this JSON file; the input's own keys override it.
     #[arg(long, value_name = "FILE")]
@@ -78,6 +79,14 @@ pub struct EvalArgs {
     /// Write the per-sample traces of every route as one MCAP file here.
     #[arg(long, value_name = "OUT")]
     pub mcap: Option<PathBuf>,
+    /// Write the CSV's rows as Parquet here: typed columns, in SI units
+    /// (energy_net_j, peak_power_w), a null error where the route ran.
+    #[arg(long, value_name = "OUT")]
+    pub parquet: Option<PathBuf>,
+    /// Write the per-sample traces of every route as one Parquet table
+    /// here, with a route_id column, in SI units.
+    #[arg(long, value_name = "OUT")]
+    pub traces_parquet: Option<PathBuf>,
     #[command(flatten)]
     pub run: RunArgs,
 }

@@ -10,6 +10,7 @@ mod commands;
 mod format;
 mod mcap_out;
 mod output;
+mod parquet_out;
 mod plot;
 mod record_sink;
 mod run;

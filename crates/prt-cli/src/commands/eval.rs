@@ -27,6 +27,7 @@ use crate::clash::Outputs;
 use crate::cli::EvalArgs;
 use crate::format::{self, CSV_COLUMNS, ErrorsAt, JsonRecord, Record, TableStats};
 use crate::mcap_out::{self, McapFile};
+use crate::parquet_out::{self, SummaryParquet, TraceParquet};
 use crate::record_sink::{CsvSink, JsonSink};
 use crate::run::{self, CHUNK_ROUTES, Started};
 use crate::say;
@@ -56,6 +57,8 @@ fn outputs(args: &EvalArgs) -> Outputs {
             ("--csv", &args.files.csv),
             ("--json", &args.files.json),
             ("--mcap", &args.mcap),
+            ("--parquet", &args.parquet),
+            ("--traces-parquet", &args.traces_parquet),
         ],
         [("--traces", &args.traces)],
     )
@@ -73,6 +76,11 @@ fn evaluate(args: &EvalArgs, done: &mut usize) -> Result<Option<TableStats>> {
     // MCAP is written with seeks
     if outputs.stdout.contains(&"--mcap") {
         return unusable(&mcap_out::MCAP_NOT_STDOUT);
+    }
+    for flag in ["--parquet", "--traces-parquet"] {
+        if outputs.stdout.contains(&flag) {
+            return unusable(&parquet_out::not_stdout(flag));
+        }
     }
     if let Err(e) = outputs.check_against_each_other() {
         return unusable(&e);
@@ -104,7 +112,7 @@ fn evaluate(args: &EvalArgs, done: &mut usize) -> Result<Option<TableStats>> {
     {
         return unusable(&full);
     }
-    let with_trace = args.traces.is_some() || args.mcap.is_some();
+    let with_trace = args.traces.is_some() || args.mcap.is_some() || args.traces_parquet.is_some();
     outputs.warn_of_stale_partials();
     let mut sinks = match Sinks::open(args, &outputs, &inputs) {
         Ok(sinks) => sinks,
@@ -172,6 +180,8 @@ struct Sinks {
     json: Option<JsonSink>,
     traces: Option<TraceFolder>,
     mcap: Option<McapFile>,
+    parquet: Option<SummaryParquet>,
+    traces_parquet: Option<TraceParquet>,
 }
 
 impl Sinks {
@@ -200,11 +210,21 @@ impl Sinks {
             Some(p) => Some(McapFile::create(p)?),
             None => None,
         };
+        let parquet = match &args.parquet {
+            Some(p) => Some(SummaryParquet::create(p)?),
+            None => None,
+        };
+        let traces_parquet = match &args.traces_parquet {
+            Some(p) => Some(TraceParquet::create(p)?),
+            None => None,
+        };
         Ok(Sinks {
             csv,
             json,
             traces,
             mcap,
+            parquet,
+            traces_parquet,
         })
     }
 
@@ -240,6 +260,12 @@ impl Sinks {
                 }
             }
         }
+        if let Some(parquet) = &mut self.parquet {
+            parquet.add(outcomes, &records)?;
+        }
+        if let Some(traces) = &mut self.traces_parquet {
+            traces.add(outcomes, &records)?;
+        }
         Ok(records)
     }
 
@@ -252,6 +278,12 @@ impl Sinks {
         }
         if let Some(mcap) = self.mcap {
             mcap.finish()?;
+        }
+        if let Some(parquet) = self.parquet {
+            parquet.finish()?;
+        }
+        if let Some(traces) = self.traces_parquet {
+            traces.finish()?;
         }
         if let Some(traces) = self.traces {
             traces.finish()?;

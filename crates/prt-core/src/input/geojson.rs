@@ -564,9 +564,8 @@ mod tests {
     fn ids_come_from_the_property_the_member_or_the_index() {
         let routes = parse(&[
             line(r#"{"id": 17}"#, "[[0, 0], [10, 0]]"),
-            format!(
-                r#"{{"type": "Feature", "id": "own", "properties": null, "geometry": {{"type": "LineString", "coordinates": [[0, 0], [10, 0]]}}}}"#
-            ),
+            r#"{"type": "Feature", "id": "own", "properties": null, "geometry": {"type": "LineString", "coordinates": [[0, 0], [10, 0]]}}"#
+                .to_owned(),
             line("{}", "[[0, 0], [10, 0]]"),
             line(r#"{"id": 1.5}"#, "[[0, 0], [10, 0]]"),
         ]
