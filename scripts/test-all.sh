@@ -27,7 +27,7 @@ venv="$root/target/py-venv"
 rm -rf "$venv" "$root/target/wheels"
 "$python" -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --upgrade pip
-"$venv/bin/python" -m pip install --quiet "maturin>=1.5,<2" numpy pytest mypy mcap matplotlib libsumo==1.28.0 eclipse-sumo==1.28.0
+"$venv/bin/python" -m pip install --quiet "maturin>=1.5,<2" numpy pytest mypy mcap matplotlib pyarrow pandas libsumo==1.28.0 eclipse-sumo==1.28.0
 "$venv/bin/maturin" build --release --locked --out "$root/target/wheels" --interpreter "$venv/bin/python"
 "$venv/bin/python" -m pip install --quiet --no-deps --force-reinstall "$root"/target/wheels/prt_energy-*.whl
 

@@ -9,6 +9,7 @@ use pyo3::types::PyDict;
 
 use crate::convert::to_json;
 use crate::error::{input, route_input, to_py};
+use crate::interrupt;
 
 /// A route between two stops: waypoints through a C2 spline, or alignment
 /// elements (line, arc, clothoid) with grades.
@@ -97,6 +98,47 @@ impl Route {
             spec.to_route(0, None, std::path::Path::new("."))
                 .map_err(to_py)?,
         ))
+    }
+
+    /// The routes of a GeoJSON FeatureCollection of LineStrings in a
+    /// projected CRS in metres, one a feature, in their order: a path
+    /// (``str`` or ``os.PathLike``), the text (a ``str`` that begins with
+    /// ``{``), a dict, or anything with ``__geo_interface__`` (a geopandas
+    /// GeoDataFrame). The features read as ``prt-energy eval
+    /// routes.geojson`` reads them (properties ``id``, ``max_speed_mps``,
+    /// ``grade_permille``; Z as heights). The first feature that is no
+    /// route raises InputError with its index and id, as does a
+    /// longitude/latitude file; ``evaluate_file("routes.geojson")`` instead
+    /// fails only the bad features' routes.
+    #[staticmethod]
+    fn from_geojson(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Vec<Self>> {
+        use prt_core::input::geojson;
+        let text = match source.extract::<String>() {
+            Ok(text) if text.trim_start().starts_with('{') => Some(text),
+            Ok(_) => None,
+            Err(_) if source.is_instance_of::<PyDict>() => {
+                Some(to_json(py, source, "GeoJSON")?.to_string())
+            }
+            Err(_) if source.hasattr("__geo_interface__")? => {
+                let geo = source.getattr("__geo_interface__")?;
+                Some(to_json(py, &geo, "__geo_interface__")?.to_string())
+            }
+            Err(_) => None,
+        };
+        let parsed = match text {
+            Some(text) => geojson::routes_from_str(&text, "GeoJSON", &prt_core::Cancel::never()),
+            None => {
+                let path: std::path::PathBuf = source.extract()?;
+                interrupt::run(py, |stop| {
+                    geojson::routes_from_path(&path, &stop.as_cancel())
+                })?
+            }
+        };
+        parsed
+            .map_err(to_py)?
+            .into_iter()
+            .map(|r| r.map(Route).map_err(|(_, e)| to_py(e)))
+            .collect()
     }
 
     /// The route in the JSON input format.

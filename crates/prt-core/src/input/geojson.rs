@@ -232,7 +232,7 @@ struct Body {
 }
 
 /// Every route of a GeoJSON file, in the order of its features (see the
-/// module docs), read as [`super::read_text`] reads JSON input.
+/// module docs), read as JSON input is read (at most [`super::MAX_JSON_BYTES`]).
 pub fn routes_from_path(path: &Path, cancel: &Cancel) -> Result<Vec<ParsedRoute>> {
     let text = super::read_text(path, cancel)?;
     routes_from_str(&text, &path.display().to_string(), cancel)
