@@ -33,8 +33,9 @@
 //! - **A malformed feature fails only its own route**, named by its index
 //!   and id: not a Feature, a geometry other than LineString, fewer than two
 //!   positions, positions of two or four coordinates mixed, a number beyond
-//!   f64, a property of the wrong type. A file that is not JSON, or not a
-//!   FeatureCollection, is refused whole.
+//!   f64, a bare `NaN` or `Infinity` (not JSON, but what Python's json
+//!   module writes), a property of the wrong type. A file that is not JSON,
+//!   or not a FeatureCollection, is refused whole.
 //!
 //! Settings come from `--config` (a JSON file without routes), as for
 //! JSON Lines. The file is read as JSON input is: at most
@@ -91,6 +92,9 @@ pub enum GeoJsonFault {
     },
     /// A coordinate that is not a finite number.
     NonFinite { position: usize, value: f64 },
+    /// `NaN`, `Infinity` or `-Infinity` where a number goes (not JSON,
+    /// but what Python's json module writes).
+    NotANumber { word: &'static str },
     /// A property of the wrong type: `expected` says what it takes.
     BadProperty {
         key: &'static str,
@@ -144,6 +148,10 @@ impl std::fmt::Display for GeoJsonFault {
                 "position {position} has the coordinate {}, not a finite number",
                 Num(*value)
             ),
+            GeoJsonFault::NotANumber { word } => write!(
+                f,
+                "holds {word}, which is not a number in JSON; coordinates and properties must be finite numbers"
+            ),
             GeoJsonFault::BadProperty {
                 key,
                 expected,
@@ -182,7 +190,7 @@ impl GeoJsonFault {
         match self {
             GeoJsonFault::BadProperty { key, .. } => Some(key),
             GeoJsonFault::HeightsAndGrade => Some("grade_permille"),
-            GeoJsonFault::NotFeature { .. } => None,
+            GeoJsonFault::NotFeature { .. } | GeoJsonFault::NotANumber { .. } => None,
             GeoJsonFault::Geographic { crs: Some(_) } => Some("crs"),
             _ => Some("geometry"),
         }
@@ -246,15 +254,22 @@ pub fn routes_from_str(text: &str, source_name: &str, cancel: &Cancel) -> Result
     if text.trim().is_empty() {
         return Err(ErrorKind::EmptyInput { source_name }.into());
     }
-    let collection: Collection = serde_json::from_str(text).map_err(|e| {
-        let (line, column, message) = super::split_json_error(&e);
-        ErrorKind::InvalidJson {
-            source_name: source_name.clone(),
-            line,
-            column,
-            message,
+    // Python's json module writes NaN and Infinity bare, which JSON has
+    // not: quoted, they fail only the features that hold them
+    let quoted: Option<String>;
+    let (collection, text): (Collection, &str) = match serde_json::from_str(text) {
+        Ok(c) => (c, text),
+        Err(e) => {
+            quoted = quote_non_finite(text);
+            match &quoted {
+                Some(q) => (
+                    serde_json::from_str(q).map_err(|_| invalid_json(&source_name, &e))?,
+                    q.as_str(),
+                ),
+                None => return Err(invalid_json(&source_name, &e).into()),
+            }
         }
-    })?;
+    };
     let features = match (collection.kind.as_deref(), collection.features) {
         (Some("FeatureCollection"), Some(features)) => features,
         (kind, _) => {
@@ -308,6 +323,50 @@ pub fn routes_from_str(text: &str, source_name: &str, cancel: &Cancel) -> Result
         .collect())
 }
 
+fn invalid_json(source_name: &str, e: &serde_json::Error) -> ErrorKind {
+    let (line, column, message) = super::split_json_error(e);
+    ErrorKind::InvalidJson {
+        source_name: source_name.to_owned(),
+        line,
+        column,
+        message,
+    }
+}
+
+/// The bare words of non-finite numbers that writers outside JSON put
+/// where a number goes.
+const NON_FINITE_WORDS: [&str; 3] = ["-Infinity", "Infinity", "NaN"];
+
+/// `text` with every `NaN`, `Infinity` and `-Infinity` outside a string
+/// quoted (`"NaN"`), or `None` if it has none.
+fn quote_non_finite(text: &str) -> Option<String> {
+    let mut out = String::with_capacity(text.len() + 16);
+    let (mut in_string, mut escaped, mut found) = (false, false, false);
+    let mut rest = text;
+    while let Some(c) = rest.chars().next() {
+        if in_string {
+            match (escaped, c) {
+                (true, _) => escaped = false,
+                (false, '\\') => escaped = true,
+                (false, '"') => in_string = false,
+                _ => {}
+            }
+        } else if c == '"' {
+            in_string = true;
+        } else if let Some(word) = NON_FINITE_WORDS.iter().find(|w| rest.starts_with(**w)) {
+            out.push('"');
+            out.push_str(word);
+            out.push('"');
+            rest = &rest[word.len()..];
+            found = true;
+            continue;
+        }
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    found.then_some(out)
+}
+
 /// One entry of `features` (a slice of `text`), as far as it reads.
 fn read_feature(raw: &RawValue, index: usize, text: &str) -> Read {
     let fallback = || format!("#{index}");
@@ -324,14 +383,20 @@ fn read_feature(raw: &RawValue, index: usize, text: &str) -> Read {
                 })
                 .unwrap_or_else(fallback);
             let (line, column) = position_in(text, raw.get(), &e);
-            let message = super::split_json_error(&e).2;
-            return Read {
-                id,
-                body: Err(GeoJsonFault::NotFeature {
-                    message,
+            let quoted = NON_FINITE_WORDS
+                .iter()
+                .find(|w| raw.get().contains(&format!("\"{w}\"")));
+            let fault = match quoted {
+                Some(word) => GeoJsonFault::NotANumber { word },
+                None => GeoJsonFault::NotFeature {
+                    message: super::split_json_error(&e).2,
                     line,
                     column,
-                }),
+                },
+            };
+            return Read {
+                id,
+                body: Err(fault),
             };
         }
     };
@@ -381,6 +446,16 @@ fn body_of(feature: &::geojson::Feature) -> std::result::Result<Body, GeoJsonFau
     let number = |key: &'static str| match props.and_then(|p| p.get(key)) {
         None | Some(Value::Null) => Ok(None),
         Some(Value::Number(n)) => Ok(n.as_f64()),
+        // a bare NaN or Infinity, quoted to read the file, or written so
+        Some(Value::String(w)) if NON_FINITE_WORDS.contains(&w.as_str()) => {
+            Err(GeoJsonFault::NotANumber {
+                word: NON_FINITE_WORDS
+                    .iter()
+                    .find(|x| **x == w)
+                    .copied()
+                    .unwrap_or("NaN"),
+            })
+        }
         Some(other) => Err(GeoJsonFault::BadProperty {
             key,
             expected: "a number",
@@ -649,6 +724,32 @@ mod tests {
         let e = &routes[5].as_ref().unwrap_err().1;
         assert_eq!(e.route_id(), Some("v"));
         assert_eq!(e.field(), Some("max_speed_mps"));
+    }
+
+    #[test]
+    fn bare_nan_and_infinity_fail_only_their_features() {
+        let text = format!(
+            r#"{{"type": "FeatureCollection", {CRS}, "features": [{}, {}, {}]}}"#,
+            line(
+                r#"{"id": "nan", "name": "NaN \" Infinity"}"#,
+                "[[0, 0], [NaN, 1]]"
+            ),
+            line(r#"{"id": "ok", "name": "NaN"}"#, "[[0, 0], [10, 1]]"),
+            line(
+                r#"{"id": "inf", "max_speed_mps": -Infinity}"#,
+                "[[0, 0], [10, 1]]"
+            ),
+        );
+        let routes = routes_from_str(&text, "t.geojson", &Cancel::never()).unwrap();
+        assert_eq!(
+            message(&routes[0]),
+            "route \"nan\" (#0): GeoJSON feature 0: holds NaN, which is not a number in JSON; coordinates and properties must be finite numbers"
+        );
+        assert!(routes[1].is_ok());
+        assert!(message(&routes[2]).contains("holds -Infinity, which is not a number"));
+        assert_eq!(quote_non_finite(r#"{"a": "NaN", "b": [1]}"#), None);
+        let err = routes_from_str("{\"type\": NaN", "t.geojson", &Cancel::never()).unwrap_err();
+        assert!(matches!(err.kind(), ErrorKind::InvalidJson { .. }), "{err}");
     }
 
     #[test]
