@@ -103,3 +103,15 @@ def test_what_is_not_a_feature_collection_is_refused(tmp_path):
         pe.Route.from_geojson(tmp_path / "missing.geojson")
     with pytest.raises(TypeError):
         pe.Route.from_geojson(5)
+
+
+def test_a_nan_that_python_wrote_fails_only_its_feature(tmp_path, cli):
+    doc = collection([line([[0, 0], [float("nan"), 0]], id="nan"), line([[0, 0], [100, 0]], id="ok")])
+    path = tmp_path / "nan.geojson"
+    path.write_text(json.dumps(doc))  # json writes the bare word NaN, which JSON has not
+    out = pe.evaluate_file(path)
+    assert out[0]["error"] == ('route "nan" (#0): GeoJSON feature 0: holds NaN, which is not a number in JSON; '
+                               "coordinates and properties must be finite numbers")
+    assert out[1]["error"] is None
+    run = cli("eval", path, "-q", check=False)
+    assert run.returncode == 1 and 'route "nan" (#0): GeoJSON feature 0: holds NaN' in run.stderr

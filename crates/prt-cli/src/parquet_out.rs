@@ -13,10 +13,10 @@
 //! SI (`power_traction_w`), then [`EXTRA_TRACE_COLUMNS`], null on the rows
 //! of a route whose driving has no such column.
 //!
-//! Both are written as the routes finish: each part of the batch is one
-//! record batch, and the writer puts out a row group every
-//! [`ROW_GROUP_ROWS`] rows, so a file holds at most one row group in memory
-//! however many routes it has. Both go to a temporary renamed into place
+//! Both are written as the routes finish: a part of the batch's rows, or a
+//! route's trace, is one record batch, and the writer puts out a row group
+//! every [`ROW_GROUP_ROWS`] rows, so a file holds at most one row group in
+//! memory however many routes it has. Both go to a temporary renamed into place
 //! when complete ([`AtomicFile`]), so a file is whole or not there.
 
 use std::path::{Path, PathBuf};
@@ -24,7 +24,7 @@ use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use arrow_array::builder::{Float64Builder, StringBuilder};
-use arrow_array::{ArrayRef, RecordBatch};
+use arrow_array::{ArrayRef, Float64Array, RecordBatch};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
@@ -224,35 +224,40 @@ impl TraceParquet {
     }
 
     /// The traces of a part's routes that ran (`records` say which: a
-    /// route whose trace file was refused failed), as one record batch.
+    /// route whose trace file was refused failed), a record batch a route:
+    /// the part's traces are held already, and one route's copy at a time
+    /// is all this adds.
     pub fn add(&mut self, outcomes: &[Outcome], records: &[Record]) -> Result<()> {
-        let traces: Vec<(&str, &Trace)> = outcomes
-            .iter()
-            .zip(records)
-            .filter(|(_, r)| r.ok())
-            .filter_map(|(o, _)| match &o.result {
-                Ok(eval) => eval.trace.as_ref().map(|t| (o.route_id.as_str(), t)),
-                Err(_) => None,
-            })
-            .collect();
-        if traces.is_empty() {
-            return Ok(());
-        }
-        let rows: usize = traces.iter().map(|(_, t)| t.len()).sum();
-        let id_bytes: usize = traces.iter().map(|(id, t)| id.len() * t.len()).sum();
-        let mut ids = StringBuilder::with_capacity(rows, id_bytes);
-        let mut fixed: Vec<Vec<f64>> = (0..TRACE_COLUMNS.len())
-            .map(|_| Vec::with_capacity(rows))
-            .collect();
-        let mut extra: Vec<Float64Builder> = (0..EXTRA_TRACE_COLUMNS.len())
-            .map(|_| Float64Builder::with_capacity(rows))
-            .collect();
-        for (id, t) in &traces {
-            stop::check_io()?;
-            for _ in 0..t.len() {
-                ids.append_value(id);
+        for (o, r) in outcomes.iter().zip(records) {
+            if let (Ok(eval), true) = (&o.result, r.ok())
+                && let Some(trace) = &eval.trace
+            {
+                self.add_trace(&o.route_id, trace)?;
             }
-            let columns = [
+        }
+        Ok(())
+    }
+
+    fn add_trace(&mut self, id: &str, t: &Trace) -> Result<()> {
+        if let Some(c) = t
+            .extra
+            .iter()
+            .find(|c| !EXTRA_TRACE_COLUMNS.contains(&c.name))
+        {
+            anyhow::bail!(
+                "cannot write {}: route {id:?} has a trace column {} that --traces-parquet does not hold",
+                self.0.path.display(),
+                c.name
+            );
+        }
+        let n = t.len();
+        let mut ids = StringBuilder::with_capacity(n, n * id.len());
+        for _ in 0..n {
+            ids.append_value(id);
+        }
+        let mut columns: Vec<ArrayRef> = vec![Arc::new(ids.finish())];
+        columns.extend(
+            [
                 &t.s_m,
                 &t.t_s,
                 &t.speed_mps,
@@ -264,35 +269,16 @@ impl TraceParquet {
                 &t.power_loss_w,
                 &t.power_grade_w,
                 &t.power_traction_w,
-            ];
-            for (out, col) in fixed.iter_mut().zip(columns) {
-                out.extend_from_slice(col);
-            }
-            for (k, name) in EXTRA_TRACE_COLUMNS.iter().enumerate() {
-                match t.extra.iter().find(|c| c.name == *name) {
-                    Some(c) => extra[k].append_slice(&c.values),
-                    None => extra[k].append_nulls(t.len()),
-                }
-            }
-            if let Some(c) = t
-                .extra
-                .iter()
-                .find(|c| !EXTRA_TRACE_COLUMNS.contains(&c.name))
-            {
-                anyhow::bail!(
-                    "cannot write {}: route {id:?} has a trace column {} that --traces-parquet does not hold",
-                    self.0.path.display(),
-                    c.name
-                );
-            }
-        }
-        let mut columns: Vec<ArrayRef> = vec![Arc::new(ids.finish())];
-        columns.extend(
-            fixed
-                .into_iter()
-                .map(|v| Arc::new(arrow_array::Float64Array::from(v)) as ArrayRef),
+            ]
+            .map(|col| Arc::new(Float64Array::from(col.clone())) as ArrayRef),
         );
-        columns.extend(extra.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
+        for name in EXTRA_TRACE_COLUMNS {
+            let column = match t.extra.iter().find(|c| c.name == name) {
+                Some(c) => Float64Array::from(c.values.clone()),
+                None => Float64Array::new_null(n),
+            };
+            columns.push(Arc::new(column));
+        }
         self.0.write(columns)
     }
 
