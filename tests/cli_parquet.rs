@@ -336,3 +336,55 @@ fn a_run_that_stops_leaves_no_parquet_file() {
         .collect();
     assert_eq!(names, ["gone.parquet"]);
 }
+
+#[test]
+fn an_interrupted_run_leaves_no_parquet_file_even_after_row_groups_went_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let mut child = bin()
+        .arg("eval")
+        .arg(example("synth-2000.json"))
+        .args(["--threads", "1", "-q", "--parquet"])
+        .arg(out.join("rows.parquet"))
+        .arg("--traces-parquet")
+        .arg(out.join("traces.parquet"))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // long enough for the first parts' rows to be in the temporaries
+    let started = std::time::Instant::now();
+    let partial = loop {
+        let names: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        let big = names.iter().any(|n| {
+            n.starts_with(".traces.parquet.")
+                && std::fs::metadata(out.join(n)).is_ok_and(|m| m.len() > 1_000_000)
+        });
+        if big || started.elapsed().as_secs() > 60 {
+            break names;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    assert!(
+        partial.iter().any(|n| n.ends_with(".partial")),
+        "{partial:?}"
+    );
+    let killed = std::process::Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert_eq!(status.code(), Some(130), "{err}");
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "left {left:?}");
+}
