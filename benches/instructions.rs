@@ -5,16 +5,25 @@
 //! cargo build --release -p prt-core --example instructions
 //! valgrind --tool=callgrind --toggle-collect='prt_core::evaluate::evaluate_route' \
 //!     target/release/examples/instructions elements 40
+//! valgrind --tool=callgrind --toggle-collect='prt_core::comfort::comfort_profile' \
+//!     target/release/examples/instructions comfort
 //! ```
 //!
 //! divides the collected count by the samples it prints. `elements` or
-//! `waypoints`, then the number of synthesized routes (seed 3, default 40).
+//! `waypoints`, then the number of synthesized routes (seed 3, default 40);
+//! or `comfort` / `minimum-time`: that profile alone on the 10 km element
+//! route of the criterion bench `comfort` (collect
+//! `prt_core::profile::minimum_time` for the second).
 
+use prt_core::comfort::{Comfort, comfort_profile};
 use prt_core::synth::{self, SynthOptions};
-use prt_core::{Driving, Settings, evaluate_route};
+use prt_core::{Driving, Route, Settings, evaluate_route, minimum_time};
 
 fn main() {
     let kind = std::env::args().nth(1).unwrap_or_else(|| "elements".into());
+    if kind == "comfort" || kind == "minimum-time" {
+        return profile_only(&kind);
+    }
     let count: usize = std::env::args()
         .nth(2)
         .map_or(40, |c| c.parse().expect("a route count"));
@@ -38,4 +47,20 @@ fn main() {
         })
         .sum();
     println!("{kind}: {count} routes, {samples} samples");
+}
+
+/// One profile of the 10 km element route (seed 7, step 0.1 m).
+fn profile_only(kind: &str) {
+    let mut rng = synth::Rng::new(7);
+    let route = Route::from_elements("elements-10000", synth::elements(&mut rng, 10_000.0));
+    let track = route.sample_without_positions(0.1).expect("a synthesized route samples");
+    let s = Settings::default();
+    let profile = if kind == "comfort" {
+        comfort_profile(&track, &s.limits, &Comfort::default(), s.vehicle.wheelbase_m)
+    } else {
+        minimum_time(&track, &s.limits)
+    }
+    .expect("a synthesized route has a profile");
+    let time_s = profile.time_s.last().copied().unwrap_or(0.0);
+    println!("{kind}: {} samples, {time_s:.3} s", track.sample_count());
 }
