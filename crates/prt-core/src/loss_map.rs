@@ -134,6 +134,30 @@ pub enum TableProblem {
         Num(*speed_mps)
     )]
     TooFewValuesToFill { speed_mps: f64, count: usize },
+    #[error(
+        "the grid's {} axis must hold at least 2 finite values, strictly increasing from 0",
+        axis.field()
+    )]
+    GridAxis { axis: Axis },
+    #[error(
+        "the grid has {cells} power cell(s) and {given} given flag(s) for \
+         {speeds} speeds by {curvatures} curvatures"
+    )]
+    GridSize {
+        cells: usize,
+        given: usize,
+        speeds: usize,
+        curvatures: usize,
+    },
+    #[error(
+        "the grid cell [{speed_index}, {curvature_index}] is {}, not a finite power loss >= 0 W",
+        Num(*value_w)
+    )]
+    GridCell {
+        speed_index: usize,
+        curvature_index: usize,
+        value_w: f64,
+    },
 }
 
 /// A lookup outside the map: the axis it left, the value on that axis (the
@@ -485,6 +509,72 @@ impl LossMap {
         })
     }
 
+    /// A map from its filled grid, as [`LossMap::speeds_mps`],
+    /// [`LossMap::curvatures_per_m`], [`LossMap::power_grid_w`] and
+    /// [`LossMap::given_grid`] give it: what a copy in another process (a
+    /// pickle) is rebuilt from, exactly, where its CSV would not round-trip
+    /// the curvatures (1/R). The grid is checked as a file's is.
+    pub fn from_grid(
+        name: &str,
+        speeds_mps: Vec<f64>,
+        curvatures_per_m: Vec<f64>,
+        power_w: Vec<f64>,
+        given: Vec<bool>,
+    ) -> Result<LossMap> {
+        let shape_err = |problem: TableProblem| {
+            Error::from(ErrorKind::LossMapShape {
+                source_name: name.to_owned(),
+                problem,
+            })
+        };
+        let axis_ok = |axis: &[f64]| {
+            axis.len() >= 2
+                && axis[0] == 0.0
+                && axis.iter().all(|x| x.is_finite())
+                && axis.windows(2).all(|w| w[0] < w[1])
+        };
+        for (axis, values) in [(Axis::Speed, &speeds_mps), (Axis::Curvature, &curvatures_per_m)] {
+            if !axis_ok(values) {
+                return Err(shape_err(TableProblem::GridAxis { axis }));
+            }
+        }
+        let (rows, cols) = (speeds_mps.len(), curvatures_per_m.len());
+        if power_w.len() != rows * cols || given.len() != rows * cols {
+            return Err(shape_err(TableProblem::GridSize {
+                cells: power_w.len(),
+                given: given.len(),
+                speeds: rows,
+                curvatures: cols,
+            }));
+        }
+        if let Some(k) = power_w.iter().position(|p| !(p.is_finite() && *p >= 0.0)) {
+            return Err(shape_err(TableProblem::GridCell {
+                speed_index: k / cols,
+                curvature_index: k % cols,
+                value_w: power_w[k],
+            }));
+        }
+        Ok(LossMap {
+            name: name.to_owned(),
+            speeds_mps,
+            curvatures_per_m,
+            power_w,
+            given,
+            out_of_range: OutOfRange::Error,
+        })
+    }
+
+    /// The filled grid, W, row-major: speed `i`, curvature `j` at
+    /// `i * curvatures_per_m().len() + j` (see [`LossMap::cell_w`]).
+    pub fn power_grid_w(&self) -> &[f64] {
+        &self.power_w
+    }
+
+    /// Which cells the source gave, laid out as [`LossMap::power_grid_w`].
+    pub fn given_grid(&self) -> &[bool] {
+        &self.given
+    }
+
     /// The same map with another policy for lookups outside it.
     pub fn with_out_of_range(mut self, policy: OutOfRange) -> LossMap {
         self.out_of_range = policy;
@@ -654,6 +744,71 @@ impl Cursor<'_> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn a_map_rebuilt_from_its_grid_is_equal() {
+        let csv = "speed_mps,inf,7,3\n1,10,20,-\n2.5,30,40,55.5\n";
+        let map = LossMap::from_csv_str(csv, "custom.csv")
+            .unwrap()
+            .with_out_of_range(OutOfRange::Extrapolate);
+        let copy = LossMap::from_grid(
+            map.name(),
+            map.speeds_mps().to_vec(),
+            map.curvatures_per_m().to_vec(),
+            map.power_grid_w().to_vec(),
+            map.given_grid().to_vec(),
+        )
+        .unwrap()
+        .with_out_of_range(map.out_of_range());
+        assert_eq!(copy, map);
+        assert!(!copy.cell_given(1, 2));
+    }
+
+    #[test]
+    fn a_grid_that_is_not_a_map_is_refused() {
+        let map = LossMap::eco_mobility();
+        let parts = || {
+            (
+                map.speeds_mps().to_vec(),
+                map.curvatures_per_m().to_vec(),
+                map.power_grid_w().to_vec(),
+                map.given_grid().to_vec(),
+            )
+        };
+        let problem = |(s, c, p, g): (Vec<f64>, Vec<f64>, Vec<f64>, Vec<bool>)| {
+            match LossMap::from_grid("m", s, c, p, g).map(|_| ()).map_err(Error::into_kind) {
+                Err(ErrorKind::LossMapShape { problem, .. }) => problem,
+                other => panic!("{other:?}"),
+            }
+        };
+        let (mut s, c, p, g) = parts();
+        s.swap(1, 2);
+        assert_eq!(
+            problem((s, c, p, g)),
+            TableProblem::GridAxis { axis: Axis::Speed }
+        );
+        let (s, mut c, p, g) = parts();
+        c[0] = 0.01;
+        assert_eq!(
+            problem((s, c, p, g)),
+            TableProblem::GridAxis {
+                axis: Axis::Curvature
+            }
+        );
+        let (s, c, mut p, g) = parts();
+        p.pop();
+        assert!(matches!(
+            problem((s, c, p, g)),
+            TableProblem::GridSize { .. }
+        ));
+        let (s, c, mut p, g) = parts();
+        let cols = c.len();
+        p[cols + 1] = f64::NAN;
+        assert_eq!(
+            problem((s, c, p, g)).to_string(),
+            "the grid cell [1, 1] is NaN, not a finite power loss >= 0 W"
+        );
+    }
 
     /// Table 1 as printed (kW), rows V = 0.1 ... 15 m/s, columns R = 3 ... 150 m, None for '-'.
     fn table1() -> Vec<(f64, [Option<f64>; 13])> {
