@@ -148,4 +148,15 @@ impl Route {
         };
         format!("Route({:?}, {kind})", self.0.id)
     }
+
+    /// Equal when the content is: id, geometry (bit for bit), top speed
+    /// and driving.
+    fn __eq__(&self, other: &Self) -> bool {
+        self.0 == other.0
+    }
+
+    /// Pickles the route itself, not its JSON (see the `pickle` module).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        crate::pickle::route_reduce(py, &self.0)
+    }
 }

@@ -4,7 +4,8 @@
 //! evaluate_file, synth_routes), `sizing` (size, size_file), `fleet` (Fleet,
 //! for simulators that step pods); `convert` and
 //! `error` hold the one place each for conversions and exceptions;
-//! `interrupt` runs the long calls so that a signal stops them.
+//! `interrupt` runs the long calls so that a signal stops them; `pickle`
+//! holds the state each class pickles to.
 
 // no input may panic the interpreter: every fallible step is an error, and
 // any that cannot fail says why beside an `#[allow]`
@@ -20,6 +21,7 @@ mod fleet;
 mod geometry;
 mod interrupt;
 mod loss_map;
+mod pickle;
 mod power;
 mod sizing;
 mod vehicle;
@@ -40,6 +42,7 @@ fn _prt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::synth_routes, m)?)?;
     m.add_function(wrap_pyfunction!(sizing::size, m)?)?;
     m.add_function(wrap_pyfunction!(sizing::size_file, m)?)?;
+    pickle::add_functions(m)?;
     m.add("PrtEnergyError", py.get_type::<error::PrtEnergyError>())?;
     error::declare_attributes(py)?;
     m.add("InputError", py.get_type::<error::InputError>())?;

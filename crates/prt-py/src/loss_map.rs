@@ -101,4 +101,16 @@ impl LossMap {
             self.0.min_radius_m()
         )
     }
+
+    /// Equal when the grid, the given cells, the name and the policy
+    /// outside the map are.
+    fn __eq__(&self, other: &Self) -> bool {
+        self.0 == other.0
+    }
+
+    /// Pickles the grid itself, so the copy needs no file (see the
+    /// `pickle` module).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        crate::pickle::loss_map_reduce(py, &self.0)
+    }
 }

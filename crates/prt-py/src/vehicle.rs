@@ -108,6 +108,10 @@ impl Vehicle {
     fn __eq__(&self, other: &Self) -> bool {
         self.0 == other.0
     }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        crate::pickle::vehicle_reduce(py, &self.0)
+    }
 }
 
 /// The driving limits, m/s and m/s². The lateral limit is the paper's
@@ -160,5 +164,13 @@ impl Limits {
             "Limits(max_speed_mps={}, max_lateral_accel_mps2={}, max_accel_mps2={}, max_decel_mps2={})",
             l.max_speed_mps, l.max_lateral_accel_mps2, l.max_accel_mps2, l.max_decel_mps2
         )
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.0 == other.0
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        crate::pickle::limits_reduce(py, &self.0)
     }
 }
