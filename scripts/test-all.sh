@@ -4,7 +4,8 @@
 # virtual environment and its pytest suite (which also runs mypy's stubtest
 # and compares with the CLI). Run from anywhere; exits non-zero on any failure.
 # Needs only the Rust toolchain and Python 3.9+ with pip and venv: maturin,
-# numpy, pytest, mypy, mcap and matplotlib come from PyPI into target/py-venv.
+# numpy, pytest, mypy, mcap, matplotlib, pandas, dask[dataframe,distributed]
+# and joblib come from PyPI into target/py-venv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -27,7 +28,8 @@ venv="$root/target/py-venv"
 rm -rf "$venv" "$root/target/wheels"
 "$python" -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --upgrade pip
-"$venv/bin/python" -m pip install --quiet "maturin>=1.5,<2" numpy pytest mypy mcap matplotlib libsumo==1.28.0 eclipse-sumo==1.28.0
+"$venv/bin/python" -m pip install --quiet "maturin>=1.5,<2" numpy pytest mypy mcap matplotlib libsumo==1.28.0 eclipse-sumo==1.28.0 \
+  pandas "dask[dataframe,distributed]==2026.8.*" joblib
 "$venv/bin/maturin" build --release --locked --out "$root/target/wheels" --interpreter "$venv/bin/python"
 "$venv/bin/python" -m pip install --quiet --no-deps --force-reinstall "$root"/target/wheels/prt_energy-*.whl
 

@@ -1,7 +1,7 @@
 """Type stubs of the compiled core of prt_energy (checked with mypy's stubtest)."""
 
 from os import PathLike
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Literal, Optional, Sequence, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +26,10 @@ __all__ = [
     "NetworkError",
     "OutsideLossMapError",
     "__version__",
+    "_route_from_state",
+    "_vehicle_from_state",
+    "_limits_from_state",
+    "_loss_map_from_state",
 ]
 
 __version__: str
@@ -91,6 +95,8 @@ class Vehicle:
     def drag_coefficient(self) -> float: ...
     @property
     def air_density_kgpm3(self) -> float: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class Limits:
@@ -110,6 +116,8 @@ class Limits:
     def max_accel_mps2(self) -> float: ...
     @property
     def max_decel_mps2(self) -> float: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class LossMap:
@@ -128,6 +136,8 @@ class LossMap:
     @property
     def min_radius_m(self) -> float: ...
     def power_loss_w(self, speed_mps: float, curvature_per_m: float) -> float: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class Route:
@@ -154,6 +164,8 @@ class Route:
     @property
     def max_speed_mps(self) -> Optional[float]: ...
     def sample(self, step_m: float = 0.1) -> _Trace: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class Result:
@@ -220,6 +232,9 @@ def power_breakdown(
     vehicle: Optional[Vehicle] = None,
     loss_map: Optional[LossMap] = None,
 ) -> dict[str, Any]: ...
+# as_frame=True gives a pandas DataFrame (prt_energy.frame has its columns);
+# typed Any so that the stubs do not need pandas
+@overload
 def evaluate_many(
     routes: Sequence[Route],
     vehicle: Optional[Vehicle] = None,
@@ -230,7 +245,22 @@ def evaluate_many(
     threads: Optional[int] = None,
     *,
     driving: Optional[_Driving] = None,
+    as_frame: Literal[False] = False,
 ) -> list[_Summary]: ...
+@overload
+def evaluate_many(
+    routes: Sequence[Route],
+    vehicle: Optional[Vehicle] = None,
+    loss_map: Optional[LossMap] = None,
+    limits: Optional[Limits] = None,
+    headwind_mps: float = 0.0,
+    step_m: float = 0.1,
+    threads: Optional[int] = None,
+    *,
+    driving: Optional[_Driving] = None,
+    as_frame: Literal[True],
+) -> Any: ...
+@overload
 def evaluate_file(
     path: Union[str, PathLike[str]],
     *,
@@ -239,7 +269,19 @@ def evaluate_file(
     headwind_mps: Optional[float] = None,
     threads: Optional[int] = None,
     driving: Optional[_Driving] = None,
+    as_frame: Literal[False] = False,
 ) -> list[_Summary]: ...
+@overload
+def evaluate_file(
+    path: Union[str, PathLike[str]],
+    *,
+    config: Optional[Union[str, PathLike[str]]] = None,
+    step_m: Optional[float] = None,
+    headwind_mps: Optional[float] = None,
+    threads: Optional[int] = None,
+    driving: Optional[_Driving] = None,
+    as_frame: Literal[True],
+) -> Any: ...
 def synth_routes(
     count: int,
     seed: int = 1,
@@ -269,3 +311,9 @@ def size_file(
     threads: Optional[int] = None,
     driving: Optional[_Driving] = None,
 ) -> _Sizing: ...
+
+# the reconstructors pickle calls (Route.__reduce__ and the others give them)
+def _route_from_state(state: tuple[Any, ...]) -> Route: ...
+def _vehicle_from_state(state: tuple[Any, ...]) -> Vehicle: ...
+def _limits_from_state(state: tuple[Any, ...]) -> Limits: ...
+def _loss_map_from_state(state: tuple[Any, ...]) -> LossMap: ...

@@ -8,7 +8,7 @@ use prt_core::synth::{self, SynthOptions, SynthProblem};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt, PyList};
 
-use crate::convert::{failure_dict, summary_dict};
+use crate::frame::{failure_dict, outcome_frame, summary_dict};
 use crate::error::to_py;
 use crate::geometry::Route;
 use crate::interrupt;
@@ -53,12 +53,27 @@ fn outcomes_to_list<'py>(py: Python<'py>, outcomes: &[Outcome]) -> PyResult<Boun
 /// Results converted to Python objects between checks for a signal.
 const CONVERT_CHECK: usize = 10_000;
 
+/// The outcomes as ``as_frame`` asks: a list of dicts, or a DataFrame.
+fn outcomes_to_py<'py>(
+    py: Python<'py>,
+    outcomes: &[Outcome],
+    as_frame: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    if as_frame {
+        outcome_frame(py, outcomes)
+    } else {
+        Ok(outcomes_to_list(py, outcomes)?.into_any())
+    }
+}
+
 /// Evaluates many routes in parallel (all cores unless ``threads``) and
 /// returns their summaries in input order; a route that fails is a dict
 /// with its route_id, its ``error`` text and None elsewhere, in its place.
-/// Ctrl-C stops it within a route and raises KeyboardInterrupt.
+/// ``as_frame=True`` returns a pandas DataFrame instead, one row a route
+/// (``prt_energy.frame``). Ctrl-C stops it within a route and raises
+/// KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (routes, vehicle=None, loss_map=None, limits=None, headwind_mps=0.0, step_m=0.1, threads=None, *, driving=None))]
+#[pyo3(signature = (routes, vehicle=None, loss_map=None, limits=None, headwind_mps=0.0, step_m=0.1, threads=None, *, driving=None, as_frame=false))]
 #[allow(clippy::too_many_arguments)] // the Python keywords
 pub fn evaluate_many<'py>(
     py: Python<'py>,
@@ -70,22 +85,24 @@ pub fn evaluate_many<'py>(
     #[pyo3(from_py_with = crate::convert::arg::step_m)] step_m: f64,
     threads: Option<usize>,
     driving: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyList>> {
+    as_frame: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     let s = checked_settings(py, vehicle, loss_map, limits, headwind_mps, step_m, driving)?;
     let routes: Vec<_> = routes.iter().map(|r| Ok(r.0.clone())).collect();
     let pool = pool(threads)?;
     let outcomes = evaluate_interruptible(py, &pool, &routes, &s)?;
-    outcomes_to_list(py, &outcomes)
+    outcomes_to_py(py, &outcomes, as_frame)
 }
 
 /// Evaluates an input file of the CLI's format (JSON, or ``.jsonl`` with one
 /// route per line and settings from ``config``), like ``prt-energy eval``;
 /// ``step_m``, ``headwind_mps`` and ``driving`` (a mode's name, for every
 /// route, as ``--driving``) override the file. Returns the summaries
-/// in input order, failed routes in place. Ctrl-C stops it (the read, the
+/// in input order, failed routes in place (a DataFrame with
+/// ``as_frame=True``, as evaluate_many). Ctrl-C stops it (the read, the
 /// parse or the evaluation) within a route and raises KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (path, *, config=None, step_m=None, headwind_mps=None, threads=None, driving=None))]
+#[pyo3(signature = (path, *, config=None, step_m=None, headwind_mps=None, threads=None, driving=None, as_frame=false))]
 #[allow(clippy::too_many_arguments)] // the Python keywords
 pub fn evaluate_file<'py>(
     py: Python<'py>,
@@ -95,7 +112,8 @@ pub fn evaluate_file<'py>(
     #[pyo3(from_py_with = crate::convert::arg::or_none::headwind_mps)] headwind_mps: Option<f64>,
     threads: Option<usize>,
     driving: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyList>> {
+    as_frame: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     let pool = pool(threads)?;
     let (driving_mode, driving) = crate::convert::driving_arg(py, driving)?;
     let outcomes = interrupt::run(py, |stop| {
@@ -114,7 +132,7 @@ pub fn evaluate_file<'py>(
         }))
     })?
     .map_err(to_py)?;
-    outcomes_to_list(py, &outcomes)
+    outcomes_to_py(py, &outcomes, as_frame)
 }
 
 /// ``count`` random but plausible candidate routes, deterministic for a

@@ -272,22 +272,6 @@ pub fn from_json<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bo
     })
 }
 
-/// A summary as a dict of SI fields with `"error": None`.
-pub fn summary_dict<'py>(
-    py: Python<'py>,
-    evaluation: &prt_core::Evaluation,
-) -> PyResult<Bound<'py, PyDict>> {
-    let value = serde_json::to_value(&evaluation.summary).map_err(|e| input(e.to_string()))?;
-    let dict = from_json(py, &value)?.cast_into::<PyDict>()?;
-    // the driving's mode and its own figures, as the CLI's JSON record has them
-    let driving = serde_json::to_value(&evaluation.driving).map_err(|e| input(e.to_string()))?;
-    for (key, value) in driving.as_object().into_iter().flatten() {
-        dict.set_item(key, from_json(py, value)?)?;
-    }
-    dict.set_item("error", py.None())?;
-    Ok(dict)
-}
-
 /// The `driving=` argument: a mode's name, or a dict of a mode and its
 /// parameters as the input's `"driving"` object has them.
 pub fn driving_arg(
@@ -343,26 +327,6 @@ pub fn speed_trace_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<prt_c
         column(axis)?,
         speed_mps,
     ))
-}
-
-/// A failed route: every summary key None but the id, and the error text.
-pub fn failure_dict<'py>(
-    py: Python<'py>,
-    route_id: &str,
-    error: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    // the keys of a summary, all None
-    let dict = PyDict::new(py);
-    let keys =
-        serde_json::to_value(prt_core::Summary::default()).map_err(|e| input(e.to_string()))?;
-    // a summary serializes as an object; were it not, only the id and error would be set
-    for key in keys.as_object().into_iter().flat_map(|o| o.keys()) {
-        dict.set_item(key, py.None())?;
-    }
-    dict.set_item("route_id", route_id)?;
-    dict.set_item("mode", py.None())?;
-    dict.set_item("error", error)?;
-    Ok(dict)
 }
 
 /// A trace as a dict of 1-D float64 arrays.

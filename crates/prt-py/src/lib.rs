@@ -5,7 +5,8 @@
 //! for simulators that step pods); `convert` and
 //! `error` hold the one place each for conversions and exceptions;
 //! `interrupt` runs the long calls so that a signal stops them; `pickle`
-//! holds the state each class pickles to.
+//! holds the state each class pickles to; `frame` the columns of
+//! ``as_frame=True``.
 
 // no input may panic the interpreter: every fallible step is an error, and
 // any that cannot fail says why beside an `#[allow]`
@@ -18,6 +19,7 @@ mod batch;
 mod convert;
 mod error;
 mod fleet;
+mod frame;
 mod geometry;
 mod interrupt;
 mod loss_map;
