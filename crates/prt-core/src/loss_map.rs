@@ -533,7 +533,10 @@ impl LossMap {
                 && axis.iter().all(|x| x.is_finite())
                 && axis.windows(2).all(|w| w[0] < w[1])
         };
-        for (axis, values) in [(Axis::Speed, &speeds_mps), (Axis::Curvature, &curvatures_per_m)] {
+        for (axis, values) in [
+            (Axis::Speed, &speeds_mps),
+            (Axis::Curvature, &curvatures_per_m),
+        ] {
             if !axis_ok(values) {
                 return Err(shape_err(TableProblem::GridAxis { axis }));
             }
@@ -775,12 +778,13 @@ mod tests {
                 map.given_grid().to_vec(),
             )
         };
-        let problem = |(s, c, p, g): (Vec<f64>, Vec<f64>, Vec<f64>, Vec<bool>)| {
-            match LossMap::from_grid("m", s, c, p, g).map(|_| ()).map_err(Error::into_kind) {
+        fn problem((s, c, p, g): (Vec<f64>, Vec<f64>, Vec<f64>, Vec<bool>)) -> TableProblem {
+            let result = LossMap::from_grid("m", s, c, p, g);
+            match result.map(|_| ()).map_err(Error::into_kind) {
                 Err(ErrorKind::LossMapShape { problem, .. }) => problem,
                 other => panic!("{other:?}"),
             }
-        };
+        }
         let (mut s, c, p, g) = parts();
         s.swap(1, 2);
         assert_eq!(

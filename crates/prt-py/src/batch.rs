@@ -8,8 +8,8 @@ use prt_core::synth::{self, SynthOptions, SynthProblem};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt, PyList};
 
-use crate::frame::{failure_dict, outcome_frame, summary_dict};
 use crate::error::to_py;
+use crate::frame::{failure_dict, outcome_frame, summary_dict};
 use crate::geometry::Route;
 use crate::interrupt;
 use crate::loss_map::LossMap;

@@ -90,7 +90,10 @@ const REPORT_COLUMNS: [(&str, Kind); 12] = [
 fn for_each_report_cell(report: &DrivingReport, mut f: impl FnMut(&'static str, Cell)) {
     let against = |f: &mut dyn FnMut(&'static str, Cell), a: &prt_core::driving::Against| {
         f("reference_time_s", Cell::Float(a.reference_time_s));
-        f("reference_energy_net_j", Cell::Float(a.reference_energy_net_j));
+        f(
+            "reference_energy_net_j",
+            Cell::Float(a.reference_energy_net_j),
+        );
         f("time_ratio", Cell::Float(a.time_ratio));
         f("energy_ratio", Cell::Float(a.energy_ratio));
     };
@@ -118,7 +121,7 @@ fn for_each_report_cell(report: &DrivingReport, mut f: impl FnMut(&'static str, 
             f("max_overspeed_mps", Cell::Float(*max_overspeed_mps));
             f("stop_error_m", Cell::Float(*stop_error_m));
             f("steps", Cell::Count(*steps));
-            f("reference", Cell::Text(*reference));
+            f("reference", Cell::Text(reference));
             against(&mut f, a);
         }
         DrivingReport::Comfort {
@@ -217,9 +220,11 @@ impl Column {
     fn into_py<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         Ok(match self {
             Column::Float(v) => PyArray1::from_vec(py, v).into_any(),
-            Column::Count(v, missing) => (PyArray1::from_vec(py, v), PyArray1::from_vec(py, missing))
-                .into_pyobject(py)?
-                .into_any(),
+            Column::Count(v, missing) => {
+                (PyArray1::from_vec(py, v), PyArray1::from_vec(py, missing))
+                    .into_pyobject(py)?
+                    .into_any()
+            }
             Column::Text(v) => PyList::new(py, v)?.into_any(),
         })
     }
@@ -250,7 +255,10 @@ fn frame_columns() -> impl Iterator<Item = (&'static str, Kind)> {
 pub fn outcome_columns<'py>(py: Python<'py>, outcomes: &[Outcome]) -> PyResult<Bound<'py, PyList>> {
     let rows = outcomes.len();
     let names: Vec<(&str, Kind)> = frame_columns().collect();
-    let mut columns: Vec<Column> = names.iter().map(|&(_, k)| Column::missing(k, rows)).collect();
+    let mut columns: Vec<Column> = names
+        .iter()
+        .map(|&(_, k)| Column::missing(k, rows))
+        .collect();
     let index = |name: &str| names.iter().position(|&(n, _)| n == name);
     let (route_id, error) = (index("route_id"), index("error"));
     for (row, o) in outcomes.iter().enumerate() {

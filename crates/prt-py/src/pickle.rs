@@ -134,20 +134,16 @@ pub fn route_reduce<'py>(py: Python<'py>, route: &CoreRoute) -> PyResult<Bound<'
     };
     let trace = match &route.driving.speed_trace {
         None => py.None().into_bound(py),
-        Some(SpeedTrace::Distance { s_m, speed_mps }) => (
-            "s_m",
-            f64_bytes(py, s_m),
-            f64_bytes(py, speed_mps),
-        )
-            .into_pyobject(py)?
-            .into_any(),
-        Some(SpeedTrace::Time { t_s, speed_mps }) => (
-            "t_s",
-            f64_bytes(py, t_s),
-            f64_bytes(py, speed_mps),
-        )
-            .into_pyobject(py)?
-            .into_any(),
+        Some(SpeedTrace::Distance { s_m, speed_mps }) => {
+            ("s_m", f64_bytes(py, s_m), f64_bytes(py, speed_mps))
+                .into_pyobject(py)?
+                .into_any()
+        }
+        Some(SpeedTrace::Time { t_s, speed_mps }) => {
+            ("t_s", f64_bytes(py, t_s), f64_bytes(py, speed_mps))
+                .into_pyobject(py)?
+                .into_any()
+        }
     };
     let state = (
         STATE_VERSION,
@@ -171,17 +167,16 @@ fn direction_name(d: Direction) -> &'static str {
 
 fn geometry_state<'py>(py: Python<'py>, geometry: &Geometry) -> PyResult<Bound<'py, PyAny>> {
     Ok(match geometry {
-        Geometry::Waypoints(points) => (
-            "waypoints",
-            f64_bytes(py, points.as_flattened()),
-        )
+        Geometry::Waypoints(points) => ("waypoints", f64_bytes(py, points.as_flattened()))
             .into_pyobject(py)?
             .into_any(),
         Geometry::Elements { start, elements } => {
             let items = PyList::empty(py);
             for e in elements {
                 let item = match e.kind {
-                    ElementKind::Line => ("line", e.length_m, e.grade_permille).into_pyobject(py)?,
+                    ElementKind::Line => {
+                        ("line", e.length_m, e.grade_permille).into_pyobject(py)?
+                    }
                     ElementKind::Arc {
                         radius_m,
                         direction,
@@ -241,9 +236,7 @@ fn _route_from_state(state: &Bound<'_, PyAny>) -> PyResult<Route> {
         ),
         None => None,
     };
-    let trace = f
-        .get(4)
-        .ok_or_else(|| bad_state(ROUTE, "no speed trace"))?;
+    let trace = f.get(4).ok_or_else(|| bad_state(ROUTE, "no speed trace"))?;
     let speed_trace = if trace.is_none() {
         None
     } else {
@@ -294,10 +287,15 @@ fn geometry_of_state(state: &Bound<'_, PyAny>) -> PyResult<Geometry> {
             let flat = f64s_of_bytes(
                 ROUTE,
                 "waypoints",
-                items.first().ok_or_else(|| bad_state(ROUTE, "no waypoints"))?,
+                items
+                    .first()
+                    .ok_or_else(|| bad_state(ROUTE, "no waypoints"))?,
             )?;
             if flat.len() % 3 != 0 {
-                return Err(bad_state(ROUTE, "waypoints: not a whole number of [x, y, z]"));
+                return Err(bad_state(
+                    ROUTE,
+                    "waypoints: not a whole number of [x, y, z]",
+                ));
             }
             Ok(Geometry::Waypoints(
                 flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),

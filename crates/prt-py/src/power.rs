@@ -6,8 +6,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{driving_arg, f64_array, speed_trace_arg, trace_dict};
-use crate::frame::summary_dict;
 use crate::error::{input, to_py};
+use crate::frame::summary_dict;
 use crate::geometry::Route;
 use crate::loss_map::LossMap;
 use crate::vehicle::{Limits, Vehicle};
