@@ -102,9 +102,12 @@ def test_the_clusters_rows_are_the_clis_csv(client, study):
             else:
                 assert f[name] == float(row[name]), (row["route_id"], name)
     assert failed == len(BAD_LINES)
-    # the config travelled: its headwind and vehicle are in the figures
-    one = got.iloc[1]
-    assert one["mode"] == "minimum_time" and one["sample_count"] > 2
+    assert (got["mode"].dropna() == "minimum_time").all()
+    # the config matters to every figure, so the equality above says it reached the workers
+    head = shards[0].with_name("head.jsonl")
+    head.write_text("".join(shards[0].read_text().splitlines(keepends=True)[:20]))
+    defaults = pe.evaluate_file(head, step_m=STEP_M, as_frame=True)
+    assert (defaults["energy_net_j"] != got["energy_net_j"][:20]).all()
 
 
 def test_a_bag_of_routes_gives_evaluate_manys_rows(client, tmp_path):
