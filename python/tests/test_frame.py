@@ -135,3 +135,26 @@ def test_without_pandas_the_error_names_the_extra(monkeypatch):
         pe.evaluate_many([route], as_frame=True)
     # the list of dicts needs no pandas
     assert pe.evaluate_many([route])[0]["error"] is None
+
+
+def test_each_modes_figures_are_named_and_valued_as_in_the_clis_json(cli, tmp_path):
+    rs = [r for r in mixed_routes() if r.id != "tight"]
+    doc = tmp_path / "routes.json"
+    doc.write_text(json.dumps({"step_m": 0.2, "routes": [json.loads(r.to_json()) for r in rs]}))
+    out = tmp_path / "out.json"
+    cli("eval", doc, "--json", out, "-q")
+    records = json.loads(out.read_text())
+    dicts = pe.evaluate_many(rs, step_m=0.2)
+    frame = pe.evaluate_many(rs, step_m=0.2, as_frame=True)
+    for rec, d, (_, row) in zip(records, dicts, frame.iterrows()):
+        # the record's driving figures: what it has beyond the CSV's columns
+        driving = {k: v for k, v in rec.items() if k not in CSV_KEYS}
+        assert driving and "mode" in driving, rec
+        for key, value in driving.items():
+            assert d[key] == value, (rec["route_id"], key)
+            assert same(row[key], value), (rec["route_id"], key)
+
+
+CSV_KEYS = {"route_id", "length_m", "time_s", "mean_speed_mps", "max_speed_mps", "max_lateral_accel_mps2",
+            "energy_net_kj", "energy_motoring_kj", "energy_braking_kj", "energy_aero_kj", "energy_loss_kj",
+            "energy_grade_kj", "peak_power_kw", "mean_power_kw", "peak_factor", "error"}
