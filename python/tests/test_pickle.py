@@ -153,3 +153,22 @@ def test_a_state_from_another_build_is_refused_by_name():
     constructor, (state,) = pe.Vehicle().__reduce__()
     with pytest.raises(pe.InputError, match="mass_kg"):
         constructor((state[0], -1.0) + state[2:])
+
+
+def test_a_route_along_network_links_keeps_its_links():
+    # the Python API makes no link route (those come from a network file), so
+    # one is made from a state: a waypoint link, then an element link from its end
+    make, (state,) = pe.Route.from_waypoints([[0, 0], [1, 0]], id="x").__reduce__()
+    link_a = ("L1", ("waypoints", np.array([[0, 0, 0], [25, 0, 0.2], [50, 0, 0.5]], dtype="<f8").tobytes()), 7.5, "north")
+    link_b = ("L2", ("elements", (50.0, 0.0, 0.5, 0.0), [("line", 30.0, 0.0), ("arc", 15.7, 0.0, 20.0, "left")]), None, None)
+    route = make((state[0], "A->B", None, ("chain", [link_a, link_b]), None, None))
+    assert repr(route) == 'Route("A->B", 2 links)'
+    for protocol in range(pickle.HIGHEST_PROTOCOL + 1):
+        copy = pickle.loads(pickle.dumps(route, protocol=protocol))
+        assert copy == route
+    one = pe.evaluate(route, step_m=0.25, trace=False).summary
+    assert one["error"] is None and one["length_m"] > 95
+    assert pe.evaluate(copy, step_m=0.25, trace=False).summary == one
+    # the link's own speed limit is kept: it caps the route's top speed
+    slow = make((state[0], "A->B", None, ("chain", [link_a[:2] + (3.0, None), link_b]), None, None))
+    assert pe.evaluate(slow, step_m=0.25, trace=False).summary["time_s"] > one["time_s"]
