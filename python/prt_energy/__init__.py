@@ -17,6 +17,12 @@ Everything is SI and named with its unit: ``speed_mps``, ``energy_net_j``,
 :class:`NetworkError`) and :class:`OutsideLossMapError`, all
 :class:`PrtEnergyError`, a ``ValueError``; each carries ``kind``,
 ``route_id``, ``field``, ``value`` and ``s_m`` (None where they do not apply).
+
+For pipelines: ``evaluate_many(..., as_frame=True)`` gives a pandas
+DataFrame (columns in :mod:`prt_energy.frame`; ``pip install
+prt-energy[pandas]``); Route, Vehicle, Limits and LossMap pickle, for
+multiprocessing and joblib; :mod:`prt_energy.dask` evaluates shards or a
+bag of routes on a Dask cluster (``pip install prt-energy[dask]``).
 """
 
 from ._prt import (
