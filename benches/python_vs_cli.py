@@ -4,6 +4,7 @@ N: routes/s and samples/s. Not part of the test suite; run by hand (the
 command of docs/performance.md builds the wheels and the binary):
 
     python benches/python_vs_cli.py --cli target/release/prt-energy [--routes 2000] [--threads 1] [--repeat 7]
+        [--step 0.5] [--points 151]
 
 The routes are the dense polylines of the throughput issue: 151 waypoints
 1 m apart (a 150 m route exported from GIS), each a random gentle curve in
@@ -40,7 +41,8 @@ def dense_routes(count, points=151, seed=1):
         curvature = rng.uniform(-1 / 60, 1 / 60) * np.sin(np.linspace(0, rng.uniform(1, 3) * np.pi, points - 1))
         heading = np.concatenate([[0.0], np.cumsum(curvature)])
         xy = np.cumsum(np.stack([np.cos(heading), np.sin(heading)], axis=1), axis=0) - [1.0, 0.0]
-        z = np.linspace(0.0, rng.uniform(-3, 3), points)
+        # a rise of up to 3 m in 150 m (20 ‰), whatever the length
+        z = np.linspace(0.0, rng.uniform(-3, 3) * ((points - 1) / 150), points)
         out.append(np.column_stack([xy, z]))
     return out
 
@@ -65,8 +67,9 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--step", type=float, default=0.5)
+    ap.add_argument("--points", type=int, default=151, help="waypoints a route, 1 m apart")
     args = ap.parse_args()
-    arrays = dense_routes(args.routes)
+    arrays = dense_routes(args.routes, points=args.points)
     ids = [f"d{k}" for k in range(len(arrays))]
     routes = [pe.Route.from_waypoints(a, id=i) for a, i in zip(arrays, ids)]
     dicts = pe.evaluate_many(routes, step_m=args.step, threads=args.threads)
