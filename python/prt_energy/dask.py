@@ -128,11 +128,15 @@ def evaluate(
         raise ValueError("paths_or_bag: no shards given")
     paths = [os.fspath(p) for p in paths]
     cfg = os.fspath(config) if config is not None else None
-    return dask.dataframe.from_map(
-        _evaluate_shard,
-        paths,
-        args=(cfg, step_m, headwind_mps, driving, threads),
-        meta=meta,
-        enforce_metadata=False,
-        label="prt-energy-evaluate",
-    )
+    # from_map would turn the text columns into Dask's own string dtype
+    # (from_delayed does not): built without it, a shard's partition has the
+    # dtypes of evaluate_file(as_frame=True), as a bag's has evaluate_many's
+    with dask.config.set({"dataframe.convert-string": False}):
+        return dask.dataframe.from_map(
+            _evaluate_shard,
+            paths,
+            args=(cfg, step_m, headwind_mps, driving, threads),
+            meta=meta,
+            enforce_metadata=False,
+            label="prt-energy-evaluate",
+        )

@@ -81,6 +81,8 @@ def test_the_clusters_rows_are_the_clis_csv(client, study):
     frame = ped.evaluate(shards, config=config)
     assert frame.npartitions == SHARDS
     got = frame.compute()
+    # the columns and dtypes of as_frame=True, in the meta and in what comes back
+    assert frame.dtypes.to_dict() == got.dtypes.to_dict() == empty_frame().dtypes.to_dict()
     # the partitions come back in shard order, each in its file's order
     assert len(got) == len(rows) == ROUTES + len(BAD_LINES)
     assert list(got["route_id"]) == [r["route_id"] for r in rows]
@@ -121,6 +123,7 @@ def test_a_bag_of_routes_gives_evaluate_manys_rows(client, tmp_path):
     frame = ped.evaluate(bag, **settings)
     assert frame.npartitions == 3
     got = frame.compute().reset_index(drop=True)
+    assert frame.dtypes.to_dict() == empty_frame().dtypes.to_dict()
     here = pe.evaluate_many(routes, as_frame=True, **settings)
     pd.testing.assert_frame_equal(got, here, check_exact=True)
     assert (got["mode"] == "comfort").all()
