@@ -78,6 +78,7 @@ def test_every_object_pickles_to_an_equal_one_at_every_protocol(protocol, custom
         copy = pickle.loads(pickle.dumps(obj, protocol=protocol))
         assert type(copy) is type(obj)
         assert copy == obj, obj
+        assert hash(copy) == hash(obj)
         assert repr(copy) == repr(obj)
 
 
@@ -89,6 +90,11 @@ def test_equality_compares_content(custom_map):
     assert pe.Limits() == pe.Limits() and pe.Limits() != pe.Limits(max_speed_mps=9)
     assert pe.LossMap.preset("eco-mobility") != pe.LossMap.preset("eco-mobility", extrapolate=True)
     assert custom_map != pe.LossMap.preset("eco-mobility", extrapolate=True)
+    # equal objects hash alike, so they stay usable in sets and as dict keys
+    objs = routes() + settings_objects(custom_map)
+    assert len(set(objs) | {pickle.loads(pickle.dumps(o)) for o in objs}) == len(objs)
+    zero, minus_zero = pe.Vehicle(yaw_inertia_kgm2=0.0), pe.Vehicle(yaw_inertia_kgm2=-0.0)
+    assert zero == minus_zero and hash(zero) == hash(minus_zero)
 
 
 def test_a_custom_loss_map_keeps_its_grid_and_its_filled_cell(custom_map):

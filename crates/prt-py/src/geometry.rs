@@ -149,10 +149,16 @@ impl Route {
         format!("Route({:?}, {kind})", self.0.id)
     }
 
-    /// Equal when the content is: id, geometry (bit for bit), top speed
-    /// and driving.
+    /// Equal when the content is: id, geometry (every number ==), top
+    /// speed and driving.
     fn __eq__(&self, other: &Self) -> bool {
         self.0 == other.0
+    }
+
+    /// The id's hash: equal routes have equal ids, so they hash alike, and
+    /// a route stays usable as a dict key or in a set.
+    fn __hash__(&self) -> u64 {
+        crate::pickle::content_hash(&self.0.id)
     }
 
     /// Pickles the route itself, not its JSON (see the `pickle` module).

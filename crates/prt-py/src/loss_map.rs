@@ -108,6 +108,12 @@ impl LossMap {
         self.0 == other.0
     }
 
+    /// The name's and the axes' hash (equal maps hash alike).
+    fn __hash__(&self) -> u64 {
+        let keys = crate::pickle::float_keys(self.0.speeds_mps());
+        crate::pickle::content_hash(&(self.0.name(), keys))
+    }
+
     /// Pickles the grid itself, so the copy needs no file (see the
     /// `pickle` module).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {

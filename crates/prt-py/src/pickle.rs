@@ -1,5 +1,6 @@
 //! The pickled state of Route, Vehicle, Limits and LossMap, so that
-//! multiprocessing, joblib and Dask can send them to other processes.
+//! multiprocessing, joblib and Dask can send them to other processes, and
+//! the content hash that goes with their `==`.
 //!
 //! Each class's `__reduce__` gives `(_X_from_state, (state,))`, and the
 //! state is plain Python values: tuples, strings, floats, and the long
@@ -37,6 +38,21 @@ pub fn add_functions(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_limits_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(_loss_map_from_state, m)?)?;
     Ok(())
+}
+
+/// The `__hash__` of a value made of what `__eq__` compares, so that equal
+/// objects hash alike (the classes are frozen: their hash never changes).
+pub fn content_hash(value: &impl std::hash::Hash) -> u64 {
+    use std::hash::Hasher;
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    value.hash(&mut h);
+    h.finish()
+}
+
+/// Numbers as hash keys that agree with `==`: -0.0 as 0.0 (equal, other
+/// bits); a NaN, equal to nothing, may hash as it likes.
+pub fn float_keys(values: &[f64]) -> Vec<u64> {
+    values.iter().map(|x| (x + 0.0).to_bits()).collect()
 }
 
 /// `(constructor, (state,))`, what `__reduce__` returns.

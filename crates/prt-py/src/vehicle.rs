@@ -109,6 +109,19 @@ impl Vehicle {
         self.0 == other.0
     }
 
+    fn __hash__(&self) -> u64 {
+        let v = &self.0;
+        crate::pickle::content_hash(&crate::pickle::float_keys(&[
+            v.mass_kg,
+            v.rotating_mass_factor,
+            v.yaw_inertia_kgm2,
+            v.wheelbase_m,
+            v.frontal_area_m2,
+            v.drag_coefficient,
+            v.air_density_kgpm3,
+        ]))
+    }
+
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
         crate::pickle::vehicle_reduce(py, &self.0)
     }
@@ -168,6 +181,16 @@ impl Limits {
 
     fn __eq__(&self, other: &Self) -> bool {
         self.0 == other.0
+    }
+
+    fn __hash__(&self) -> u64 {
+        let l = &self.0;
+        crate::pickle::content_hash(&crate::pickle::float_keys(&[
+            l.max_speed_mps,
+            l.max_lateral_accel_mps2,
+            l.max_accel_mps2,
+            l.max_decel_mps2,
+        ]))
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
