@@ -148,4 +148,21 @@ impl Route {
         };
         format!("Route({:?}, {kind})", self.0.id)
     }
+
+    /// Equal when the content is: id, geometry (every number ==), top
+    /// speed and driving.
+    fn __eq__(&self, other: &Self) -> bool {
+        self.0 == other.0
+    }
+
+    /// The id's hash: equal routes have equal ids, so they hash alike, and
+    /// a route stays usable as a dict key or in a set.
+    fn __hash__(&self) -> u64 {
+        crate::pickle::content_hash(&self.0.id)
+    }
+
+    /// Pickles the route itself, not its JSON (see the `pickle` module).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        crate::pickle::route_reduce(py, &self.0)
+    }
 }

@@ -101,4 +101,22 @@ impl LossMap {
             self.0.min_radius_m()
         )
     }
+
+    /// Equal when the grid, the given cells, the name and the policy
+    /// outside the map are.
+    fn __eq__(&self, other: &Self) -> bool {
+        self.0 == other.0
+    }
+
+    /// The name's and the axes' hash (equal maps hash alike).
+    fn __hash__(&self) -> u64 {
+        let keys = crate::pickle::float_keys(self.0.speeds_mps());
+        crate::pickle::content_hash(&(self.0.name(), keys))
+    }
+
+    /// Pickles the grid itself, so the copy needs no file (see the
+    /// `pickle` module).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        crate::pickle::loss_map_reduce(py, &self.0)
+    }
 }
