@@ -17,7 +17,8 @@ pub struct Cli {
 pub enum Command {
     /// Evaluate every route of an input file: time, energy, peak and mean power.
     Eval(EvalArgs),
-    /// Write N random but plausible candidate routes (deterministic for a seed).
+    /// Write N random but plausible candidate routes, or a network of N stations
+    /// (deterministic for a seed).
     Synth(SynthArgs),
     /// Size the drive, the supercapacitor and the substation from every route's
     /// minimum-time duty cycle (the input's "sizing" object; defaults without one).
@@ -87,6 +88,10 @@ pub struct SynthArgs {
     /// How many routes.
     #[arg(long, default_value_t = 100)]
     pub routes: usize,
+    /// Write a network of N stations instead of routes: a grid of one-way
+    /// loops with clothoid turns and graded links, "station_pairs": "all".
+    #[arg(long, value_name = "N", conflicts_with_all = ["routes", "min_length", "max_length"])]
+    pub network: Option<usize>,
     /// Seed of the generator.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,

@@ -10,11 +10,11 @@
 //! of its path: 1,500 stations on a ring are 2.25 million routes of some
 //! 750 links each, far more than memory holds. [`PairRoutes`] therefore
 //! makes them one at a time, in pair order, as they are asked for (by
-//! [`RouteSource::next_chunk`] a chunk at a time), and keeps only the
-//! shortest paths from the current pair's from-station: one search per
-//! from-station, since `"all"` pairs come from-major (and a list's pairs
-//! from one station in a row share it too). Stations are found by id in a
-//! hash map.
+//! [`RouteSource::next_chunk`] a chunk at a time), and searches the
+//! shortest paths from each from-station once, as one tree to every node:
+//! `"all"` pairs come from-major, so one tree at a time serves them, and a
+//! list's pairs in any order share the trees kept for them (up to
+//! [`MAX_TREE_BYTES`]). Stations are found by id in a hash map.
 //!
 //! # Ties
 //!
@@ -262,21 +262,15 @@ impl Network {
     /// The route `"a->b"` (at `index` in the input) along the shortest path
     /// from station `a` to station `b`.
     pub fn pair_route(&self, a: &str, b: &str, index: usize) -> Result<Route> {
-        self.pair_route_from(a, b, index, &mut None)
+        self.pair_route_from(a, b, index, &mut Trees::one())
     }
 
     /// [`Network::pair_route`], with the shortest paths from `a`'s node
-    /// taken from `tree` when they are there, and left there for the next pair.
-    fn pair_route_from(
-        &self,
-        a: &str,
-        b: &str,
-        index: usize,
-        tree: &mut Option<PathTree>,
-    ) -> Result<Route> {
+    /// taken from `trees` when they are there, and left there for the next pairs.
+    fn pair_route_from(&self, a: &str, b: &str, index: usize, trees: &mut Trees) -> Result<Route> {
         let id = format!("{a}->{b}");
         let route = RouteId::route(id.as_str());
-        let path = self.path(&route, Some(index), a, b, tree)?;
+        let path = self.path(&route, Some(index), a, b, trees)?;
         // the links of a path are usable and joined, by how it was found
         let links = path
             .iter()
@@ -300,7 +294,7 @@ impl Network {
         a: &str,
         b: &str,
     ) -> Result<Vec<String>> {
-        let path = self.path(route, index, a, b, &mut None)?;
+        let path = self.path(route, index, a, b, &mut Trees::one())?;
         Ok(path
             .iter()
             .filter_map(|&k| self.links[k].as_ref().ok())
@@ -310,14 +304,14 @@ impl Network {
 
     /// The shortest path from station `a` to station `b` as places in
     /// `links`, through the shortest-path tree of `a`'s node (made, and left
-    /// in `tree`, unless it is there already).
+    /// in `trees`, unless it is there already).
     fn path(
         &self,
         route: &RouteId,
         index: Option<usize>,
         a: &str,
         b: &str,
-        tree: &mut Option<PathTree>,
+        trees: &mut Trees,
     ) -> Result<Vec<usize>> {
         let node = |id: &str| match self.station_at.get(id).map(|&k| &self.stations[k]) {
             None => Err(Error::from(ErrorKind::UnknownStation {
@@ -346,10 +340,7 @@ impl Network {
             }
             .into());
         }
-        let tree = match tree {
-            Some(t) if t.start == start => t,
-            _ => tree.insert(self.tree_from(start)),
-        };
+        let tree = trees.get(self, start);
         if tree.via[goal].is_none() {
             // the broken links that would have been on the way: those leaving a node it reached
             let unusable = self
@@ -417,7 +408,7 @@ impl Network {
                 }
             }
         }
-        PathTree { start, dist, via }
+        PathTree { dist, via }
     }
 }
 
@@ -426,9 +417,58 @@ impl Network {
 /// also the link's order).
 #[derive(Debug, Clone)]
 struct PathTree {
-    start: usize,
     dist: Vec<f64>,
     via: Vec<Option<usize>>,
+}
+
+/// The most memory the shortest-path trees kept for a list of station
+/// pairs take, bytes (a tree is some 24 B a node: 2,700 trees of a
+/// 1,000-node network). Past it they are all dropped and made again as
+/// needed, so memory stays bounded whatever the list.
+pub const MAX_TREE_BYTES: usize = 64 << 20;
+
+/// The shortest-path trees kept between pairs: one per from-node, so that
+/// each is searched once however the pairs come. `"all"` pairs come
+/// from-major and need only the current one.
+#[derive(Debug, Clone)]
+struct Trees {
+    by_start: HashMap<usize, PathTree>,
+    /// At most this many trees at once.
+    max_trees: usize,
+    /// How many searches were made.
+    searches: usize,
+}
+
+impl Trees {
+    /// Room for the current from-node's tree only.
+    fn one() -> Trees {
+        Trees {
+            by_start: HashMap::new(),
+            max_trees: 1,
+            searches: 0,
+        }
+    }
+
+    /// Room for as many trees of `net` as [`MAX_TREE_BYTES`] holds.
+    fn many(net: &Network) -> Trees {
+        let per_tree = net.nodes.len().max(1) * size_of::<(f64, Option<usize>)>();
+        Trees {
+            max_trees: (MAX_TREE_BYTES / per_tree).max(1),
+            ..Trees::one()
+        }
+    }
+
+    /// The tree from node `start`: kept, or searched now (and kept).
+    fn get(&mut self, net: &Network, start: usize) -> &PathTree {
+        if !self.by_start.contains_key(&start) {
+            if self.by_start.len() >= self.max_trees {
+                self.by_start.clear();
+            }
+            self.searches += 1;
+            self.by_start.insert(start, net.tree_from(start));
+        }
+        &self.by_start[&start]
+    }
 }
 
 /// Which station pairs, in order, without the list of `"all"` of them.
@@ -479,10 +519,11 @@ impl PairOrder {
 /// A network's station-pair routes, made one at a time in pair order, as
 /// they are asked for: as an iterator, or a chunk at a time. Each is the
 /// route `"FROM->TO"` along the shortest path, or that pair's error, with
-/// its index in the input (the pairs follow the input's routes). Memory
-/// stays flat in the number of pairs: what is held is the network, the
-/// shortest paths from the current from-station, and for a list of pairs
-/// the list.
+/// its index in the input (the pairs follow the input's routes). Each
+/// from-station's shortest paths are searched once: for `"all"`, one tree
+/// at a time; for a list, in any order, the trees of up to
+/// [`MAX_TREE_BYTES`]. Memory stays flat in the number of pairs: what is
+/// held is the network, those trees, and for a list of pairs the list.
 #[derive(Debug, Clone)]
 pub struct PairRoutes {
     net: Arc<Network>,
@@ -490,7 +531,7 @@ pub struct PairRoutes {
     len: usize,
     next: usize,
     first_index: usize,
-    tree: Option<PathTree>,
+    trees: Trees,
 }
 
 impl PairRoutes {
@@ -504,14 +545,24 @@ impl PairRoutes {
     ) -> Result<PairRoutes> {
         let net = net.into();
         let order = PairOrder::of(pairs)?;
+        let trees = match order {
+            PairOrder::All => Trees::one(),
+            PairOrder::List(_) => Trees::many(&net),
+        };
         Ok(PairRoutes {
             len: order.len(&net),
             net,
             order,
             next: 0,
             first_index,
-            tree: None,
+            trees,
         })
+    }
+
+    /// How many shortest-path searches the routes made so far have taken:
+    /// at most one per from-station.
+    pub fn searches(&self) -> usize {
+        self.trees.searches
     }
 
     /// How many pairs in all.
@@ -582,7 +633,7 @@ impl Iterator for PairRoutes {
         let (a, b) = self.order.at(&self.net, k)?;
         let route = self
             .net
-            .pair_route_from(a, b, index, &mut self.tree)
+            .pair_route_from(a, b, index, &mut self.trees)
             .map_err(|e| (format!("{a}->{b}"), e));
         Some(route)
     }
@@ -1274,6 +1325,8 @@ mod tests {
         }
         assert_eq!(stream.remaining(), 0);
         same(&got, &one_by_one(&net, &pairs, 7));
+        // one search per from-station (Q's node is unknown: its pairs fail before one)
+        assert_eq!(stream.searches(), 4);
         assert!(got.iter().any(|r| r.is_err()) && got.iter().any(|r| r.is_ok()));
         let ids: Vec<String> = got
             .iter()
@@ -1290,7 +1343,7 @@ mod tests {
         };
         assert!(e.to_string().contains("(#"), "{e}");
 
-        // a list whose from-station changes back and forth (each change a new search)
+        // a list whose from-station changes back and forth: still one search per from-station
         let list: Vec<[String; 2]> = [
             ["S1", "S2"],
             ["S2", "S1"],
@@ -1305,8 +1358,30 @@ mod tests {
         .collect();
         let listed: Vec<(String, String)> =
             list.iter().map(|[a, b]| (a.clone(), b.clone())).collect();
-        let stream = PairRoutes::new(net.clone(), StationPairs::List(list), 0).unwrap();
-        same(&stream.collect::<Vec<_>>(), &one_by_one(&net, &listed, 0));
+        let mut stream = PairRoutes::new(net.clone(), StationPairs::List(list), 0).unwrap();
+        same(
+            &stream.by_ref().collect::<Vec<_>>(),
+            &one_by_one(&net, &listed, 0),
+        );
+        assert_eq!(stream.searches(), 3, "S1, S2 and Z");
+    }
+
+    #[test]
+    fn kept_trees_are_bounded_and_the_same_as_new_ones() {
+        let (net, _) = network_of(&loop_network(""));
+        let mut trees = Trees {
+            max_trees: 2,
+            ..Trees::one()
+        };
+        for start in [0, 1, 0, 2, 0, 1] {
+            let fresh = net.tree_from(start);
+            let kept = trees.get(&net, start);
+            assert_eq!((&kept.dist, &kept.via), (&fresh.dist, &fresh.via));
+            assert!(trees.by_start.len() <= 2);
+        }
+        // 0 and 1 searched, 0 kept; 2 drops both; 0 again; 1 drops 2 and 0
+        assert_eq!(trees.searches, 5);
+        assert!(Trees::many(&net).max_trees > 1000);
     }
 
     #[test]

@@ -17,9 +17,13 @@
 //! one between close bounds, keeps its elements). Every route's length is
 //! between [`SynthOptions::min_length_m`] and [`SynthOptions::max_length_m`],
 //! both included.
+//!
+//! [`network`] makes a network of stations instead, for station pairs.
 
 use crate::error::{ErrorKind, Result};
 use crate::geometry::{Direction, Element, Geometry, MAX_LENGTH_M, Route};
+
+pub mod network;
 
 /// SplitMix64: small, fast, and the same on every platform.
 #[derive(Debug, Clone)]
@@ -107,6 +111,12 @@ pub enum SynthProblem {
     /// A count below zero (from a language whose integers have a sign).
     #[error("must not be negative")]
     Negative,
+    /// Fewer stations than a network needs for one pair ([`network::MIN_STATIONS`]).
+    #[error("must be at least {min} stations")]
+    TooFewStations { min: usize },
+    /// More stations than [`network::MAX_STATIONS`].
+    #[error("must be at most {max} stations")]
+    TooManyStations { max: usize },
 }
 
 fn invalid(field: &'static str, value: f64, problem: SynthProblem) -> crate::Error {

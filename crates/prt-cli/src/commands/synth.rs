@@ -1,5 +1,5 @@
-//! `prt-energy synth`: random but plausible candidate routes, for demos,
-//! tests and benchmarks.
+//! `prt-energy synth`: random but plausible candidate routes, or a network
+//! of stations whose pairs are the routes, for demos, tests and benchmarks.
 //!
 //! The output is written whole or not at all; a signal stops the writing
 //! at the next route, removes the partial file and exits with 130.
@@ -13,13 +13,11 @@ use crate::output::{stale_partials, write_atomically};
 use crate::{EXIT_INTERRUPTED, say, stop};
 
 pub fn run(args: SynthArgs) -> Result<u8> {
-    let options = SynthOptions::with_lengths(args.min_length, args.max_length)?;
-    for p in stale_partials(&args.output) {
-        say!(
-            "warning: {} is a partial file left by an earlier run that was killed; it is not this run's, remove it",
-            p.display()
-        );
+    warn_of_partials(&args);
+    if let Some(stations) = args.network {
+        return network(&args, stations);
     }
+    let options = SynthOptions::with_lengths(args.min_length, args.max_length)?;
     let lines = prt_core::network::is_json_lines(&args.output);
     let written = write_atomically(&args.output, |w| {
         if !lines {
@@ -44,10 +42,7 @@ pub fn run(args: SynthArgs) -> Result<u8> {
         Ok(())
     });
     if stop::interrupted() {
-        // the temporary went with the error; a file renamed into place goes too
-        let removed = stop::remove_written();
-        say!("interrupted: {}", removed.describe());
-        return Ok(EXIT_INTERRUPTED);
+        return Ok(interrupted());
     }
     written?;
     say!(
@@ -58,4 +53,55 @@ pub fn run(args: SynthArgs) -> Result<u8> {
         if lines { " as JSON Lines" } else { "" }
     );
     Ok(0)
+}
+
+/// The network of `stations` stations, as one JSON input (a network cannot
+/// be JSON Lines: the lines are routes).
+fn network(args: &SynthArgs, stations: usize) -> Result<u8> {
+    if prt_core::network::is_json_lines(&args.output) {
+        anyhow::bail!(
+            "synth --network writes one JSON input, not JSON Lines: name {} without .jsonl or .ndjson",
+            args.output.display()
+        );
+    }
+    let net = synth::network::network(stations, args.seed)?;
+    let written = write_atomically(&args.output, |w| {
+        stop::check_io()?;
+        serde_json::to_writer_pretty(&mut *w, &net)?;
+        writeln!(w)?;
+        stop::check_io()?;
+        Ok(())
+    });
+    if stop::interrupted() {
+        return Ok(interrupted());
+    }
+    written?;
+    let pairs = stations * (stations - 1);
+    say!(
+        "wrote a network of {} stations, {} nodes and {} links (seed {}) to {}: {} station pairs",
+        stations,
+        net.nodes.len(),
+        net.links.len(),
+        args.seed,
+        args.output.display(),
+        pairs
+    );
+    Ok(0)
+}
+
+fn warn_of_partials(args: &SynthArgs) {
+    for p in stale_partials(&args.output) {
+        say!(
+            "warning: {} is a partial file left by an earlier run that was killed; it is not this run's, remove it",
+            p.display()
+        );
+    }
+}
+
+/// A signal came: the temporary went with the error, and a file renamed
+/// into place goes too.
+fn interrupted() -> u8 {
+    let removed = stop::remove_written();
+    say!("interrupted: {}", removed.describe());
+    EXIT_INTERRUPTED
 }

@@ -16,7 +16,7 @@ use super::{read_config, route_from_text};
 use crate::Settings;
 use crate::error::{Error, ErrorKind, IoCause, Result, RouteId};
 use crate::geometry::Route;
-use crate::network::Network;
+use crate::network::{Network, PairRoutes};
 use crate::read::{CANCEL_POLL, Cancel, ReadError};
 
 /// The longest JSON Lines line read, bytes (a route of about a million waypoints).
@@ -39,9 +39,10 @@ pub struct LineRoutes {
     dir: PathBuf,
     line_no: usize,
     index: usize,
-    pairs: Option<Vec<(String, String)>>,
-    /// 0 while lines remain; then 1 + the next station pair to emit.
-    pairs_next: usize,
+    /// The config network's station pairs, made after the last line.
+    pairs: Option<PairRoutes>,
+    /// Whether the lines are read to the end.
+    lines_done: bool,
     buf: Vec<u8>,
 }
 
@@ -87,7 +88,7 @@ impl LineRoutes {
         let settings = spec.settings().resolve_cancellable(base_dir, cancel)?;
         let network = spec.network()?;
         let pairs = match (&network, &spec.station_pairs) {
-            (Some(net), Some(p)) => Some(net.pairs(p)?),
+            (Some(net), Some(p)) => Some(PairRoutes::new(net.clone(), p.clone(), 0)?),
             _ => None,
         };
         let source = if meta.is_file() {
@@ -116,7 +117,7 @@ impl LineRoutes {
             line_no: 0,
             index: 0,
             pairs,
-            pairs_next: 0,
+            lines_done: false,
             buf: Vec::new(),
         })
     }
@@ -128,7 +129,7 @@ impl LineRoutes {
         max: usize,
     ) -> Result<Vec<std::result::Result<Route, (String, Error)>>> {
         let mut out = Vec::with_capacity(max.min(65_536));
-        while out.len() < max && self.pairs_next == 0 {
+        while out.len() < max && !self.lines_done {
             let line = next_line(&mut self.reader, &mut self.buf).map_err(|e| {
                 Error::from(match e {
                     LineFault::Cancelled => ErrorKind::ReadCancelled {
@@ -143,7 +144,10 @@ impl LineRoutes {
             })?;
             let Some(too_long) = line else {
                 // the lines are done; the station pairs of the config's network follow
-                self.pairs_next = 1;
+                self.lines_done = true;
+                if let Some(pairs) = &mut self.pairs {
+                    pairs.set_first_index(self.index);
+                }
                 break;
             };
             self.line_no += 1;
@@ -185,15 +189,14 @@ impl LineRoutes {
                 &self.dir,
             ));
         }
-        if let (Some(net), Some(pairs)) = (&self.network, &self.pairs) {
+        if let Some(pairs) = &mut self.pairs
+            && self.lines_done
+            && out.len() < max
+        {
             // the station pairs, a chunk at a time like the lines
-            while out.len() < max && self.pairs_next > 0 && self.pairs_next <= pairs.len() {
-                let (a, b) = &pairs[self.pairs_next - 1];
-                let index = self.index;
-                self.index += 1;
-                self.pairs_next += 1;
-                out.push(pair_route(net, a, b, index));
-            }
+            let chunk = pairs.next_chunk(max - out.len(), &|| false);
+            self.index += chunk.len();
+            out.extend(chunk);
         }
         Ok(out)
     }
@@ -433,18 +436,6 @@ pub(super) fn parse_route(
     RouteSpec::from_value(value, index)
         .and_then(|r| r.to_route(index, network, dir))
         .map_err(|e| (id, e))
-}
-
-/// The route between two stations along the shortest path, or the error
-/// that keeps it from running with its id.
-pub(super) fn pair_route(
-    net: &Network,
-    a: &str,
-    b: &str,
-    index: usize,
-) -> std::result::Result<Route, (String, Error)> {
-    net.pair_route(a, b, index)
-        .map_err(|e| (format!("{a}->{b}"), e))
 }
 
 #[cfg(test)]
