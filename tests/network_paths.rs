@@ -193,3 +193,36 @@ fn an_equal_length_tie_through_different_nodes_is_one_whole_path_and_stable() {
         }
     }
 }
+
+#[test]
+fn a_list_of_pairs_in_any_order_takes_the_paths_of_all_pairs() {
+    // a synthesized grid: many near-equal paths, several links into most nodes
+    let net = prt_core::synth::network::network(24, 9).unwrap();
+    let text = serde_json::to_string(&net).unwrap();
+    let all = load(&text, "synth-all");
+    assert_eq!(all.routes.len(), 24 * 23);
+    // the same pairs listed in a scrambled order, every from-station coming back often
+    let mut ids: Vec<String> = all
+        .routes
+        .iter()
+        .map(|r| r.as_ref().unwrap().id.clone())
+        .collect();
+    let n = ids.len();
+    ids = (0..n).map(|k| ids[(k * 97) % n].clone()).collect();
+    let list: Vec<[&str; 2]> = ids
+        .iter()
+        .map(|id| {
+            let (a, b) = id.split_once("->").unwrap();
+            [a, b]
+        })
+        .collect();
+    let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    value["station_pairs"] = serde_json::json!(list);
+    let listed = load(&value.to_string(), "synth-list");
+    assert_eq!(listed.routes.len(), n);
+    for (id, r) in ids.iter().zip(&listed.routes) {
+        let r = r.as_ref().unwrap();
+        assert_eq!(&r.id, id);
+        assert_eq!(r, route(&all, id), "{id}");
+    }
+}
