@@ -286,8 +286,8 @@ pub fn network(stations: usize, seed: u64) -> Result<SynthNetwork> {
         links: Vec::new(),
     };
     // directions: +1 east / north, -1 west / south
-    let east = |r: usize| if r % 2 == 0 { 1.0 } else { -1.0 };
-    let north = |c: usize| if c % 2 == 1 { 1.0 } else { -1.0 };
+    let east = |r: usize| if r.is_multiple_of(2) { 1.0 } else { -1.0 };
+    let north = |c: usize| if c.is_multiple_of(2) { -1.0 } else { 1.0 };
     // a line's nodes around a crossing exist where the line goes on that way
     let h_in = |r: usize, c: usize| if east(r) > 0.0 { c > 0 } else { c + 1 < cols };
     let h_out = |r: usize, c: usize| if east(r) > 0.0 { c + 1 < cols } else { c > 0 };
@@ -469,7 +469,7 @@ impl Builder {
             start: SynthStart { heading_deg },
             elements: elements
                 .iter()
-                .map(|e| SynthElement::from(&e.clone().with_grade_permille(grade_permille)))
+                .map(|e| SynthElement::from(&e.with_grade_permille(grade_permille)))
                 .collect(),
         });
     }
