@@ -54,7 +54,7 @@ for n in ${sizes//,/ }; do
       NR > 1 { routes++; if ($NF == "") samples += int($2 / step + 0.5) + 1; else failed++ }
       END {
         if (failed) { print n " stations: " failed " routes failed" > "/dev/stderr"; exit 1 }
-        printf "%-8s %-5s %9d %11d %8.2f %9.0f %12.1f %9.1f\n", n, b, routes, samples, secs,
+        printf "%-8s %-5s %9d %11.0f %8.2f %9.0f %12.1f %9.1f\n", n, b, routes, samples, secs,
           routes / secs, samples / secs / 1e6, kb / 1024 }' "$work/$b.csv"
   done
   unset best peak

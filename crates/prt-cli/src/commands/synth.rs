@@ -10,7 +10,7 @@ use prt_core::synth::{self, SynthOptions};
 
 use crate::cli::SynthArgs;
 use crate::output::{stale_partials, write_atomically};
-use crate::{EXIT_INTERRUPTED, say, stop};
+use crate::{EXIT_INTERRUPTED, format, say, stop};
 
 pub fn run(args: SynthArgs) -> Result<u8> {
     warn_of_partials(&args);
@@ -79,12 +79,12 @@ fn network(args: &SynthArgs, stations: usize) -> Result<u8> {
     let pairs = stations * (stations - 1);
     say!(
         "wrote a network of {} stations, {} nodes and {} links (seed {}) to {}: {} station pairs",
-        stations,
-        net.nodes.len(),
-        net.links.len(),
+        format::thousands(stations),
+        format::thousands(net.nodes.len()),
+        format::thousands(net.links.len()),
         args.seed,
         args.output.display(),
-        pairs
+        format::thousands(pairs)
     );
     Ok(0)
 }
