@@ -4,7 +4,9 @@
 //! `expected.json` of `synth-300` comes from the straightforward
 //! implementation (adaptive quadrature for the spline arc length, positions
 //! at every sample, binary searches in the loss map), so this test holds the
-//! optimised core to it within 1e-9.
+//! optimised core to it within 1e-9. `expected.json` of `dense` (waypoints
+//! 0.1–2 m apart, as GIS and CAD exports give them) is the output of the
+//! build before the dense-waypoint setup was reworked (commit 3f18e00).
 //! Regenerate only on purpose, with `PRT_BLESS=1 cargo test --test golden`,
 //! and say why in the commit.
 
@@ -85,4 +87,9 @@ fn synth_300_is_unchanged() {
 #[test]
 fn shipped_examples_are_unchanged() {
     check("examples");
+}
+
+#[test]
+fn dense_waypoints_are_unchanged() {
+    check("dense");
 }
