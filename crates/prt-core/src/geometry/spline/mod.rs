@@ -15,7 +15,7 @@ mod walk;
 use crate::arith;
 use crate::arith::{Arith, Fused, Plain, fmax};
 use crate::error::{ErrorKind, GradeAt, Result, RouteId};
-use crate::numeric::{grow, integrate};
+use crate::numeric::{gl5, grow, integrate};
 
 use super::sampler::{JointSample, PartGrid, Point, Sink, Want};
 use super::track::Track;
@@ -30,6 +30,8 @@ const MIN_PLAN_SPEED_RATIO: f64 = 0.05;
 /// plan chord length; each coordinate is a cubic per span.
 pub(super) struct Spline {
     spans: Vec<Span>,
+    /// The spans' lengths added up, in order.
+    length_m: f64,
 }
 
 /// One cubic of a spline, with what the walk needs of it side by side.
@@ -93,7 +95,10 @@ impl Spline {
         let mut h = Vec::with_capacity(n);
         for j in 0..n {
             let (a, b) = (points[j], points[j + 1]);
-            let d = (b[0] - a[0]).hypot(b[1] - a[1]);
+            // a root of the sum of squares, not hypot: with coordinates held to
+            // MAX_COORDINATE_M the squares neither overflow nor matter below 1e-9
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let d = (dx * dx + dy * dy).sqrt();
             let scale = a[0].abs().max(a[1].abs()).max(1.0);
             if !(d > 1e-9 * scale) {
                 return Err(ErrorKind::DuplicateWaypoint {
@@ -137,17 +142,10 @@ impl Spline {
         // a chord-length spline runs at about unit plan speed; where it nearly stops, the
         // waypoints double back (a cusp) and arc length, heading and curvature break down
         for (j, coef) in spans.iter().enumerate() {
-            let ratio = (0..=32)
-                .map(|q| {
-                    let u = h[j] * q as f64 / 32.0;
-                    let d = [
-                        coef[1][0] + u * (2.0 * coef[2][0] + 3.0 * u * coef[3][0]),
-                        coef[1][1] + u * (2.0 * coef[2][1] + 3.0 * u * coef[3][1]),
-                    ];
-                    d[0] * d[0] + d[1] * d[1]
-                })
-                .fold(f64::INFINITY, f64::min)
-                .sqrt();
+            if plan_speed_clears_cusp(coef, h[j]) {
+                continue;
+            }
+            let ratio = sampled_plan_speed_min(coef, h[j]);
             if !(ratio >= MIN_PLAN_SPEED_RATIO) {
                 return Err(ErrorKind::WaypointCusp {
                     route: rid(),
@@ -157,29 +155,29 @@ impl Spline {
                 .into());
             }
         }
-        let spans = spans
+        let spans: Vec<Span> = spans
             .iter()
             .zip(h)
             .map(|(coef, width)| {
                 let [_, b, c, d] = *coef;
-                let q = speed_squared_quartic(coef);
                 let mut span = Span {
                     coef: *coef,
-                    speed2: q,
+                    speed2: speed_squared_quartic(coef),
                     d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
                     d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
                     width,
                     length_m: 0.0,
                 };
-                span.length_m = integrate(|u| span.plan_speed(u), 0.0, width);
+                span.length_m = span.arc_length();
                 span
             })
             .collect();
-        Ok(Spline { spans })
+        let length_m = spans.iter().map(|span| span.length_m).sum();
+        Ok(Spline { spans, length_m })
     }
 
     pub(super) fn length_m(&self) -> f64 {
-        self.spans.iter().map(|span| span.length_m).sum()
+        self.length_m
     }
 
     /// Points at ascending arc lengths `s` along the spline; a segment
@@ -309,6 +307,29 @@ impl Spline {
 }
 
 impl Span {
+    /// The span's horizontal arc length ∫₀ʰ σ: one 5-point Gauss–Legendre
+    /// rule where the speed² quartic Q varies little over the span, else the
+    /// adaptive rule (to 1e-13).
+    ///
+    /// With Q = Q₀ (1 + ε(u)), σ = √Q₀ (1 + ε/2 − ε²/8 + ε³/16 − …). ε is a
+    /// quartic, so the rule (exact to degree 9) integrates the first three
+    /// terms exactly and misses only part of the ε³ term and beyond. The
+    /// rule is taken where |ε| ≤ 1 % provably (the quartic's coefficients'
+    /// sum at h bounds it): there a test finds it within 5e-13 relative of
+    /// the adaptive rule (and within 1e-11 at 5 %, so the error goes as
+    /// about ε³). Dense waypoints (a metre apart on curves of 30 m radius or
+    /// more) take the single rule on every span.
+    fn arc_length(&self) -> f64 {
+        let q = &self.speed2;
+        let h = self.width;
+        let drift = h * (q[1].abs() + h * (q[2].abs() + h * (q[3].abs() + h * q[4].abs())));
+        if drift <= 0.01 * q[0] {
+            gl5(|u| self.plan_speed(u), 0.0, h)
+        } else {
+            integrate(|u| self.plan_speed(u), 0.0, h)
+        }
+    }
+
     fn point(&self, u: f64) -> [f64; 3] {
         let [a, b, c, d] = &self.coef;
         std::array::from_fn(|k| a[k] + u * (b[k] + u * (c[k] + u * d[k])))
@@ -371,6 +392,35 @@ fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
         q[4] += 9.0 * d * d;
     }
     q
+}
+
+/// Whether the plan speed |p'(u)| provably stays above the cusp bound on
+/// the whole span: |b| − 2|c| h − 3|d| h² bounds it from below (p' = b +
+/// 2 c u + 3 d u²), with a margin for rounding. A dense or gentle span
+/// passes here, without the 33-point scan; one that does not is scanned.
+#[inline(always)]
+fn plan_speed_clears_cusp(coef: &[[f64; 3]; 4], h: f64) -> bool {
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1]).sqrt();
+    let [_, b, c, d] = *coef;
+    let low = norm(b) - h * (2.0 * norm(c) + 3.0 * h * norm(d));
+    low >= MIN_PLAN_SPEED_RATIO * (1.0 + 1e-6)
+}
+
+/// The least plan speed |p'(u)| of a span at 33 evenly spaced points: the
+/// cusp check's measure (a 33rd of the span resolves a dip of the plan
+/// speed on any span the bound above leaves).
+fn sampled_plan_speed_min(coef: &[[f64; 3]; 4], h: f64) -> f64 {
+    (0..=32)
+        .map(|q| {
+            let u = h * q as f64 / 32.0;
+            let d = [
+                coef[1][0] + u * (2.0 * coef[2][0] + 3.0 * u * coef[3][0]),
+                coef[1][1] + u * (2.0 * coef[2][1] + 3.0 * u * coef[3][1]),
+            ];
+            d[0] * d[0] + d[1] * d[1]
+        })
+        .fold(f64::INFINITY, f64::min)
+        .sqrt()
 }
 
 #[cfg(test)]
@@ -498,6 +548,60 @@ mod tests {
             simpson *= dx / 3.0;
             assert_relative_eq!(spline.spans[j].length_m, simpson, max_relative = 1e-10);
         }
+    }
+
+    /// Where a span's single Gauss–Legendre rule is taken (its speed²
+    /// quartic varies by at most 1 %), it gives the adaptive rule's length to
+    /// 1e-12 (5e-13 seen): on dense waypoints (0.1–2 m apart, turning up to 0.3 rad a
+    /// span) and on synthesized routes, whose spans are longer.
+    #[test]
+    fn a_spans_single_rule_is_the_adaptive_one() {
+        let mut rng = crate::synth::Rng::new(11);
+        let mut routes: Vec<Vec<[f64; 3]>> = (0..200)
+            .map(|_| {
+                let spacing = rng.uniform(0.1, 2.0);
+                let turn = rng.uniform(-0.3, 0.3);
+                let (mut x, mut y, mut h) = (0.0, 0.0, 0.0);
+                (0..40)
+                    .map(|_| {
+                        let p = [x, y, rng.uniform(-0.01, 0.01)];
+                        h += turn * rng.uniform(0.0, 1.0);
+                        x += spacing * f64::cos(h);
+                        y += spacing * f64::sin(h);
+                        p
+                    })
+                    .collect()
+            })
+            .collect();
+        let options = crate::synth::SynthOptions {
+            min_length_m: 50.0,
+            max_length_m: 800.0,
+            waypoint_share: 1.0,
+        };
+        routes.extend(crate::synth::routes(40, 9, &options).into_iter().map(
+            |r| match r.geometry {
+                crate::geometry::Geometry::Waypoints(points) => points,
+                _ => unreachable!("waypoints asked for"),
+            },
+        ));
+        let (mut single, mut worst) = (0, 0.0f64);
+        for points in &routes {
+            let Ok(spline) = Spline::new(&RouteId::from("d"), points) else {
+                continue;
+            };
+            for span in &spline.spans {
+                let adaptive = integrate(|u| span.plan_speed(u), 0.0, span.width);
+                let q = &span.speed2;
+                let h = span.width;
+                let drift = h * (q[1].abs() + h * (q[2].abs() + h * (q[3].abs() + h * q[4].abs())));
+                if drift <= 0.01 * q[0] {
+                    single += 1;
+                }
+                worst = worst.max((span.length_m - adaptive).abs() / adaptive);
+            }
+        }
+        assert!(single > 3000, "only {single} spans took the single rule");
+        assert!(worst <= 1e-12, "worst relative difference {worst:e}");
     }
 
     #[test]

@@ -214,7 +214,16 @@ impl Span {
     /// grid's) integrate with 3-point Gauss–Legendre, whose error (see the
     /// module doc) is far below a picometre where σ is smooth on the hop's
     /// scale; longer ones with the adaptive rule.
-    fn solve_arc_length(&self, u_ref: f64, s_ref: f64, target: f64, slope: Option<Slope>) -> f64 {
+    ///
+    /// With the parameter, 1/σ there when the short hop's Newton step gave
+    /// it (from its series, as [`Span::newton_step`] says), else `None`.
+    fn solve_arc_length(
+        &self,
+        u_ref: f64,
+        s_ref: f64,
+        target: f64,
+        slope: Option<Slope>,
+    ) -> (f64, Option<f64>) {
         let width = self.width;
         let hop = target - s_ref;
         let Slope { inv_speed, accel } = slope.unwrap_or_else(|| {
@@ -225,9 +234,9 @@ impl Span {
         let first = hop * inv_speed;
         let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
         if hop.abs() <= 0.5
-            && let Some((u, _)) = self.newton_step::<Plain>((u_ref, s_ref), target, uu)
+            && let Some((u, inv_speed)) = self.newton_step::<Plain>((u_ref, s_ref), target, uu)
         {
-            return u;
+            return (u, Some(inv_speed));
         }
         let short = hop.abs() <= 1.0;
         for _ in 0..8 {
@@ -244,7 +253,7 @@ impl Span {
                 break;
             }
         }
-        uu
+        (uu, None)
     }
 }
 
@@ -322,7 +331,7 @@ impl<'a, A: Arith> Walk<'a, A> {
         Walk {
             arith: std::marker::PhantomData,
             spline,
-            length_m: spline.length_m(),
+            length_m: spline.length_m,
             span,
             j: 0,
             span_start: 0.0,
@@ -359,7 +368,11 @@ impl<'a, A: Arith> Walk<'a, A> {
                     known_inv = Some(inv);
                     u
                 }
-                None => span.solve_arc_length(self.u, self.s_at_u, target, self.slope),
+                None => {
+                    let (u, inv) = span.solve_arc_length(self.u, self.s_at_u, target, self.slope);
+                    known_inv = inv;
+                    u
+                }
             }
         };
         self.solved = [self.u, self.solved[0], self.solved[1]];
