@@ -40,6 +40,7 @@ mod source;
 mod spec;
 mod strict;
 mod trace;
+mod typed;
 
 use std::path::{Path, PathBuf};
 
@@ -219,6 +220,11 @@ pub(super) fn route_from_text(
     network: Option<&crate::network::Network>,
     dir: &Path,
 ) -> std::result::Result<Route, (String, Error)> {
+    // the common case straight into typed values; the rest (every error
+    // among them) read as values, which gives each error as it always has
+    if let Some(route) = typed::route(text, index, network, dir) {
+        return Ok(route);
+    }
     let fault = match strict::from_str(text) {
         Ok(value) if line.is_none() || value.is_object() => {
             return parse_route(value, index, network, dir);
