@@ -126,53 +126,46 @@ impl Spline {
         }
         // second derivatives m_j with natural ends (m_0 = m_n = 0)
         let m = tridiagonal::natural_second_derivatives(points, &h);
+        // one pass: each span's cubic, its cusp check, and what the walk needs
+        // of it, built in place
         let mut spans = Vec::with_capacity(n);
-        for j in 0..n {
-            let hj = h[j];
+        let mut length_m = 0.0;
+        for (j, &width) in h.iter().enumerate() {
             let mut coef = [[0.0; 3]; 4];
             for c in 0..3 {
                 let (y0, y1, m0, m1) = (points[j][c], points[j + 1][c], m[j][c], m[j + 1][c]);
                 coef[0][c] = y0;
-                coef[1][c] = (y1 - y0) / hj - hj * (2.0 * m0 + m1) / 6.0;
+                coef[1][c] = (y1 - y0) / width - width * (2.0 * m0 + m1) / 6.0;
                 coef[2][c] = m0 / 2.0;
-                coef[3][c] = (m1 - m0) / (6.0 * hj);
+                coef[3][c] = (m1 - m0) / (6.0 * width);
             }
-            spans.push(coef);
-        }
-        // a chord-length spline runs at about unit plan speed; where it nearly stops, the
-        // waypoints double back (a cusp) and arc length, heading and curvature break down
-        for (j, coef) in spans.iter().enumerate() {
-            if plan_speed_clears_cusp(coef, h[j]) {
-                continue;
-            }
-            let ratio = sampled_plan_speed_min(coef, h[j]);
-            if !(ratio >= MIN_PLAN_SPEED_RATIO) {
-                return Err(ErrorKind::WaypointCusp {
-                    route: rid(),
-                    index: j,
-                    ratio,
+            // a chord-length spline runs at about unit plan speed; where it nearly stops,
+            // the waypoints double back (a cusp) and arc length, heading and curvature
+            // break down
+            if !plan_speed_clears_cusp(&coef, width) {
+                let ratio = sampled_plan_speed_min(&coef, width);
+                if !(ratio >= MIN_PLAN_SPEED_RATIO) {
+                    return Err(ErrorKind::WaypointCusp {
+                        route: rid(),
+                        index: j,
+                        ratio,
+                    }
+                    .into());
                 }
-                .into());
             }
+            let [_, b, c, d] = coef;
+            let speed2 = speed_squared_quartic(&coef);
+            let span_length_m = arc_length(&speed2, width);
+            length_m += span_length_m;
+            spans.push(Span {
+                coef,
+                speed2,
+                d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
+                d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
+                width,
+                length_m: span_length_m,
+            });
         }
-        let spans: Vec<Span> = spans
-            .iter()
-            .zip(h)
-            .map(|(coef, width)| {
-                let [_, b, c, d] = *coef;
-                let mut span = Span {
-                    coef: *coef,
-                    speed2: speed_squared_quartic(coef),
-                    d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
-                    d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
-                    width,
-                    length_m: 0.0,
-                };
-                span.length_m = span.arc_length();
-                span
-            })
-            .collect();
-        let length_m = spans.iter().map(|span| span.length_m).sum();
         Ok(Spline { spans, length_m })
     }
 
@@ -307,29 +300,6 @@ impl Spline {
 }
 
 impl Span {
-    /// The span's horizontal arc length ∫₀ʰ σ: one 5-point Gauss–Legendre
-    /// rule where the speed² quartic Q varies little over the span, else the
-    /// adaptive rule (to 1e-13).
-    ///
-    /// With Q = Q₀ (1 + ε(u)), σ = √Q₀ (1 + ε/2 − ε²/8 + ε³/16 − …). ε is a
-    /// quartic, so the rule (exact to degree 9) integrates the first three
-    /// terms exactly and misses only part of the ε³ term and beyond. The
-    /// rule is taken where |ε| ≤ 1 % provably (the quartic's coefficients'
-    /// sum at h bounds it): there a test finds it within 5e-13 relative of
-    /// the adaptive rule (and within 1e-11 at 5 %, so the error goes as
-    /// about ε³). Dense waypoints (a metre apart on curves of 30 m radius or
-    /// more) take the single rule on every span.
-    fn arc_length(&self) -> f64 {
-        let q = &self.speed2;
-        let h = self.width;
-        let drift = h * (q[1].abs() + h * (q[2].abs() + h * (q[3].abs() + h * q[4].abs())));
-        if drift <= 0.01 * q[0] {
-            gl5(|u| self.plan_speed(u), 0.0, h)
-        } else {
-            integrate(|u| self.plan_speed(u), 0.0, h)
-        }
-    }
-
     fn point(&self, u: f64) -> [f64; 3] {
         let [a, b, c, d] = &self.coef;
         std::array::from_fn(|k| a[k] + u * (b[k] + u * (c[k] + u * d[k])))
@@ -355,8 +325,7 @@ impl Span {
     /// |dp/du| in plan, from the span's quartic for |dp/du|².
     #[inline(always)]
     fn plan_speed(&self, u: f64) -> f64 {
-        // 0 where rounding leaves it below zero (or NaN)
-        fmax(0.0, self.plan_speed_squared::<Plain>(u)).sqrt()
+        plan_speed_of(&self.speed2, u)
     }
 
     /// |dp/du|² in plan, which rounding may leave a little below zero where
@@ -392,6 +361,36 @@ fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
         q[4] += 9.0 * d * d;
     }
     q
+}
+
+/// The span's horizontal arc length ∫₀ʰ σ: one 5-point Gauss–Legendre
+/// rule where the speed² quartic Q varies little over the span, else the
+/// adaptive rule (to 1e-13).
+///
+/// With Q = Q₀ (1 + ε(u)), σ = √Q₀ (1 + ε/2 − ε²/8 + ε³/16 − …). ε is a
+/// quartic, so the rule (exact to degree 9) integrates the first three
+/// terms exactly and misses only part of the ε³ term and beyond. The
+/// rule is taken where |ε| ≤ 1 % provably (the quartic's coefficients'
+/// sum at h bounds it): there a test finds it within 5e-13 relative of
+/// the adaptive rule (and within 1e-11 at 5 %, so the error goes as
+/// about ε³). Dense waypoints (a metre apart on curves of 30 m radius or
+/// more) take the single rule on every span.
+fn arc_length(q: &[f64; 5], h: f64) -> f64 {
+    let drift = h * (q[1].abs() + h * (q[2].abs() + h * (q[3].abs() + h * q[4].abs())));
+    if drift <= 0.01 * q[0] {
+        gl5(|u| plan_speed_of(q, u), 0.0, h)
+    } else {
+        integrate(|u| plan_speed_of(q, u), 0.0, h)
+    }
+}
+
+/// |p'(u)| in plan from the speed² quartic `q` (0 where rounding leaves
+/// the quartic below zero, or NaN).
+#[inline(always)]
+fn plan_speed_of(q: &[f64; 5], u: f64) -> f64 {
+    // Estrin's scheme, as `Span::plan_speed_squared` in plain arithmetic
+    let u2 = u * u;
+    fmax(0.0, u2 * (u2 * q[4] + (q[3] * u + q[2])) + (q[1] * u + q[0])).sqrt()
 }
 
 /// Whether the plan speed |p'(u)| provably stays above the cusp bound on
