@@ -98,6 +98,16 @@ impl Input {
 
     /// Parses JSON text; `source_name` names it in errors.
     pub fn from_json_str(text: &str, source_name: &str, base_dir: &Path) -> Result<Input> {
+        // in one typed pass where it can be, as a file is read
+        if let Some(input) = typed::input(text) {
+            let never = Cancel::never();
+            let base = InputSpec::default();
+            if let Some(parsed) =
+                Input::from_typed_cancellable(input, base, source_name, base_dir, base_dir, &never)?
+            {
+                return RouteSource::from_parsed(parsed, source_name).into_input();
+            }
+        }
         Input::from_spec(parse_spec(text, source_name)?, source_name, base_dir)
     }
 
@@ -163,6 +173,57 @@ impl Input {
             _ => None,
         };
         Ok((Input { settings, routes }, pairs))
+    }
+}
+
+impl Input {
+    /// [`Input::from_spec_cancellable`] for an input read whole by the typed
+    /// reader ([`typed::input`]): `None` if a route is one the typed reader
+    /// leaves to the reading by values (an error among them), so that the
+    /// caller reads the whole text that way, as if this had not been tried.
+    fn from_typed_cancellable(
+        input: typed::TypedInput,
+        base: InputSpec,
+        source_name: &str,
+        base_dir: &Path,
+        routes_dir: &Path,
+        cancel: &Cancel,
+    ) -> Result<Option<(Input, Option<PairRoutes>)>> {
+        let spec = merge(base, input.spec);
+        let Some(typed) = input.routes else {
+            // no routes: nothing the typed reader read differently
+            return Input::from_spec_cancellable(spec, source_name, base_dir, routes_dir, cancel)
+                .map(Some);
+        };
+        let settings = spec.settings().resolve_cancellable(base_dir, cancel)?;
+        let network = spec.network()?;
+        use rayon::prelude::*;
+        let stopped = std::sync::atomic::AtomicBool::new(false);
+        let count = typed.len();
+        let routes: Vec<Option<Route>> = typed
+            .into_par_iter()
+            .enumerate()
+            .map(|(index, fields)| {
+                if stopped.load(std::sync::atomic::Ordering::Relaxed) {
+                    return None;
+                }
+                if index % 1024 == 0 && cancel.is_cancelled() {
+                    stopped.store(true, std::sync::atomic::Ordering::Relaxed);
+                    return None;
+                }
+                Some(fields.into_route(index, network.as_ref(), routes_dir))
+            })
+            .collect::<Option<_>>()
+            .ok_or(ErrorKind::Cancelled)?;
+        let Some(routes) = routes.into_iter().collect::<Option<Vec<Route>>>() else {
+            return Ok(None);
+        };
+        let pairs = match (network, spec.station_pairs) {
+            (Some(net), Some(pairs)) => Some(PairRoutes::new(net, pairs, count)?),
+            _ => None,
+        };
+        let routes = routes.into_iter().map(Ok).collect();
+        Ok(Some((Input { settings, routes }, pairs)))
     }
 }
 
@@ -388,6 +449,55 @@ mod tests {
             "route \"dim\": waypoint 1 has 3 coordinates, expected 2 like waypoint 0"
         );
         assert!(msg(5).contains("unknown type \"spiral\""), "{}", msg(5));
+    }
+
+    /// A whole input read in one typed pass gives the settings and routes
+    /// (station pairs included) that reading each route's text by values
+    /// gives: the shipped examples, a synthesized batch, and an input of
+    /// every plain form. One bad route sends the whole input by values.
+    #[test]
+    fn a_typed_input_is_the_values_input() {
+        let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/examples");
+        let mut texts: Vec<(String, PathBuf)> =
+            ["network.json", "synth-2000.json", "paper-test-section.json"]
+                .iter()
+                .map(|name| {
+                    (
+                        std::fs::read_to_string(examples.join(name)).unwrap(),
+                        examples.clone(),
+                    )
+                })
+                .collect();
+        texts.push((
+            r#"{"vehicle": {"mass_kg": 1500}, "step_m": 0.2, "description": "x", "routes": [
+                {"id": "a", "waypoints": [[0, 0], [10, 0], [20, 5]]},
+                {"id": "b", "max_speed_mps": 6, "elements": [{"type": "line", "length_m": 10}]}]}"#
+                .to_owned(),
+            PathBuf::from("."),
+        ));
+        for (text, dir) in &texts {
+            assert!(typed::input(text).is_some(), "{}", &text[..80]);
+            let typed = Input::from_json_str(text, "t.json", dir).unwrap();
+            let values =
+                Input::from_spec(parse_spec(text, "t.json").unwrap(), "t.json", dir).unwrap();
+            assert_eq!(typed.settings, values.settings);
+            assert_eq!(typed.routes.len(), values.routes.len());
+            for (t, v) in typed.routes.iter().zip(&values.routes) {
+                assert_eq!(t.as_ref().ok(), v.as_ref().ok());
+            }
+        }
+        // a bad route among good ones: the whole input by values, each error its route's
+        let text = r#"{"routes": [{"id": "ok", "waypoints": [[0, 0], [10, 0]]}, {"id": "bad", "waypoint": []}]}"#;
+        let input = parse(text).unwrap();
+        assert!(input.routes[0].is_ok());
+        assert!(
+            input.routes[1]
+                .as_ref()
+                .unwrap_err()
+                .1
+                .to_string()
+                .starts_with("route \"bad\" (#1): unknown field `waypoint`")
+        );
     }
 
     #[test]

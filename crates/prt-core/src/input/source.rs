@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::jsonl::LineRoutes;
 use super::spec::{InputSpec, StationPairs};
-use super::{Input, is_json_lines, merge, parse_spec, read_config, read_text};
+use super::{Input, is_json_lines, merge, parse_spec, read_config, read_text, typed};
 use crate::Settings;
 use crate::error::{ErrorKind, Result};
 use crate::loss_map::LossMap;
@@ -116,20 +116,50 @@ impl RouteSource {
             });
         }
         let text = read_text(path, cancel)?;
-        let own = parse_spec(&text, &name)?;
-        drop(text);
-        let own_has_map = own.loss_map.is_some();
-        let merged = merge(spec, own);
-        let base_dir = if own_has_map || config.is_none() {
-            base(path)
-        } else {
-            base_dir
+        let dir_for = |own_has_map: bool| {
+            if own_has_map || config.is_none() {
+                base(path)
+            } else {
+                base_dir.clone()
+            }
         };
-        match RouteSource::from_spec_cancellable(merged, &name, &base_dir, &base(path), cancel) {
-            Ok(source) => Ok(RouteSource {
-                path: path.to_owned(),
-                ..source
-            }),
+        // the whole text in one typed pass where it is all of the plain forms;
+        // else (a fault anywhere among them) by values, each route on its own
+        let typed = match typed::input(&text) {
+            Some(input) => {
+                let dir = dir_for(input.spec.loss_map.is_some());
+                let loss_map_path = loss_map_path(&merge(spec.clone(), input.spec.clone()), &dir);
+                let sizing = input.spec.sizing.clone().or_else(|| spec.sizing.clone());
+                Input::from_typed_cancellable(input, spec.clone(), &name, &dir, &base(path), cancel)
+                    .map(|parsed| {
+                        parsed.map(|parsed| RouteSource {
+                            loss_map_path,
+                            path: path.to_owned(),
+                            sizing,
+                            ..RouteSource::from_parsed(parsed, &name)
+                        })
+                    })
+            }
+            None => Ok(None),
+        };
+        let result = match typed {
+            Ok(Some(source)) => Ok(source),
+            Err(e) => Err(e),
+            Ok(None) => {
+                let own = parse_spec(&text, &name)?;
+                drop(text);
+                let dir = dir_for(own.loss_map.is_some());
+                let merged = merge(spec, own);
+                RouteSource::from_spec_cancellable(merged, &name, &dir, &base(path), cancel).map(
+                    |source| RouteSource {
+                        path: path.to_owned(),
+                        ..source
+                    },
+                )
+            }
+        };
+        match result {
+            Ok(source) => Ok(source),
             // the parse stopped: the read did not end
             Err(e) if matches!(e.kind(), ErrorKind::Cancelled) => Err(ErrorKind::ReadCancelled {
                 path: path.to_owned(),
@@ -144,6 +174,23 @@ impl RouteSource {
     /// [`Input::from_spec`] builds them, with the station pairs still to make.
     pub fn from_spec(spec: InputSpec, source_name: &str, base_dir: &Path) -> Result<RouteSource> {
         RouteSource::from_spec_cancellable(spec, source_name, base_dir, base_dir, &Cancel::never())
+    }
+
+    /// A JSON input's parsed routes and its station pairs still to make,
+    /// with no loss-map path or sizing object to report.
+    pub(super) fn from_parsed(
+        (input, pairs): (Input, Option<PairRoutes>),
+        source_name: &str,
+    ) -> RouteSource {
+        RouteSource {
+            settings: input.settings,
+            routes: Routes::Whole(input.routes.into_iter()),
+            pairs,
+            emitted: 0,
+            loss_map_path: None,
+            path: PathBuf::from(source_name),
+            sizing: None,
+        }
     }
 
     /// (`base_dir` is the loss map's, `routes_dir` the speed traces'.)

@@ -22,12 +22,16 @@ use serde::Deserialize;
 use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
 use serde_json::Value;
 
-use super::spec::{ElementSpec, StartSpec, geometry_of};
+use super::spec::{
+    ElementSpec, InputSpec, LinkSpec, NodeSpec, StartSpec, StationPairs, StationSpec, VehicleSpec,
+    geometry_of,
+};
 use super::strict::StrictValue;
 use crate::driving::{DrivingSpec, RouteDriving};
 use crate::error::RouteId;
 use crate::geometry::{Direction, Geometry, Route};
 use crate::network::Network;
+use crate::profile::Limits;
 
 /// The route in `text`, or `None` where the reading by values must decide
 /// (an error, or a form this reader leaves to it).
@@ -43,9 +47,84 @@ pub(super) fn route(
     fields.into_route(index, network, dir)
 }
 
+/// A whole JSON input read in one pass, its routes typed: the input's other
+/// keys (as an [`InputSpec`] without `routes`) and each route's keys.
+pub(super) struct TypedInput {
+    pub spec: InputSpec,
+    pub routes: Option<Vec<RouteFields>>,
+}
+
+/// `text` as a whole input in one pass, or `None` where anything in it is
+/// not of the plain typed forms (then [`super::parse_spec`] reads it, each
+/// route's text on its own, as before). The keys other than `routes` are
+/// [`InputSpec`]'s own types, so they read as they do there.
+///
+/// One pass over the text, where reading each route's text first (to keep
+/// one route's fault from the others) scans every byte twice.
+pub(super) fn input(text: &str) -> Option<TypedInput> {
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Whole {
+        #[serde(default)]
+        description: Option<String>,
+        #[serde(default)]
+        vehicle: Option<VehicleSpec>,
+        #[serde(default)]
+        loss_map: Option<String>,
+        #[serde(default)]
+        limits: Option<Limits>,
+        #[serde(default)]
+        headwind_mps: Option<f64>,
+        #[serde(default)]
+        step_m: Option<f64>,
+        #[serde(default)]
+        driving: Option<DrivingSpec>,
+        #[serde(default)]
+        routes: Option<Vec<TypedRoute>>,
+        #[serde(default)]
+        nodes: Option<Vec<NodeSpec>>,
+        #[serde(default)]
+        links: Option<Vec<LinkSpec>>,
+        #[serde(default)]
+        stations: Option<Vec<StationSpec>>,
+        #[serde(default)]
+        station_pairs: Option<StationPairs>,
+        #[serde(default)]
+        sizing: Option<crate::sizing::SizingSpec>,
+    }
+    struct TypedRoute(RouteFields);
+    impl<'de> Deserialize<'de> for TypedRoute {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            d.deserialize_map(RouteVisitor).map(TypedRoute)
+        }
+    }
+    if !text.trim_start().starts_with('{') {
+        return None;
+    }
+    let w: Whole = serde_json::from_str(text).ok()?;
+    Some(TypedInput {
+        spec: InputSpec {
+            description: w.description,
+            vehicle: w.vehicle,
+            loss_map: w.loss_map,
+            limits: w.limits,
+            headwind_mps: w.headwind_mps,
+            step_m: w.step_m,
+            driving: w.driving,
+            routes: None,
+            nodes: w.nodes,
+            links: w.links,
+            stations: w.stations,
+            station_pairs: w.station_pairs,
+            sizing: w.sizing,
+        },
+        routes: w.routes.map(|r| r.into_iter().map(|r| r.0).collect()),
+    })
+}
+
 /// A route's keys as read: each is given at most once.
 #[derive(Default)]
-struct RouteFields {
+pub(super) struct RouteFields {
     id: Option<String>,
     waypoints: Option<Vec<[f64; 3]>>,
     elements: Option<Vec<ElementSpec>>,
@@ -59,7 +138,12 @@ struct RouteFields {
 impl RouteFields {
     /// The route as [`super::spec::RouteSpec::to_route`] makes it, for the
     /// plain forms; any error, or any other form, is `None`.
-    fn into_route(self, index: usize, network: Option<&Network>, dir: &Path) -> Option<Route> {
+    pub(super) fn into_route(
+        self,
+        index: usize,
+        network: Option<&Network>,
+        dir: &Path,
+    ) -> Option<Route> {
         let id = self.id?;
         let route = RouteId::route(id.as_str());
         let geometry = match (self.waypoints, self.elements, self.links) {
