@@ -390,7 +390,11 @@ fn arc_length(q: &[f64; 5], h: f64) -> f64 {
 fn plan_speed_of(q: &[f64; 5], u: f64) -> f64 {
     // Estrin's scheme, as `Span::plan_speed_squared` in plain arithmetic
     let u2 = u * u;
-    fmax(0.0, u2 * (u2 * q[4] + (q[3] * u + q[2])) + (q[1] * u + q[0])).sqrt()
+    fmax(
+        0.0,
+        u2 * (u2 * q[4] + (q[3] * u + q[2])) + (q[1] * u + q[0]),
+    )
+    .sqrt()
 }
 
 /// Whether the plan speed |p'(u)| provably stays above the cusp bound on
