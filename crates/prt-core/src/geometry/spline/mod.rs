@@ -15,7 +15,7 @@ mod walk;
 use crate::arith;
 use crate::arith::{Arith, Fused, Plain, fmax};
 use crate::error::{ErrorKind, GradeAt, Result, RouteId};
-use crate::numeric::{grow, integrate};
+use crate::numeric::{gl5, grow, integrate};
 
 use super::sampler::{JointSample, PartGrid, Point, Sink, Want};
 use super::track::Track;
@@ -30,6 +30,8 @@ const MIN_PLAN_SPEED_RATIO: f64 = 0.05;
 /// plan chord length; each coordinate is a cubic per span.
 pub(super) struct Spline {
     spans: Vec<Span>,
+    /// The spans' lengths added up, in order.
+    length_m: f64,
 }
 
 /// One cubic of a spline, with what the walk needs of it side by side.
@@ -93,7 +95,10 @@ impl Spline {
         let mut h = Vec::with_capacity(n);
         for j in 0..n {
             let (a, b) = (points[j], points[j + 1]);
-            let d = (b[0] - a[0]).hypot(b[1] - a[1]);
+            // a root of the sum of squares, not hypot: with coordinates held to
+            // MAX_COORDINATE_M the squares neither overflow nor matter below 1e-9
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let d = (dx * dx + dy * dy).sqrt();
             let scale = a[0].abs().max(a[1].abs()).max(1.0);
             if !(d > 1e-9 * scale) {
                 return Err(ErrorKind::DuplicateWaypoint {
@@ -121,65 +126,51 @@ impl Spline {
         }
         // second derivatives m_j with natural ends (m_0 = m_n = 0)
         let m = tridiagonal::natural_second_derivatives(points, &h);
+        // one pass: each span's cubic, its cusp check, and what the walk needs
+        // of it, built in place
         let mut spans = Vec::with_capacity(n);
-        for j in 0..n {
-            let hj = h[j];
+        let mut length_m = 0.0;
+        for (j, &width) in h.iter().enumerate() {
             let mut coef = [[0.0; 3]; 4];
             for c in 0..3 {
                 let (y0, y1, m0, m1) = (points[j][c], points[j + 1][c], m[j][c], m[j + 1][c]);
                 coef[0][c] = y0;
-                coef[1][c] = (y1 - y0) / hj - hj * (2.0 * m0 + m1) / 6.0;
+                coef[1][c] = (y1 - y0) / width - width * (2.0 * m0 + m1) / 6.0;
                 coef[2][c] = m0 / 2.0;
-                coef[3][c] = (m1 - m0) / (6.0 * hj);
+                coef[3][c] = (m1 - m0) / (6.0 * width);
             }
-            spans.push(coef);
-        }
-        // a chord-length spline runs at about unit plan speed; where it nearly stops, the
-        // waypoints double back (a cusp) and arc length, heading and curvature break down
-        for (j, coef) in spans.iter().enumerate() {
-            let ratio = (0..=32)
-                .map(|q| {
-                    let u = h[j] * q as f64 / 32.0;
-                    let d = [
-                        coef[1][0] + u * (2.0 * coef[2][0] + 3.0 * u * coef[3][0]),
-                        coef[1][1] + u * (2.0 * coef[2][1] + 3.0 * u * coef[3][1]),
-                    ];
-                    d[0] * d[0] + d[1] * d[1]
-                })
-                .fold(f64::INFINITY, f64::min)
-                .sqrt();
-            if !(ratio >= MIN_PLAN_SPEED_RATIO) {
-                return Err(ErrorKind::WaypointCusp {
-                    route: rid(),
-                    index: j,
-                    ratio,
+            // a chord-length spline runs at about unit plan speed; where it nearly stops,
+            // the waypoints double back (a cusp) and arc length, heading and curvature
+            // break down
+            if !plan_speed_clears_cusp(&coef, width) {
+                let ratio = sampled_plan_speed_min(&coef, width);
+                if !(ratio >= MIN_PLAN_SPEED_RATIO) {
+                    return Err(ErrorKind::WaypointCusp {
+                        route: rid(),
+                        index: j,
+                        ratio,
+                    }
+                    .into());
                 }
-                .into());
             }
+            let [_, b, c, d] = coef;
+            let speed2 = speed_squared_quartic(&coef);
+            let span_length_m = arc_length(&speed2, width);
+            length_m += span_length_m;
+            spans.push(Span {
+                coef,
+                speed2,
+                d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
+                d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
+                width,
+                length_m: span_length_m,
+            });
         }
-        let spans = spans
-            .iter()
-            .zip(h)
-            .map(|(coef, width)| {
-                let [_, b, c, d] = *coef;
-                let q = speed_squared_quartic(coef);
-                let mut span = Span {
-                    coef: *coef,
-                    speed2: q,
-                    d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
-                    d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
-                    width,
-                    length_m: 0.0,
-                };
-                span.length_m = integrate(|u| span.plan_speed(u), 0.0, width);
-                span
-            })
-            .collect();
-        Ok(Spline { spans })
+        Ok(Spline { spans, length_m })
     }
 
     pub(super) fn length_m(&self) -> f64 {
-        self.spans.iter().map(|span| span.length_m).sum()
+        self.length_m
     }
 
     /// Points at ascending arc lengths `s` along the spline; a segment
@@ -334,8 +325,7 @@ impl Span {
     /// |dp/du| in plan, from the span's quartic for |dp/du|².
     #[inline(always)]
     fn plan_speed(&self, u: f64) -> f64 {
-        // 0 where rounding leaves it below zero (or NaN)
-        fmax(0.0, self.plan_speed_squared::<Plain>(u)).sqrt()
+        plan_speed_of(&self.speed2, u)
     }
 
     /// |dp/du|² in plan, which rounding may leave a little below zero where
@@ -371,6 +361,69 @@ fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
         q[4] += 9.0 * d * d;
     }
     q
+}
+
+/// The span's horizontal arc length ∫₀ʰ σ: one 5-point Gauss–Legendre
+/// rule where the speed² quartic Q varies little over the span, else the
+/// adaptive rule (to 1e-13).
+///
+/// With Q = Q₀ (1 + ε(u)), σ = √Q₀ (1 + ε/2 − ε²/8 + ε³/16 − …). ε is a
+/// quartic, so the rule (exact to degree 9) integrates the first three
+/// terms exactly and misses only part of the ε³ term and beyond. The
+/// rule is taken where |ε| ≤ 1 % provably (the quartic's coefficients'
+/// sum at h bounds it): there a test finds it within 5e-13 relative of
+/// the adaptive rule (and within 1e-11 at 5 %, so the error goes as
+/// about ε³). Dense waypoints (a metre apart on curves of 30 m radius or
+/// more) take the single rule on every span.
+fn arc_length(q: &[f64; 5], h: f64) -> f64 {
+    let drift = h * (q[1].abs() + h * (q[2].abs() + h * (q[3].abs() + h * q[4].abs())));
+    if drift <= 0.01 * q[0] {
+        gl5(|u| plan_speed_of(q, u), 0.0, h)
+    } else {
+        integrate(|u| plan_speed_of(q, u), 0.0, h)
+    }
+}
+
+/// |p'(u)| in plan from the speed² quartic `q` (0 where rounding leaves
+/// the quartic below zero, or NaN).
+#[inline(always)]
+fn plan_speed_of(q: &[f64; 5], u: f64) -> f64 {
+    // Estrin's scheme, as `Span::plan_speed_squared` in plain arithmetic
+    let u2 = u * u;
+    fmax(
+        0.0,
+        u2 * (u2 * q[4] + (q[3] * u + q[2])) + (q[1] * u + q[0]),
+    )
+    .sqrt()
+}
+
+/// Whether the plan speed |p'(u)| provably stays above the cusp bound on
+/// the whole span: |b| − 2|c| h − 3|d| h² bounds it from below (p' = b +
+/// 2 c u + 3 d u²), with a margin for rounding. A dense or gentle span
+/// passes here, without the 33-point scan; one that does not is scanned.
+#[inline(always)]
+fn plan_speed_clears_cusp(coef: &[[f64; 3]; 4], h: f64) -> bool {
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1]).sqrt();
+    let [_, b, c, d] = *coef;
+    let low = norm(b) - h * (2.0 * norm(c) + 3.0 * h * norm(d));
+    low >= MIN_PLAN_SPEED_RATIO * (1.0 + 1e-6)
+}
+
+/// The least plan speed |p'(u)| of a span at 33 evenly spaced points: the
+/// cusp check's measure (a 33rd of the span resolves a dip of the plan
+/// speed on any span the bound above leaves).
+fn sampled_plan_speed_min(coef: &[[f64; 3]; 4], h: f64) -> f64 {
+    (0..=32)
+        .map(|q| {
+            let u = h * q as f64 / 32.0;
+            let d = [
+                coef[1][0] + u * (2.0 * coef[2][0] + 3.0 * u * coef[3][0]),
+                coef[1][1] + u * (2.0 * coef[2][1] + 3.0 * u * coef[3][1]),
+            ];
+            d[0] * d[0] + d[1] * d[1]
+        })
+        .fold(f64::INFINITY, f64::min)
+        .sqrt()
 }
 
 #[cfg(test)]
@@ -498,6 +551,60 @@ mod tests {
             simpson *= dx / 3.0;
             assert_relative_eq!(spline.spans[j].length_m, simpson, max_relative = 1e-10);
         }
+    }
+
+    /// Where a span's single Gauss–Legendre rule is taken (its speed²
+    /// quartic varies by at most 1 %), it gives the adaptive rule's length to
+    /// 1e-12 (5e-13 seen): on dense waypoints (0.1–2 m apart, turning up to 0.3 rad a
+    /// span) and on synthesized routes, whose spans are longer.
+    #[test]
+    fn a_spans_single_rule_is_the_adaptive_one() {
+        let mut rng = crate::synth::Rng::new(11);
+        let mut routes: Vec<Vec<[f64; 3]>> = (0..200)
+            .map(|_| {
+                let spacing = rng.uniform(0.1, 2.0);
+                let turn = rng.uniform(-0.3, 0.3);
+                let (mut x, mut y, mut h) = (0.0, 0.0, 0.0);
+                (0..40)
+                    .map(|_| {
+                        let p = [x, y, rng.uniform(-0.01, 0.01)];
+                        h += turn * rng.uniform(0.0, 1.0);
+                        x += spacing * f64::cos(h);
+                        y += spacing * f64::sin(h);
+                        p
+                    })
+                    .collect()
+            })
+            .collect();
+        let options = crate::synth::SynthOptions {
+            min_length_m: 50.0,
+            max_length_m: 800.0,
+            waypoint_share: 1.0,
+        };
+        routes.extend(crate::synth::routes(40, 9, &options).into_iter().map(
+            |r| match r.geometry {
+                crate::geometry::Geometry::Waypoints(points) => points,
+                _ => unreachable!("waypoints asked for"),
+            },
+        ));
+        let (mut single, mut worst) = (0, 0.0f64);
+        for points in &routes {
+            let Ok(spline) = Spline::new(&RouteId::from("d"), points) else {
+                continue;
+            };
+            for span in &spline.spans {
+                let adaptive = integrate(|u| span.plan_speed(u), 0.0, span.width);
+                let q = &span.speed2;
+                let h = span.width;
+                let drift = h * (q[1].abs() + h * (q[2].abs() + h * (q[3].abs() + h * q[4].abs())));
+                if drift <= 0.01 * q[0] {
+                    single += 1;
+                }
+                worst = worst.max((span.length_m - adaptive).abs() / adaptive);
+            }
+        }
+        assert!(single > 3000, "only {single} spans took the single rule");
+        assert!(worst <= 1e-12, "worst relative difference {worst:e}");
     }
 
     #[test]
