@@ -53,10 +53,17 @@ fn main() {
 fn profile_only(kind: &str) {
     let mut rng = synth::Rng::new(7);
     let route = Route::from_elements("elements-10000", synth::elements(&mut rng, 10_000.0));
-    let track = route.sample_without_positions(0.1).expect("a synthesized route samples");
+    let track = route
+        .sample_without_positions(0.1)
+        .expect("a synthesized route samples");
     let s = Settings::default();
     let profile = if kind == "comfort" {
-        comfort_profile(&track, &s.limits, &Comfort::default(), s.vehicle.wheelbase_m)
+        comfort_profile(
+            &track,
+            &s.limits,
+            &Comfort::default(),
+            s.vehicle.wheelbase_m,
+        )
     } else {
         minimum_time(&track, &s.limits)
     }

@@ -8,9 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::jsonl::LineRoutes;
 use super::spec::{InputSpec, StationPairs};
-use super::{
-    Input, is_geojson, is_json_lines, merge, parse_spec, read_config, read_text, typed,
-};
+use super::{Input, is_geojson, is_json_lines, merge, parse_spec, read_config, read_text, typed};
 use crate::Settings;
 use crate::error::{ErrorKind, Result};
 use crate::loss_map::LossMap;
