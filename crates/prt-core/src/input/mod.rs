@@ -36,6 +36,8 @@
 //! settings from a config) is read a chunk at a time by [`LineRoutes`].
 
 mod jsonl;
+mod plain;
+mod points;
 mod source;
 mod spec;
 mod strict;
@@ -475,6 +477,15 @@ mod tests {
                 .to_owned(),
             PathBuf::from("."),
         ));
+        // routes of an id and waypoints only, read by hand (`plain.rs`)
+        texts.push((
+            r#"{"vehicle": {"mass_kg": 1500}, "description": "d \"q\"", "step_m": 0.5, "routes": [
+                {"id": "a", "waypoints": [[0, 0], [10, 0.125], [20, 5e-1]]},
+                {"waypoints": [[0, 0, 1], [10, 0, -1.5], [20, 5, 2E1]], "id": "b"}]}"#
+                .to_owned(),
+            PathBuf::from("."),
+        ));
+        assert!(plain::input(&texts[texts.len() - 1].0).is_some());
         for (text, dir) in &texts {
             assert!(typed::input(text).is_some(), "{}", &text[..80]);
             let typed = Input::from_json_str(text, "t.json", dir).unwrap();

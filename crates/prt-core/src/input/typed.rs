@@ -101,7 +101,28 @@ pub(super) fn input(text: &str) -> Option<TypedInput> {
     if !text.trim_start().starts_with('{') {
         return None;
     }
-    let w: Whole = serde_json::from_str(text).ok()?;
+    // routes of an id and waypoints only, the rest for serde to read
+    let plain = super::plain::input(text);
+    let (w, plain_routes) = match plain.and_then(|p| {
+        let w: Whole = serde_json::from_str(&p.others).ok()?;
+        Some((w, p.routes))
+    }) {
+        Some((w, routes)) => (w, Some(routes)),
+        None => (serde_json::from_str(text).ok()?, None),
+    };
+    let routes = match plain_routes {
+        Some(routes) => Some(
+            routes
+                .into_iter()
+                .map(|(id, points)| RouteFields {
+                    id: Some(id.to_owned()),
+                    waypoints: Some(points),
+                    ..RouteFields::default()
+                })
+                .collect(),
+        ),
+        None => w.routes.map(|r| r.into_iter().map(|r| r.0).collect()),
+    };
     Some(TypedInput {
         spec: InputSpec {
             description: w.description,
@@ -118,7 +139,7 @@ pub(super) fn input(text: &str) -> Option<TypedInput> {
             station_pairs: w.station_pairs,
             sizing: w.sizing,
         },
-        routes: w.routes.map(|r| r.into_iter().map(|r| r.0).collect()),
+        routes,
     })
 }
 
