@@ -25,33 +25,29 @@ pub(super) fn natural_second_derivatives(points: &[[f64; 3]], h: &[f64]) -> Vec<
     let n = h.len();
     let mut m = vec![[0.0f64; 3]; n + 1];
     if n >= 2 {
-        let (mut diag, upper, mut rhs) = natural_system(points, h);
-        // the lower diagonal of row r is h[r] (= h[j − 1])
-        solve(&h[..n - 1], &mut diag, &upper, &mut rhs, &mut m[1..n]);
+        let (mut diag, mut rhs) = natural_system(points, h);
+        // the lower diagonal of row r is h[r] (= h[j − 1]), the upper h[r + 1]
+        solve(&h[..n - 1], &mut diag, &h[1..], &mut rhs, &mut m[1..n]);
     }
     m
 }
 
 /// The system for the inner second derivatives m_1 … m_{n−1} (n ≥ 2), row
-/// r for waypoint j = r + 1: its diagonal, its upper diagonal and its
-/// right-hand sides. The lower diagonal of row r is `h[r]`.
+/// r for waypoint j = r + 1: its diagonal and its right-hand sides, each
+/// built as collected (not zeroed first). The lower diagonal of row r is
+/// `h[r]`, the upper `h[r + 1]`.
 #[inline(always)]
-fn natural_system(points: &[[f64; 3]], h: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<[f64; 3]>) {
-    let size = h.len() - 1;
-    let mut diag = vec![0.0; size];
-    let mut upper = vec![0.0; size];
-    let mut rhs = vec![[0.0f64; 3]; size];
-    for r in 0..size {
-        let j = r + 1;
-        diag[r] = 2.0 * (h[j - 1] + h[j]);
-        upper[r] = h[j];
-        for (c, out) in rhs[r].iter_mut().enumerate() {
-            *out = 6.0
-                * ((points[j + 1][c] - points[j][c]) / h[j]
-                    - (points[j][c] - points[j - 1][c]) / h[j - 1]);
-        }
-    }
-    (diag, upper, rhs)
+fn natural_system(points: &[[f64; 3]], h: &[f64]) -> (Vec<f64>, Vec<[f64; 3]>) {
+    let diag = h.windows(2).map(|w| 2.0 * (w[0] + w[1])).collect();
+    let rhs = (1..h.len())
+        .map(|j| {
+            std::array::from_fn(|c| {
+                6.0 * ((points[j + 1][c] - points[j][c]) / h[j]
+                    - (points[j][c] - points[j - 1][c]) / h[j - 1])
+            })
+        })
+        .collect();
+    (diag, rhs)
 }
 
 /// Solves the tridiagonal system
@@ -198,9 +194,9 @@ mod tests {
             let m = natural_second_derivatives(&points, &h);
             assert_eq!(m.len(), count);
             assert_eq!((m[0], m[count - 1]), ([0.0; 3], [0.0; 3]));
-            let (diag, upper, rhs) = natural_system(&points, &h);
+            let (diag, rhs) = natural_system(&points, &h);
             let size = count - 2;
-            worst = worst.max(lu_difference(&h[..size], &diag, &upper, &rhs, &m[1..=size]));
+            worst = worst.max(lu_difference(&h[..size], &diag, &h[1..], &rhs, &m[1..=size]));
         }
         println!("worst relative difference from LU {worst:e}");
         assert!(worst < 1e-12, "worst relative difference from LU {worst:e}");
