@@ -217,6 +217,10 @@ impl Span {
     ///
     /// With the parameter, 1/σ there when the short hop's Newton step gave
     /// it (from its series, as [`Span::newton_step`] says), else `None`.
+    ///
+    /// Inlined into the walk (where every point of a span met at most twice
+    /// comes here); the Newton loop past the first step is a call of its own.
+    #[inline(always)]
     fn solve_arc_length(
         &self,
         u_ref: f64,
@@ -232,12 +236,23 @@ impl Span {
         });
         // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
         let first = hop * inv_speed;
-        let mut uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
+        let uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
         if hop.abs() <= 0.5
             && let Some((u, inv_speed)) = self.newton_step::<Plain>((u_ref, s_ref), target, uu)
         {
             return (u, Some(inv_speed));
         }
+        (self.newton_loop(u_ref, s_ref, target, accel, uu), None)
+    }
+
+    /// Up to eight Newton steps from `uu` with σ = √Q (the hop integral by
+    /// the 3-point rule up to 1 m, else the adaptive one), where the one
+    /// short step of [`Span::solve_arc_length`] does not do.
+    #[cold]
+    #[inline(never)]
+    fn newton_loop(&self, u_ref: f64, s_ref: f64, target: f64, accel: f64, mut uu: f64) -> f64 {
+        let width = self.width;
+        let hop = target - s_ref;
         let short = hop.abs() <= 1.0;
         for _ in 0..8 {
             let arc = if short {
@@ -253,7 +268,7 @@ impl Span {
                 break;
             }
         }
-        (uu, None)
+        uu
     }
 }
 
