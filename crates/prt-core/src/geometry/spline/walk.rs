@@ -412,8 +412,9 @@ impl<'a, A: Arith> Walk<'a, A> {
         }
     }
 
-    /// On to the span that holds `target` (or the last).
-    #[cold]
+    /// On to the span that holds `target` (or the last): inlined, as on
+    /// dense waypoints a walk moves on every point or two.
+    #[inline(always)]
     fn advance(&mut self, target: f64) {
         let last = self.spline.spans.len() - 1;
         while self.j < last && self.span_end <= target {
