@@ -48,6 +48,9 @@ struct BudgetState {
     /// The next ticket to hand out, and the one whose turn it is.
     next: u64,
     serving: u64,
+    /// Threads waiting on `changed`: a notify (a system call whether or not
+    /// anyone waits) only when there are some.
+    waiting: u32,
 }
 
 impl MemoryBudget {
@@ -58,6 +61,7 @@ impl MemoryBudget {
                 free: total,
                 next: 0,
                 serving: 0,
+                waiting: 0,
             }),
             changed: Condvar::new(),
         }
@@ -72,11 +76,15 @@ impl MemoryBudget {
         let ticket = state.next;
         state.next += 1;
         while state.serving != ticket || state.free < bytes {
+            state.waiting += 1;
             state = self.changed.wait(state).unwrap_or_else(|e| e.into_inner());
+            state.waiting -= 1;
         }
         state.free -= bytes;
         state.serving += 1;
-        self.changed.notify_all();
+        if state.waiting > 0 {
+            self.changed.notify_all();
+        }
         Held {
             budget: self,
             bytes,
@@ -94,7 +102,9 @@ impl Drop for Held<'_> {
     fn drop(&mut self) {
         let mut state = self.budget.state.lock().unwrap_or_else(|e| e.into_inner());
         state.free += self.bytes;
-        self.budget.changed.notify_all();
+        if state.waiting > 0 {
+            self.budget.changed.notify_all();
+        }
     }
 }
 
