@@ -60,7 +60,9 @@ pub(super) struct TypedInput {
 /// [`InputSpec`]'s own types, so they read as they do there.
 ///
 /// One pass over the text, where reading each route's text first (to keep
-/// one route's fault from the others) scans every byte twice.
+/// one route's fault from the others) scans every byte twice. Where every
+/// route is only an id and waypoints, [`super::plain`] reads the routes by
+/// hand and serde the rest of the keys, from their own text.
 pub(super) fn input(text: &str) -> Option<TypedInput> {
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
