@@ -196,7 +196,13 @@ mod tests {
             assert_eq!((m[0], m[count - 1]), ([0.0; 3], [0.0; 3]));
             let (diag, rhs) = natural_system(&points, &h);
             let size = count - 2;
-            worst = worst.max(lu_difference(&h[..size], &diag, &h[1..], &rhs, &m[1..=size]));
+            worst = worst.max(lu_difference(
+                &h[..size],
+                &diag,
+                &h[1..],
+                &rhs,
+                &m[1..=size],
+            ));
         }
         println!("worst relative difference from LU {worst:e}");
         assert!(worst < 1e-12, "worst relative difference from LU {worst:e}");
