@@ -189,3 +189,29 @@ fn a_file_that_is_no_feature_collection_is_refused_whole() {
     );
     assert_eq!(csv, "", "nothing is written");
 }
+
+#[test]
+fn geojson_in_a_json_file_is_named_for_what_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(example("guideways.geojson")).unwrap();
+    let misnamed = write(dir.path(), "guideways.json", &text);
+    let (code, csv, err) = csv_of(&misnamed, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(csv, "");
+    assert!(
+        err.contains("is GeoJSON (a FeatureCollection): name the file .geojson"),
+        "{err}"
+    );
+    // any other unknown key keeps serde's message with its position
+    let other = write(
+        dir.path(),
+        "other.json",
+        r#"{"type": "Feature", "routes": []}"#,
+    );
+    let (code, _, err) = csv_of(&other, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("unknown field `type`") && err.contains("line 1"),
+        "{err}"
+    );
+}

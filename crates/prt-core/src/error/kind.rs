@@ -233,6 +233,13 @@ pub enum ErrorKind {
     )]
     InputNotObject { source_name: String },
 
+    /// A JSON input that is GeoJSON: read as such only by its name, so
+    /// that a file's reading never depends on a guess at its content.
+    #[error(
+        "{source_name}: is GeoJSON (a FeatureCollection): name the file .geojson to read its LineStrings as routes, with the settings from --config"
+    )]
+    GeoJsonNamedJson { source_name: String },
+
     /// A `.geojson` input whose top level is not a FeatureCollection
     /// (`found`: its `"type"`, if it has one).
     #[error("{source_name}: a GeoJSON input must be a FeatureCollection, found {}",

@@ -81,6 +81,7 @@ impl Error {
             K::ChainInLink { route } => n("ChainInLink").route(route),
             K::EmptyInput { .. } => n("EmptyInput"),
             K::InputNotObject { .. } => n("InputNotObject"),
+            K::GeoJsonNamedJson { .. } => n("GeoJsonNamedJson"),
             K::NotFeatureCollection { .. } => n("NotFeatureCollection"),
             K::GeoJsonFeature { route, fault, .. } => {
                 let named = n("GeoJsonFeature").route(route);

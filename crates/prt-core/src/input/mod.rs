@@ -351,6 +351,9 @@ fn parse_spec(text: &str, source_name: &str) -> Result<InputSpec> {
         return Err(ErrorKind::InputNotObject { source_name }.into());
     }
     serde_json::from_str(text).map_err(|e| {
+        if is_feature_collection(text) {
+            return ErrorKind::GeoJsonNamedJson { source_name }.into();
+        }
         let (line, column, message) = split_json_error(&e);
         ErrorKind::InvalidJson {
             source_name,
@@ -360,6 +363,18 @@ fn parse_spec(text: &str, source_name: &str) -> Result<InputSpec> {
         }
         .into()
     })
+}
+
+/// Whether `text` is a JSON object whose `"type"` is `"FeatureCollection"`
+/// (read only where the input failed, to say what the file is).
+fn is_feature_collection(text: &str) -> bool {
+    #[derive(serde::Deserialize)]
+    struct Typed<'a> {
+        #[serde(rename = "type", borrow)]
+        kind: Option<std::borrow::Cow<'a, str>>,
+    }
+    serde_json::from_str::<Typed>(text)
+        .is_ok_and(|t| t.kind.as_deref() == Some("FeatureCollection"))
 }
 
 /// serde_json's error as its line, column (0, 0 when it has no position)
