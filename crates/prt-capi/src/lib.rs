@@ -350,6 +350,30 @@ pub unsafe extern "C" fn prt_fleet_route_lengths(
     })
 }
 
+/// A query of the pods' routes at positions (one per pod, or one for all)
+/// into `out`, one place per pod: the arrays checked, the core's error a
+/// bad-step status.
+///
+/// # Safety
+/// As the entries that call it: `fleet` is a fleet of this library; the
+/// arrays point to their lengths of doubles (or their lengths are 0).
+unsafe fn position_query(
+    fleet: *const prt_fleet,
+    s_m: *const f64,
+    s_m_len: usize,
+    out: *mut f64,
+    out_len: usize,
+    query: fn(&Fleet, &[f64], &mut [f64]) -> prt_core::Result<()>,
+) -> prt_status {
+    boundary(|| {
+        // SAFETY (all three): the caller's promise
+        let fleet = unsafe { try_ref(fleet, "fleet") }?;
+        let s_m = unsafe { array(s_m, s_m_len, "s_m") }?;
+        let out = unsafe { array_mut(out, out_len, "out") }?;
+        query(&fleet.0, s_m, out).map_err(|e| Failure::of(e, prt_status::PRT_STATUS_BAD_STEP))
+    })
+}
+
 /// The speed limit of each pod's route at `s_m` (one per pod, or one for
 /// all; clamped to the route), m/s, into `out` (one place per pod): the
 /// top speed, the route's and links' zones, and the lateral limit.
@@ -365,16 +389,8 @@ pub unsafe extern "C" fn prt_fleet_speed_limits(
     out: *mut f64,
     out_len: usize,
 ) -> prt_status {
-    boundary(|| {
-        // SAFETY (all three): the caller's promise
-        let fleet = unsafe { try_ref(fleet, "fleet") }?;
-        let s_m = unsafe { array(s_m, s_m_len, "s_m") }?;
-        let out = unsafe { array_mut(out, out_len, "out") }?;
-        fleet
-            .0
-            .speed_limits_mps(s_m, out)
-            .map_err(|e| Failure::of(e, prt_status::PRT_STATUS_BAD_STEP))
-    })
+    // SAFETY: the caller's promise, passed on
+    unsafe { position_query(fleet, s_m, s_m_len, out, out_len, Fleet::speed_limits_mps) }
 }
 
 /// The minimum-time profile's speed on each pod's route at `s_m` (one per
@@ -392,16 +408,17 @@ pub unsafe extern "C" fn prt_fleet_minimum_time_speeds(
     out: *mut f64,
     out_len: usize,
 ) -> prt_status {
-    boundary(|| {
-        // SAFETY (all three): the caller's promise
-        let fleet = unsafe { try_ref(fleet, "fleet") }?;
-        let s_m = unsafe { array(s_m, s_m_len, "s_m") }?;
-        let out = unsafe { array_mut(out, out_len, "out") }?;
-        fleet
-            .0
-            .minimum_time_speeds_mps(s_m, out)
-            .map_err(|e| Failure::of(e, prt_status::PRT_STATUS_BAD_STEP))
-    })
+    // SAFETY: the caller's promise, passed on
+    unsafe {
+        position_query(
+            fleet,
+            s_m,
+            s_m_len,
+            out,
+            out_len,
+            Fleet::minimum_time_speeds_mps,
+        )
+    }
 }
 
 /// The message of the last call on this thread that returned a status:
