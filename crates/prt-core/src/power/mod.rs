@@ -23,6 +23,10 @@ use crate::loss_map::LossMap;
 use crate::profile::Profile;
 use crate::vehicle::{GRAVITY_MPS2, Vehicle};
 
+mod segments;
+
+use segments::{BLOCK, Block, Constants, Driven, Given, Squared};
+
 /// The four parts of the traction power and their sum, W.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct PowerBreakdown {
@@ -332,6 +336,40 @@ impl<'a> YawWindow<'a> {
         let hi = (s + self.half_m).min(t.length_m);
         (t.heading_at(hi) - t.heading_at(lo)) / (hi - lo)
     }
+
+    /// [`YawWindow::curvature_per_m`] at samples `from..from + out.len()`:
+    /// the interior ones by a loop of the formula alone (which vectorises),
+    /// the ones near the route's ends one at a time.
+    #[inline(always)]
+    pub(crate) fn fill(&self, from: usize, out: &mut [f64]) {
+        let (m, f) = (self.whole, self.frac);
+        let n = self.track.segment_count();
+        let end = from + out.len();
+        // interior: m < i < n - m
+        let (lo, hi) = (from.max(m + 1), end.min(n.saturating_sub(m)));
+        if lo >= hi {
+            for (i, o) in (from..end).zip(out.iter_mut()) {
+                *o = self.curvature_per_m(i);
+            }
+            return;
+        }
+        for i in (from..lo).chain(hi..end) {
+            out[i - from] = self.curvature_per_m(i);
+        }
+        let h = &self.track.heading_rad;
+        let ahead = &h[lo + m..hi + m + 1];
+        let behind = &h[lo - m - 1..hi - m];
+        let width = 2.0 * self.half_m;
+        for ((o, a), b) in out[lo - from..hi - from]
+            .iter_mut()
+            .zip(ahead.windows(2))
+            .zip(behind.windows(2))
+        {
+            let up = (1.0 - f) * a[0] + f * a[1];
+            let down = f * b[0] + (1.0 - f) * b[1];
+            *o = (up - down) / width;
+        }
+    }
 }
 
 /// Powers and energies of a track driven with a profile.
@@ -454,85 +492,12 @@ impl Rows for Trace {
     }
 }
 
-/// The speeds a track is driven with, as the power loop reads them.
-trait Driven {
-    /// The speed at sample `i`.
-    fn speed_mps(&self, i: usize) -> f64;
-    /// The time from sample `i` to `i + 1`, driven at `v0` and then `v1`; an
-    /// error if it is not positive.
-    fn segment_time_s(&self, track: &Track, i: usize, v0: f64, v1: f64) -> Result<f64>;
-    /// The time at sample `i`, given the segment times summed up to it.
-    fn time_s(&self, i: usize, summed_s: f64) -> f64;
-}
-
-/// Speeds and times given as columns (a [`Profile`]).
-struct Given<'a> {
-    speed_mps: &'a [f64],
-    time_s: &'a [f64],
-}
-
-impl Driven for Given<'_> {
-    #[inline(always)]
-    fn speed_mps(&self, i: usize) -> f64 {
-        self.speed_mps[i]
-    }
-
-    #[inline(always)]
-    fn segment_time_s(&self, track: &Track, i: usize, _: f64, _: f64) -> Result<f64> {
-        let t = self.time_s;
-        let dt = t[i + 1] - t[i];
-        if !(dt > 0.0) {
-            return Err(ErrorKind::ProfileNotIncreasing {
-                route: RouteId::from(track.route_id.as_str()),
-                index: i + 1,
-                value: t[i + 1],
-                previous: t[i],
-            }
-            .into());
-        }
-        Ok(dt)
-    }
-
-    #[inline(always)]
-    fn time_s(&self, i: usize, _: f64) -> f64 {
-        self.time_s[i]
-    }
-}
-
-/// Squared speeds; the times follow from them.
-struct Squared<'a> {
-    v2: &'a [f64],
-    twice_ds: f64,
-}
-
-impl Driven for Squared<'_> {
-    #[inline(always)]
-    fn speed_mps(&self, i: usize) -> f64 {
-        self.v2[i].sqrt()
-    }
-
-    #[inline(always)]
-    fn segment_time_s(&self, track: &Track, i: usize, v0: f64, v1: f64) -> Result<f64> {
-        let sum = v0 + v1;
-        if !(sum > 0.0) {
-            return Err(ErrorKind::Standstill {
-                route: RouteId::from(track.route_id.as_str()),
-                s0_m: track.s_at(i),
-                s1_m: track.s_at(i + 1),
-            }
-            .into());
-        }
-        Ok(self.twice_ds / sum)
-    }
-
-    #[inline(always)]
-    fn time_s(&self, _: usize, summed_s: f64) -> f64 {
-        summed_s
-    }
-}
-
 /// The power loop: per segment P_K, P_V, P_D (map and grade), summed into
-/// the summary, and into the trace if one is given.
+/// the summary, and into the trace if one is given. The values that need
+/// no running state come a block at a time from [`Block`] (see
+/// [`segments`] for why); the loss map, the sums, the maxima and the
+/// errors go segment by segment, in order, so the first error met is the
+/// one reported.
 fn evaluate_driven<R: Rows>(
     track: &Track,
     driven: &impl Driven,
@@ -552,21 +517,12 @@ fn evaluate_driven<R: Rows>(
             speed_mps,
         })
     };
-    let ds = track.step_m;
-    // (½ m k_W) v² + (½ J_Y) ω², in that order of operations
-    let (half_m, half_j) = (
-        0.5 * vehicle.effective_mass_kg(),
-        0.5 * vehicle.yaw_inertia_kgm2,
-    );
+    let constants = Constants::new(vehicle, headwind_mps, track.step_m);
     let yaw = YawWindow::new(track, vehicle.wheelbase_m);
-    let kinetic = |i: usize, v: f64| {
-        let omega = v * yaw.curvature_per_m(i);
-        half_m * v * v + half_j * omega * omega
-    };
     let mut lookup = loss_map.cursor();
     // the per-sample and per-segment columns, cut to their lengths once so the
     // loop's indexing needs no bounds checks
-    let (z_m, limit) = (&track.z_m[..n + 1], &track.limit_curvature_per_m[..n + 1]);
+    let limit = &track.limit_curvature_per_m[..n + 1];
     let (seg_curvature, seg_sharpest) = (
         &track.segment_curvature_per_m[..n],
         &track.segment_max_curvature_per_m[..n],
@@ -581,59 +537,66 @@ fn evaluate_driven<R: Rows>(
     }
     let mut max_speed = v0;
     let mut time_s = 0.0;
-    let mut e_kin0 = kinetic(0, v0);
-    for i in 0..n {
-        let v1 = driven.speed_mps(i + 1);
-        if !(v1.is_finite() && v1 >= 0.0) {
-            return Err(bad_speed(i + 1, v1));
-        }
-        max_speed = fmax(max_speed, v1);
-        let dt = driven.segment_time_s(track, i, v0, v1)?;
-        max_lat = fmax(max_lat, v0 * v0 * limit[i]);
-        let vm = 0.5 * (v0 + v1);
-        let s_mid = || 0.5 * (track.s_at(i) + track.s_at(i + 1));
-        let accel = (v1 * v1 - v0 * v0) / (2.0 * ds);
-        max_acc = fmax(max_acc, accel);
-        max_dec = fmax(max_dec, -accel);
+    let mut e_kin0 = constants.kinetic_j(v0, yaw.curvature_per_m(0));
+    let mut block = Block::new();
+    for from in (0..n).step_by(BLOCK) {
+        let len = BLOCK.min(n - from);
+        e_kin0 = block.fill(&constants, track, driven, &yaw, from, len, e_kin0);
+        for j in 0..len {
+            let i = from + j;
+            let v1 = block.v[j + 1];
+            let dt = if block.valid {
+                block.dt[j]
+            } else {
+                // the block has a bad speed or time: the first one is this
+                // segment's error unless one before it comes first
+                if !(v1.is_finite() && v1 >= 0.0) {
+                    return Err(bad_speed(i + 1, v1));
+                }
+                driven.segment_time_s(track, i, v0, v1)?
+            };
+            max_speed = fmax(max_speed, v1);
+            max_lat = fmax(max_lat, v0 * v0 * limit[i]);
+            let vm = block.vm[j];
+            let s_mid = || 0.5 * (track.s_at(i) + track.s_at(i + 1));
+            let accel = block.accel[j];
+            max_acc = fmax(max_acc, accel);
+            max_dec = fmax(max_dec, -accel);
 
-        let e_kin1 = kinetic(i + 1, v1);
-        let d_kin = e_kin1 - e_kin0;
-        e_kin0 = e_kin1;
-        let p_kin = d_kin / dt;
-        let p_aero = aero_power_w(vehicle, vm, headwind_mps);
-        let curvature = seg_curvature[i];
-        // the map must cover the sharpest point of the segment, not only its
-        // middle, so a curvature outside it is named by the sharpest
-        let sharpest = seg_sharpest[i];
-        let outside = |axis: Axis| {
-            loss_map
-                .outside(axis, vm, sharpest)
-                .into_error(Some((route(), s_mid())))
-        };
-        let p_loss = lookup.power_loss_w(vm, curvature).map_err(outside)?;
-        if !loss_map.covers_curvature(sharpest) {
-            return Err(outside(Axis::Curvature));
+            let d_kin = block.d_kin[j];
+            let (p_kin, p_aero, p_grade) = (block.p_kin[j], block.p_aero[j], block.p_grade[j]);
+            let curvature = seg_curvature[i];
+            // the map must cover the sharpest point of the segment, not only its
+            // middle, so a curvature outside it is named by the sharpest
+            let sharpest = seg_sharpest[i];
+            let outside = |axis: Axis| {
+                loss_map
+                    .outside(axis, vm, sharpest)
+                    .into_error(Some((route(), s_mid())))
+            };
+            let p_loss = lookup.power_loss_w(vm, curvature).map_err(outside)?;
+            if !loss_map.covers_curvature(sharpest) {
+                return Err(outside(Axis::Curvature));
+            }
+            let p_total = p_kin + p_aero + p_loss + p_grade;
+            peak = fmax(peak, p_total);
+            e[0] += p_total * dt;
+            if p_total > 0.0 {
+                e[1] += p_total * dt;
+            } else {
+                e[2] += p_total * dt;
+            }
+            e[3] += d_kin;
+            e[4] += p_aero * dt;
+            e[5] += p_loss * dt;
+            e[6] += p_grade * dt;
+            if let Some(tr) = trace.as_deref_mut() {
+                let row = [p_kin, p_aero, p_loss, p_grade, p_total];
+                tr.row(track, i, driven.time_s(i, time_s), v0, accel, row);
+            }
+            time_s += dt;
+            v0 = v1;
         }
-        let grade = (z_m[i + 1] - z_m[i]) / ds;
-        let p_grade = grade_power_w(vehicle, grade, vm);
-        let p_total = p_kin + p_aero + p_loss + p_grade;
-        peak = fmax(peak, p_total);
-        e[0] += p_total * dt;
-        if p_total > 0.0 {
-            e[1] += p_total * dt;
-        } else {
-            e[2] += p_total * dt;
-        }
-        e[3] += d_kin;
-        e[4] += p_aero * dt;
-        e[5] += p_loss * dt;
-        e[6] += p_grade * dt;
-        if let Some(tr) = trace.as_deref_mut() {
-            let row = [p_kin, p_aero, p_loss, p_grade, p_total];
-            tr.row(track, i, driven.time_s(i, time_s), v0, accel, row);
-        }
-        time_s += dt;
-        v0 = v1;
     }
     max_lat = fmax(max_lat, v0 * v0 * limit[n]);
     let time_s = driven.time_s(n, time_s);
