@@ -678,6 +678,7 @@ impl LossMap {
             map: self,
             speed_index: 0,
             curvature_index: 0,
+            last: None,
         }
     }
 
@@ -703,6 +704,11 @@ pub struct Cursor<'a> {
     map: &'a LossMap,
     speed_index: usize,
     curvature_index: usize,
+    /// The last lookup's point (as bits, so that a zero's sign never
+    /// matches the other) and its power, if it found one: on a line or an
+    /// arc driven at a steady speed the next segment asks the same again,
+    /// and then gets the same value without the brackets' divisions.
+    last: Option<(u64, u64, f64)>,
 }
 
 /// [`bracket`], trying the cell of the last lookup first.
@@ -724,6 +730,12 @@ impl Cursor<'_> {
     /// As [`LossMap::power_loss_w`].
     #[inline(always)]
     pub fn power_loss_w(&mut self, speed_mps: f64, curvature_per_m: f64) -> Result<f64, Axis> {
+        let key = (speed_mps.to_bits(), curvature_per_m.abs().to_bits());
+        if let Some((speed, curvature, p)) = self.last
+            && (speed, curvature) == key
+        {
+            return Ok(p);
+        }
         let m = self.map;
         let sb = bracket_near(
             &m.speeds_mps,
@@ -739,7 +751,9 @@ impl Cursor<'_> {
             &mut self.curvature_index,
         )
         .ok_or(Axis::Curvature)?;
-        Ok(m.interpolate(sb, cb))
+        let p = m.interpolate(sb, cb);
+        self.last = Some((key.0, key.1, p));
+        Ok(p)
     }
 }
 
