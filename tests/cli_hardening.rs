@@ -605,15 +605,26 @@ fn a_signal_while_csv_is_written_stops_at_once() {
         .arg(dir.path().join("r.csv"))
         .arg("--json")
         .arg(dir.path().join("r.json"))
+        // a fine step, so that the run (0.3 s at the file's step in a
+        // release build) is still under way when the signal comes
+        .args(["--step", "0.01"])
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(1000));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before the moment to stop it"
+    );
     let (status, stopped_in, err) = stop(&mut child, "INT");
     assert_eq!(status.and_then(|s| s.code()), Some(130), "{err}");
     assert!(stopped_in < LATENCY, "stopping took {stopped_in:?}");
+    // how many routes were done by then depends on the build and the machine
+    let done = err
+        .split_once("interrupted after ")
+        .and_then(|(_, rest)| rest.split_once(" routes: no output file written"));
     assert!(
-        err.contains("interrupted after 0 routes: no output file written"),
+        done.is_some_and(|(count, _)| count.replace(',', "").parse::<usize>().is_ok()),
         "{err}"
     );
     assert_eq!(entries(dir.path()), Vec::<String>::new());

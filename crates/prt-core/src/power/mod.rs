@@ -580,12 +580,14 @@ fn evaluate_driven<R: Rows>(
             }
             let p_total = p_kin + p_aero + p_loss + p_grade;
             peak = fmax(peak, p_total);
-            e[0] += p_total * dt;
-            if p_total > 0.0 {
-                e[1] += p_total * dt;
-            } else {
-                e[2] += p_total * dt;
-            }
+            let e_total = p_total * dt;
+            e[0] += e_total;
+            // motoring or braking, by selection rather than a branch (the
+            // sign changes too often to predict); adding +0 to the other
+            // sum leaves it as it was, since neither is ever -0
+            let motoring = p_total > 0.0;
+            e[1] += if motoring { e_total } else { 0.0 };
+            e[2] += if motoring { 0.0 } else { e_total };
             e[3] += d_kin;
             e[4] += p_aero * dt;
             e[5] += p_loss * dt;
