@@ -13,6 +13,14 @@
 //! column), and reads the rare forms this one leaves out (a route written
 //! as an array).
 //!
+//! A key added to the input must therefore be added here as well as to the
+//! reading by values (`spec.rs`): a key this reader does not know makes it
+//! refuse the route, so every file with the new key would still be read,
+//! correctly, but by the slower way. The hand reader of the plainest
+//! routes (`plain.rs`) accepts only `id` and `waypoints`, so it needs no
+//! change. Tests here and in `input/mod.rs` hold the readers to the same
+//! routes and inputs.
+//!
 //! [`Value`]: serde_json::Value
 
 use std::fmt;
