@@ -133,7 +133,9 @@ impl Grid {
         if k == 2 * self.n {
             self.length_m
         } else {
-            k as f64 * self.half
+            // through i64, which converts in one instruction where usize takes
+            // several; the same value, as a grid index is far below 2^53
+            k as i64 as f64 * self.half
         }
     }
 

@@ -55,7 +55,7 @@ impl Track {
             self.length_m
         } else {
             // as the sampling grid has it: sample i is grid point 2 i at a half step
-            (2 * i) as f64 * (self.step_m / 2.0)
+            (2 * i) as i64 as f64 * (self.step_m / 2.0)
         }
     }
 
