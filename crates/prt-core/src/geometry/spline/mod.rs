@@ -268,18 +268,21 @@ impl Spline {
         grow(&mut t.heading_rad, i1 - i0);
         grow(&mut t.limit_curvature_per_m, i1 - i0);
         let from_mid = grow(&mut t.segment_curvature_per_m, j1 - j0);
+        // each column cut to the part's length, so that the loop's stores
+        // take no bounds checks
+        let n = i1 - i0;
         let (z, h, lim) = (
-            &mut t.z_m[from..],
-            &mut t.heading_rad[from..],
-            &mut t.limit_curvature_per_m[from..],
+            &mut t.z_m[from..][..n],
+            &mut t.heading_rad[from..][..n],
+            &mut t.limit_curvature_per_m[from..][..n],
         );
-        let mids = &mut t.segment_curvature_per_m[from_mid..];
+        let mids = &mut t.segment_curvature_per_m[from_mid..][..j1 - j0];
         // a part that starts on a middle has it first
         let lead = usize::from(at.ks.start % 2 == 1 && j1 > j0);
         if lead == 1 {
             mids[0] = middles.to(at.local_s(at.ks.start)).curvature();
         }
-        for m in 0..i1 - i0 {
+        for m in 0..n {
             let k = 2 * (i0 + m);
             let p = samples.to(at.local_s(k));
             let curvature = p.curvature();

@@ -143,7 +143,7 @@
 //! ≈ 9·10⁻²¹ |x|; elsewhere θ = atan2(a × b, a·b).
 
 use super::{Span, Spline};
-use crate::arith::{Arith, Plain, fmax};
+use crate::arith::{Arith, fmax};
 use crate::numeric::{GL3_X, gl3, integral_signed, within};
 
 impl Span {
@@ -221,24 +221,20 @@ impl Span {
     /// Inlined into the walk (where every point of a span met at most twice
     /// comes here); the Newton loop past the first step is a call of its own.
     #[inline(always)]
-    fn solve_arc_length(
+    fn solve_arc_length<A: Arith>(
         &self,
         u_ref: f64,
         s_ref: f64,
         target: f64,
-        slope: Option<Slope>,
+        Slope { inv_speed, accel }: Slope,
     ) -> (f64, Option<f64>) {
         let width = self.width;
         let hop = target - s_ref;
-        let Slope { inv_speed, accel } = slope.unwrap_or_else(|| {
-            let (d1, d2) = self.plan_derivatives::<Plain>(u_ref);
-            Slope::at(d1, d2)
-        });
         // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
         let first = hop * inv_speed;
         let uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
         if hop.abs() <= 0.5
-            && let Some((u, inv_speed)) = self.newton_step::<Plain>((u_ref, s_ref), target, uu)
+            && let Some((u, inv_speed)) = self.newton_step::<A>((u_ref, s_ref), target, uu)
         {
             return (u, Some(inv_speed));
         }
@@ -280,6 +276,13 @@ struct Slope {
 }
 
 impl Slope {
+    /// At a span's start, u = 0, where p' and p'' are the span's `b` and `2 c`.
+    #[inline(always)]
+    fn at_start(span: &Span) -> Slope {
+        let [b, c2, _] = &span.d1;
+        Slope::at([b[0], b[1]], [c2[0], c2[1]])
+    }
+
     #[inline(always)]
     fn at(d1: [f64; 2], d2: [f64; 2]) -> Slope {
         let speed = fmax(1e-300, (d1[0] * d1[0] + d1[1] * d1[1]).sqrt());
@@ -331,8 +334,8 @@ pub(super) struct Walk<'a, A: Arith> {
     span_end: f64,
     u: f64,
     s_at_u: f64,
-    /// At `u`, once known there.
-    slope: Option<Slope>,
+    /// At `u`.
+    slope: Slope,
     /// The last points solved in this span, newest first, and how many.
     solved: [f64; 3],
     count: usize,
@@ -353,7 +356,7 @@ impl<'a, A: Arith> Walk<'a, A> {
             span_end: span.length_m,
             u: 0.0,
             s_at_u: 0.0,
-            slope: None,
+            slope: Slope::at_start(span),
             solved: [0.0; 3],
             count: 0,
         }
@@ -384,7 +387,7 @@ impl<'a, A: Arith> Walk<'a, A> {
                     u
                 }
                 None => {
-                    let (u, inv) = span.solve_arc_length(self.u, self.s_at_u, target, self.slope);
+                    let (u, inv) = span.solve_arc_length::<A>(self.u, self.s_at_u, target, self.slope);
                     known_inv = inv;
                     u
                 }
@@ -400,7 +403,7 @@ impl<'a, A: Arith> Walk<'a, A> {
             Some(inv) => Slope::with(d1, d2, inv),
             None => Slope::at(d1, d2),
         };
-        self.slope = Some(slope);
+        self.slope = slope;
         SplinePoint {
             span,
             #[cfg(test)]
@@ -417,16 +420,19 @@ impl<'a, A: Arith> Walk<'a, A> {
     #[inline(always)]
     fn advance(&mut self, target: f64) {
         let last = self.spline.spans.len() - 1;
+        if self.j == last {
+            return;
+        }
         while self.j < last && self.span_end <= target {
             self.j += 1;
-            self.span = &self.spline.spans[self.j];
             self.span_start = self.span_end;
-            self.span_end = self.span_start + self.span.length_m;
-            self.u = 0.0;
-            self.s_at_u = self.span_start;
-            self.slope = None;
-            self.count = 0;
+            self.span_end = self.span_start + self.spline.spans[self.j].length_m;
         }
+        self.span = &self.spline.spans[self.j];
+        self.u = 0.0;
+        self.s_at_u = self.span_start;
+        self.slope = Slope::at_start(self.span);
+        self.count = 0;
     }
 }
 
@@ -475,7 +481,7 @@ fn turn_angle(a: [f64; 2], b: [f64; 2], inv_lengths: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::arith::Fused;
+    use crate::arith::{Fused, Plain};
     use crate::error::RouteId;
     use crate::geometry::Geometry;
     use crate::numeric::{integrate, unwrap_angle};
