@@ -289,15 +289,17 @@ impl Spline {
             z[m] = p.span.z_at(p.u);
             h[m] = heading.next([p.d1[0], p.d1[1]], p.inv_speed) + at.heading_offset;
             lim[m] = curvature.abs();
-            if k == at.ks.start
-                && let Some(left) = at.joint_left.map(f64::abs)
-                && left != curvature.abs()
-            {
-                joints.push((k / 2, left));
-            }
             if let Some(c) = mids.get_mut(m + lead) {
                 *c = middles.to(at.local_s(k + 1)).curvature();
             }
+        }
+        // a part that starts on a sample at a joint: the only sample the
+        // joint's other side can be, so it is checked here, not in the loop
+        if 2 * i0 == at.ks.start
+            && let (Some(&first), Some(left)) = (lim.first(), at.joint_left.map(f64::abs))
+            && left != first
+        {
+            joints.push((i0, left));
         }
     }
 }

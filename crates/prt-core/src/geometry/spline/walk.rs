@@ -95,8 +95,10 @@
 //! (a³ − a σ″/σ + σ‴/(6σ)) t³ + O(t⁴). The acceptance test keeps
 //! |t| ≤ √(2·10⁻¹² / 10⁻³) ≈ 4.5·10⁻⁵, so t³ < 10⁻¹³; after the guess below
 //! t is the guess's error, and the 1/σ error is at rounding level. This
-//! 1/σ gives the curvature (p′ × p″)/σ³, the grade (dz/du)/σ, d²s/du² =
-//! p′·p″/σ for the next guess, and the heading's turn.
+//! 1/σ gives the curvature (p′ × p″)/σ³, the grade (dz/du)/σ and the
+//! heading's turn. The next guess takes d²s/du² = σ′(u₁) as
+//! σ′(ũ) − t σ″(ũ), off by ~t² σ‴: only the guess uses it, and the next
+//! step's own residual test holds whatever it costs there.
 //!
 //! # The guess
 //!
@@ -147,7 +149,8 @@ use crate::arith::{Arith, fmax};
 use crate::numeric::{GL3_X, gl3, integral_signed, within};
 
 impl Span {
-    /// One Newton step on the arc length from `guess`, for a short hop from
+    /// One Newton step on the arc length from `uu` (held to the span by the
+    /// caller), for a short hop from
     /// (`u_ref`, `s_ref`) to `target`: `None` if its estimated error is above
     /// a picometre. After an exact Newton step the error is about ½ σ' du²
     /// (σ = ds/du); σ' is taken at the guess, doubled, plus 1e-3 for its
@@ -166,10 +169,9 @@ impl Span {
         &self,
         (u_ref, s_ref): (f64, f64),
         target: f64,
-        guess: f64,
-    ) -> Option<(f64, f64)> {
+        uu: f64,
+    ) -> Option<(f64, Slope)> {
         let width = self.width;
-        let uu = within(guess, width);
         let speed = |u: f64| self.plan_speed_squared::<A>(u).sqrt();
         // the slope and its derivatives at the guess from p' and p'' (sums of
         // squares and products), not from the speed quartic, whose terms
@@ -188,24 +190,29 @@ impl Span {
             (d * (4.0 / 9.0)) * speed(A::madd(middle, d, u_ref)),
         );
         let step = (behind + arc) * inv_slope;
-        // σ' = p'·p'' / σ, doubled, for the error estimate
+        // σ' = p'·p'' / σ for the error estimate ½ (2 |σ'| + 1e-3) step²,
+        // taken as (|σ'| + 5e-4) step²: the same number, as halving and
+        // doubling are exact
         let sigma1 = dot(g1, g2) * inv_slope;
-        let bound = 2.0 * sigma1.abs() + 1e-3;
+        let bound = sigma1.abs() + 5e-4;
         // a root beyond the span's ends is left to the fallback, which
         // takes the slope at the clamped point itself
         let u = uu - step;
-        if !(0.5 * bound * step * step <= 1e-12 && u >= 0.0 && u <= width) {
+        if !(bound * step * step <= 1e-12 && u >= 0.0 && u <= width) {
             return None;
         }
         // 1/σ at u = uu - step without a root or a division, to second order
         // in the step: 1/σ(uu) (1 + a step + b step²), a = σ'/σ,
         // b = (σ'/σ)² - σ''/(2σ), σ'' = (|p''|² + p'·p''' - σ'²) / σ; what is
         // left is ~step³
-        let sigma2 = (dot(g2, g2) + dot(g1, [g3[0], g3[1]]) - sigma1 * sigma1) * inv_slope;
+        let sigma2 = A::madd(-sigma1, sigma1, dot(g2, g2) + dot(g1, [g3[0], g3[1]])) * inv_slope;
         let a1 = sigma1 * inv_slope;
-        let b1 = a1 * a1 - 0.5 * sigma2 * inv_slope;
-        let inv_speed = inv_slope * (1.0 + step * (a1 + step * b1));
-        Some((u, inv_speed))
+        let b1 = A::madd(a1, a1, -0.5 * sigma2 * inv_slope);
+        let inv_speed = inv_slope * A::madd(step, A::madd(step, b1, a1), 1.0);
+        // and σ' there, for the next point's guess, to first order in the
+        // step (only the guess takes it, and the next step corrects that)
+        let accel = A::madd(-step, sigma2, sigma1);
+        Some((u, Slope { inv_speed, accel }))
     }
 
     /// The parameter in this span at arc length `target`, from a known point
@@ -215,8 +222,8 @@ impl Span {
     /// module doc) is far below a picometre where σ is smooth on the hop's
     /// scale; longer ones with the adaptive rule.
     ///
-    /// With the parameter, 1/σ there when the short hop's Newton step gave
-    /// it (from its series, as [`Span::newton_step`] says), else `None`.
+    /// With the parameter, 1/σ and σ' there when the short hop's Newton step
+    /// gave them (from its series, as [`Span::newton_step`] says), else `None`.
     ///
     /// Inlined into the walk (where every point of a span met at most twice
     /// comes here); the Newton loop past the first step is a call of its own.
@@ -227,16 +234,19 @@ impl Span {
         s_ref: f64,
         target: f64,
         Slope { inv_speed, accel }: Slope,
-    ) -> (f64, Option<f64>) {
+    ) -> (f64, Option<Slope>) {
         let width = self.width;
         let hop = target - s_ref;
         // s(u) ≈ s_ref + speed du + accel du² / 2, accel = d²s/du²
         let first = hop * inv_speed;
-        let uu = (u_ref + first * (1.0 - 0.5 * accel * first * inv_speed)).clamp(0.0, width);
+        let uu = within(
+            A::madd(first, A::madd(-0.5 * accel * first, inv_speed, 1.0), u_ref),
+            width,
+        );
         if hop.abs() <= 0.5
-            && let Some((u, inv_speed)) = self.newton_step::<A>((u_ref, s_ref), target, uu)
+            && let Some(found) = self.newton_step::<A>((u_ref, s_ref), target, uu)
         {
-            return (u, Some(inv_speed));
+            return (found.0, Some(found.1));
         }
         (self.newton_loop(u_ref, s_ref, target, accel, uu), None)
     }
@@ -285,13 +295,7 @@ impl Slope {
 
     #[inline(always)]
     fn at(d1: [f64; 2], d2: [f64; 2]) -> Slope {
-        let speed = fmax(1e-300, (d1[0] * d1[0] + d1[1] * d1[1]).sqrt());
-        Slope::with(d1, d2, 1.0 / speed)
-    }
-
-    /// With 1/σ already known.
-    #[inline(always)]
-    fn with(d1: [f64; 2], d2: [f64; 2], inv_speed: f64) -> Slope {
+        let inv_speed = 1.0 / fmax(1e-300, (d1[0] * d1[0] + d1[1] * d1[1]).sqrt());
         Slope {
             inv_speed,
             accel: (d1[0] * d2[0] + d1[1] * d2[1]) * inv_speed,
@@ -327,17 +331,18 @@ pub(super) struct Walk<'a, A: Arith> {
     arith: std::marker::PhantomData<A>,
     spline: &'a Spline,
     length_m: f64,
-    /// The span walked on, its index, and where it starts and ends.
+    /// The span walked on, its index, and where it ends.
     span: &'a Span,
     j: usize,
-    span_start: f64,
     span_end: f64,
+    /// The last point solved in this span (or its start), its arc length,
+    /// and the slope there.
     u: f64,
     s_at_u: f64,
-    /// At `u`.
     slope: Slope,
-    /// The last points solved in this span, newest first, and how many.
-    solved: [f64; 3],
+    /// The two points solved in this span before `u`, newest first, and
+    /// how many points of the span `u` and these hold.
+    before: [f64; 2],
     count: usize,
 }
 
@@ -352,12 +357,11 @@ impl<'a, A: Arith> Walk<'a, A> {
             length_m: spline.length_m,
             span,
             j: 0,
-            span_start: 0.0,
             span_end: span.length_m,
             u: 0.0,
             s_at_u: 0.0,
             slope: Slope::at_start(span),
-            solved: [0.0; 3],
+            before: [0.0; 2],
             count: 0,
         }
     }
@@ -369,40 +373,32 @@ impl<'a, A: Arith> Walk<'a, A> {
             self.advance(target);
         }
         let span = self.span;
-        let mut known_inv = None;
-        self.u = if target >= self.length_m {
-            span.width
+        let (u, known) = if target >= self.length_m {
+            (span.width, None)
         } else {
             // on the grid's even hops, the parabola through the last three points
             // guesses to ~h³ |d³u/ds³|, and one Newton step lands well below a picometre
-            let [a, b, c] = self.solved;
+            let [b, c] = self.before;
             let guessed = if self.count == 3 && target - self.s_at_u <= 0.5 {
-                span.newton_step::<A>((self.u, self.s_at_u), target, A::madd(3.0, a, c - 3.0 * b))
+                let parabola = within(A::madd(3.0, self.u, c - 3.0 * b), span.width);
+                span.newton_step::<A>((self.u, self.s_at_u), target, parabola)
             } else {
                 None
             };
             match guessed {
-                Some((u, inv)) => {
-                    known_inv = Some(inv);
-                    u
-                }
-                None => {
-                    let (u, inv) = span.solve_arc_length::<A>(self.u, self.s_at_u, target, self.slope);
-                    known_inv = inv;
-                    u
-                }
+                Some((u, slope)) => (u, Some(slope)),
+                None => span.solve_arc_length::<A>(self.u, self.s_at_u, target, self.slope),
             }
         };
-        self.solved = [self.u, self.solved[0], self.solved[1]];
+        self.before = [self.u, self.before[0]];
+        self.u = u;
         self.count = (self.count + 1).min(3);
         self.s_at_u = target;
-        let (d1, d2) = span.plan_derivatives::<A>(self.u);
-        // 1/σ from the Newton step where it took one: a root and a division
-        // at the end of every point would hold the processor's window up
-        let slope = match known_inv {
-            Some(inv) => Slope::with(d1, d2, inv),
-            None => Slope::at(d1, d2),
-        };
+        let (d1, d2) = span.plan_derivatives::<A>(u);
+        // 1/σ and σ' from the Newton step where it took one: a root and a
+        // division at the end of every point would hold the processor's
+        // window up
+        let slope = known.unwrap_or_else(|| Slope::at(d1, d2));
         self.slope = slope;
         SplinePoint {
             span,
@@ -423,14 +419,15 @@ impl<'a, A: Arith> Walk<'a, A> {
         if self.j == last {
             return;
         }
+        let mut start = self.span_end;
         while self.j < last && self.span_end <= target {
             self.j += 1;
-            self.span_start = self.span_end;
-            self.span_end = self.span_start + self.spline.spans[self.j].length_m;
+            start = self.span_end;
+            self.span_end = start + self.spline.spans[self.j].length_m;
         }
         self.span = &self.spline.spans[self.j];
         self.u = 0.0;
-        self.s_at_u = self.span_start;
+        self.s_at_u = start;
         self.slope = Slope::at_start(self.span);
         self.count = 0;
     }
