@@ -150,14 +150,14 @@ use crate::numeric::{GL3_X, gl3, integral_signed, within};
 
 impl Span {
     /// One Newton step on the arc length from `uu` (held to the span by the
-    /// caller), for a short hop from
-    /// (`u_ref`, `s_ref`) to `target`: `None` if its estimated error is above
-    /// a picometre. After an exact Newton step the error is about ½ σ' du²
-    /// (σ = ds/du); σ' is taken at the guess, doubled, plus 1e-3 for its
-    /// change over the step (an estimate, not a bound: where σ' ≈ 0 and σ''
-    /// is large the rest, ~σ'' du³ / 6, is a few picometres at most). The
-    /// slope at the guess is its own root, taken beside the integral's, so
-    /// the step waits for one root, not two and a division.
+    /// caller), for a short hop from (`u_ref`, `s_ref`) to `target`: `None`
+    /// if its estimated error is above a picometre. After an exact Newton
+    /// step the error is about ½ σ' du² (σ = ds/du); σ' is taken at the
+    /// guess, doubled, plus 1e-3 for its change over the step (an estimate,
+    /// not a bound: where σ' ≈ 0 and σ'' is large the rest, ~σ'' du³ / 6, is
+    /// a few picometres at most). The slope at the guess is its own root,
+    /// taken beside the integral's, so the step waits for one root, not two
+    /// and a division.
     ///
     /// Consecutive points of a walk wait on each other, so the work from the
     /// guess to the step is ordered for a short chain: the rule's nodes and
