@@ -142,15 +142,16 @@ pub(crate) fn read_text(
             });
         }
         let file = std::fs::File::open(path)?;
-        read_limited(file, max_bytes, meta.len(), expect)?
+        read_limited(file, max_bytes, meta.len(), expect, Utf8::Whole)?
     } else {
         let owned = path.to_owned();
         on_helper(cancel, move || {
             let file = std::fs::File::open(&owned)?;
-            read_limited(file, max_bytes, 0, expect)
+            read_limited(file, max_bytes, 0, expect, Utf8::AsRead)
         })?
     };
-    // checked as it came; checked again here, as cheaply, without unsafe
+    // a stream's was checked as it came, and is checked again here, as
+    // cheaply, without unsafe
     String::from_utf8(bytes).map_err(|_| ReadError::Io(IoCause::NotUtf8))
 }
 
@@ -186,13 +187,27 @@ pub(crate) fn on_helper<T: Send + 'static>(
     }
 }
 
+/// When a read's bytes are checked to be UTF-8.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Utf8 {
+    /// Each chunk as it comes: a stream (a device, a FIFO) may end only at
+    /// the limit, and `/dev/urandom` is refused at its first chunk.
+    AsRead,
+    /// Only whole, by the caller: a regular file's size was bounded before
+    /// its read, and its text is checked in the one pass that makes it a
+    /// `String`.
+    Whole,
+}
+
 /// Bytes read a chunk at a time, at most `max_bytes` (`size_hint` of them
-/// reserved up front), checked as they come against `expect`.
+/// reserved up front), checked as they come against `expect` (and against
+/// UTF-8 as `utf8` says).
 fn read_limited(
     reader: impl Read,
     max_bytes: u64,
     size_hint: u64,
     expect: Expect,
+    utf8: Utf8,
 ) -> Result<Vec<u8>, ReadError> {
     const CHUNK: u64 = 1 << 20;
     let mut limited = reader.take(max_bytes.saturating_add(1));
@@ -217,10 +232,12 @@ fn read_limited(
         }
         // UTF-8 up to the last whole character; one cut at the chunk's end
         // is completed by the next chunk
-        match std::str::from_utf8(&data[valid_to..]) {
-            Ok(_) => valid_to = data.len(),
-            Err(e) if e.error_len().is_some() => return Err(ReadError::Io(IoCause::NotUtf8)),
-            Err(e) => valid_to += e.valid_up_to(),
+        if utf8 == Utf8::AsRead {
+            match std::str::from_utf8(&data[valid_to..]) {
+                Ok(_) => valid_to = data.len(),
+                Err(e) if e.error_len().is_some() => return Err(ReadError::Io(IoCause::NotUtf8)),
+                Err(e) => valid_to += e.valid_up_to(),
+            }
         }
         if n == 0 {
             return Ok(data);
@@ -238,7 +255,7 @@ mod tests {
     use super::*;
 
     fn read(bytes: &[u8], max: u64, expect: Expect) -> Result<Vec<u8>, ReadError> {
-        read_limited(bytes, max, 0, expect)
+        read_limited(bytes, max, 0, expect, Utf8::AsRead)
     }
 
     #[test]
@@ -251,7 +268,7 @@ mod tests {
         // an endless stream stops a byte past the limit
         let zeros = std::io::repeat(b' ');
         assert_eq!(
-            read_limited(zeros, 3 << 20, 0, Expect::Text),
+            read_limited(zeros, 3 << 20, 0, Expect::Text, Utf8::AsRead),
             Err(ReadError::TooLarge { size: None })
         );
     }
@@ -260,12 +277,12 @@ mod tests {
     fn the_first_bytes_refuse_what_cannot_be_an_input() {
         let zeros = std::io::repeat(0);
         assert_eq!(
-            read_limited(zeros, 1 << 40, 0, Expect::JsonObject),
+            read_limited(zeros, 1 << 40, 0, Expect::JsonObject, Utf8::AsRead),
             Err(ReadError::NotObject)
         );
         let bad = std::io::repeat(0xff);
         assert_eq!(
-            read_limited(bad, 1 << 40, 0, Expect::Text),
+            read_limited(bad, 1 << 40, 0, Expect::Text, Utf8::AsRead),
             Err(ReadError::Io(IoCause::NotUtf8))
         );
         assert_eq!(
@@ -278,6 +295,43 @@ mod tests {
         let mut text = vec![b'{'; (1 << 20) - 1];
         text.extend_from_slice("é}".as_bytes());
         assert_eq!(read(&text, 1 << 30, Expect::JsonObject), Ok(text.clone()));
+    }
+
+    /// A regular file's text is checked whole: what is not UTF-8 anywhere
+    /// in it (a character cut at its end too) is refused, as a stream's is.
+    #[test]
+    fn a_regular_files_text_is_utf8_whole() {
+        let dir = std::env::temp_dir().join(format!("prt-core-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.json");
+        let mut text = vec![b' '; 3 << 20];
+        text[0] = b'{';
+        text.extend_from_slice("é}".as_bytes());
+        std::fs::write(&path, &text).unwrap();
+        let read = |expect| read_text(&path, 1 << 30, expect, &Cancel::never());
+        assert_eq!(
+            read(Expect::JsonObject).map(String::into_bytes),
+            Ok(text.clone())
+        );
+        for bad in [
+            vec![0xff],
+            vec![0xc3],
+            vec![0xc3, b'}'],
+            vec![0xed, 0xa0, 0x80],
+        ] {
+            let mut within = text.clone();
+            within.splice(2 << 20..2 << 20, bad.iter().copied());
+            std::fs::write(&path, &within).unwrap();
+            assert_eq!(
+                read(Expect::JsonObject),
+                Err(ReadError::Io(IoCause::NotUtf8))
+            );
+            let mut at_end = text[..text.len() - 3].to_vec();
+            at_end.extend_from_slice(&bad);
+            std::fs::write(&path, &at_end).unwrap();
+            assert_eq!(read(Expect::Text), Err(ReadError::Io(IoCause::NotUtf8)));
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
