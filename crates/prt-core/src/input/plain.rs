@@ -91,7 +91,10 @@ fn routes_of<'a>(r: &mut Reader<'a>) -> Option<Vec<PlainRoute<'a>>> {
             r.ws();
             match key {
                 "id" if id.is_none() => id = Some(r.plain_string()?),
-                "waypoints" if points.is_none() => points = Some(r.points()?.0),
+                "waypoints" if points.is_none() => {
+                    let expected = routes.last().map_or(0, |(_, p): &PlainRoute| p.len());
+                    points = Some(r.points(expected)?.0)
+                }
                 _ => return None,
             }
             r.ws();
