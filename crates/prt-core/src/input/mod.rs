@@ -37,6 +37,7 @@
 //! GeoJSON (a FeatureCollection of LineStrings, settings from a config) by
 //! [`geojson`](mod@geojson).
 
+mod decimal;
 pub mod geojson;
 mod jsonl;
 mod plain;

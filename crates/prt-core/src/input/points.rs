@@ -7,9 +7,10 @@
 //! costs some 400 instructions a number. Here a number's digits are checked
 //! and gathered in one pass and, for the short decimals a waypoint has,
 //! turned into the f64 by one exact product or quotient (Clinger's fast
-//! path); longer ones go to `fast_float2` (Eisel–Lemire with a big-decimal
-//! fallback). Both are correctly rounded, as serde_json's is, so the f64s
-//! are the same bit for bit (the tests below hold them to it).
+//! path); up to 19 digits, by Eisel–Lemire on the digits as read
+//! ([`super::decimal`]); longer ones go to `fast_float2` (Eisel–Lemire with
+//! a big-decimal fallback). All are correctly rounded, as serde_json's is,
+//! so the f64s are the same bit for bit (the tests below hold them to it).
 //!
 //! This reader takes only the plain forms: JSON whitespace, numbers of
 //! JSON's grammar that are finite and nonzero where their digits are. It
@@ -162,7 +163,9 @@ impl<'a> Reader<'a> {
     /// fewer, their integer m at most 2⁵³ and the power of ten p within ±22
     /// (a waypoint's coordinates, to the micrometre, always are), m and 10^|p|
     /// are exact f64s and one product or quotient is the correctly rounded
-    /// value (Clinger's fast path); the rest goes to `fast_float2`, whose
+    /// value (Clinger's fast path). Other numbers of 19 digits or fewer with
+    /// p within ±27 (a coordinate printed shortest, 17 digits) are
+    /// [`super::decimal::nearest`]'s; the rest goes to `fast_float2`, whose
     /// own first pass over the digits would otherwise be a second one here.
     #[inline(always)]
     fn number(&mut self) -> Option<f64> {
@@ -217,6 +220,12 @@ impl<'a> Reader<'a> {
             };
             return Some(if negative { -v } else { v });
         }
+        if count <= 19
+            && !long_exponent
+            && let Some(v) = super::decimal::nearest(m, power)
+        {
+            return Some(if negative { -v } else { v });
+        }
         let v: f64 = fast_float2::parse(&b[start..i]).ok()?;
         let zero_digits = || {
             b[int_start..i]
@@ -228,30 +237,9 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// From `i`, the digits' end and `m` with them appended (wrapping), read
-/// eight bytes at a time where eight are left.
-///
-/// A waypoint's number is a few digits, a point, six or so more: one
-/// eight-byte word holds each run, and [`leading_digits`] says how many of
-/// its bytes are digits. Appending them at once is `m·10ⁿ + value`, which
-/// modulo 2⁶⁴ is what appending them one at a time gives.
+/// From `i`, the digits' end and `m` with them appended (wrapping).
 #[inline(always)]
 fn digits(b: &[u8], mut i: usize, mut m: u64) -> (usize, u64) {
-    while let Some(word) = b.get(i..i + 8) {
-        let word = u64::from_le_bytes(word.try_into().expect("eight bytes"));
-        let n = leading_digits(word);
-        if n == 0 {
-            return (i, m);
-        }
-        // the n digits as the low end of an eight-digit number, zeros before
-        // them (the first byte is the lowest: shifting up makes room)
-        let d = word.wrapping_sub(0x3030_3030_3030_3030) << (8 * (8 - n));
-        m = m.wrapping_mul(POW10_U64[n]).wrapping_add(eight_digits(d));
-        i += n;
-        if n < 8 {
-            return (i, m);
-        }
-    }
     while let Some(&c) = b.get(i) {
         let d = c.wrapping_sub(b'0');
         if d > 9 {
@@ -262,51 +250,6 @@ fn digits(b: &[u8], mut i: usize, mut m: u64) -> (usize, u64) {
     }
     (i, m)
 }
-
-/// How many of `word`'s bytes, from its lowest (the first in the text),
-/// are ASCII digits before the first that is not.
-///
-/// A byte is a digit when its high nibble is 3 and its low one at most 9;
-/// each test is made on all eight bytes at once with no carry from one
-/// byte to the next (the low nibbles plus 6 stay below 0x20). A byte that
-/// fails makes its own byte of `bad` nonzero, and the lowest set bit of
-/// `bad` is in the first such byte.
-#[inline(always)]
-fn leading_digits(word: u64) -> usize {
-    const LOW: u64 = 0x0f0f_0f0f_0f0f_0f0f;
-    let high_bad = (word & !LOW) ^ 0x3030_3030_3030_3030;
-    let low_bad = ((word & LOW) + 0x0606_0606_0606_0606) & 0x1010_1010_1010_1010;
-    ((high_bad | low_bad).trailing_zeros() / 8) as usize
-}
-
-/// The eight-digit number whose digits (each 0 to 9) are `d`'s bytes, the
-/// lowest byte the first digit: pairs, then fours, then the eight, each
-/// step one multiply (as fast_float's `parse_eight_digits_unrolled`).
-#[inline(always)]
-fn eight_digits(d: u64) -> u64 {
-    const MASK: u64 = 0x0000_00ff_0000_00ff;
-    // each byte pair's first digit times 10 plus its second, in its low byte
-    let d = d.wrapping_mul(10).wrapping_add(d >> 8);
-    // from bit 32 up: the pairs at bytes 0, 2, 4 and 6 times 10⁶, 10⁴, 10²
-    // and 1 (what falls past bit 63 is not wanted, and below bit 32 stays
-    // below 2³²)
-    let high = (d & MASK).wrapping_mul(100 + (1_000_000 << 32));
-    let low = ((d >> 16) & MASK).wrapping_mul(1 + (10_000 << 32));
-    high.wrapping_add(low) >> 32
-}
-
-/// 10⁰ … 10⁸ as integers.
-const POW10_U64: [u64; 9] = [
-    1,
-    10,
-    100,
-    1_000,
-    10_000,
-    100_000,
-    1_000_000,
-    10_000_000,
-    100_000_000,
-];
 
 /// 10⁰ … 10²², every one an exact f64.
 const POW10: [f64; 23] = [
@@ -357,6 +300,17 @@ mod tests {
             "-9223372036854775808",
             "-9223372036854775809",
             "9007199254740993",
+            "9007199254740995",
+            "18014398509481986",
+            "18014398509481990",
+            "1801439850948198.6e1",
+            "0.18014398509481990e17",
+            "-0.031413629825035434",
+            "0.0000000031413629825035434",
+            "3141362982503543.4e-27",
+            "3141362982503543.4e-28",
+            "3141362982503543e11",
+            "3141362982503543e12",
             "0.1000000000000000055511151231257827021181583404541015625",
             "2.2250738585072011e-308",
             "2.2250738585072014e-308",
@@ -391,8 +345,7 @@ mod tests {
         }
         for text in &texts {
             let theirs = serde(text);
-            // first, its digits read eight at a time; last, the few before
-            // the text's end one at a time
+            // first, and last before the text's end
             let first = points(&format!("[[{text}, 0]]")).map(|(p, _)| p[0][0]);
             let last = points(&format!("[[0,{text}]]")).map(|(p, _)| p[0][1]);
             for ours in [first, last] {
@@ -402,47 +355,6 @@ mod tests {
                         theirs.is_none_or(|v| v == 0.0),
                         "{text} refused, serde reads {theirs:?}"
                     ),
-                }
-            }
-        }
-    }
-
-    /// Eight bytes at a time, the digits are those one at a time finds:
-    /// every byte value at every place of a word, and runs of every length
-    /// at every offset before a word's end.
-    #[test]
-    fn digits_eight_at_a_time_are_digits_one_at_a_time() {
-        fn one_at_a_time(b: &[u8], mut i: usize) -> (usize, u64) {
-            let mut m = 0u64;
-            while let Some(d) = b.get(i).map(|c| c.wrapping_sub(b'0')).filter(|d| *d <= 9) {
-                m = m.wrapping_mul(10).wrapping_add(u64::from(d));
-                i += 1;
-            }
-            (i, m)
-        }
-        for place in 0..8 {
-            for byte in 0..=255u8 {
-                let mut word = *b"31415926";
-                word[place] = byte;
-                let expected = if byte.is_ascii_digit() { 8 } else { place };
-                assert_eq!(leading_digits(u64::from_le_bytes(word)), expected);
-            }
-        }
-        let digits_text = b"98765432109876543210987654321";
-        for len in 0..digits_text.len() {
-            for tail in [&b""[..], b",", b"e", b"]  ", b"\xff0123456789"] {
-                for lead in 0..9 {
-                    let mut text = vec![b' '; lead];
-                    text.extend_from_slice(&digits_text[..len]);
-                    text.extend_from_slice(tail);
-                    assert_eq!(digits(&text, lead, 7), {
-                        let (i, m) = one_at_a_time(&text, lead);
-                        (
-                            i,
-                            7u64.wrapping_mul(10u64.wrapping_pow((i - lead) as u32))
-                                .wrapping_add(m),
-                        )
-                    });
                 }
             }
         }
