@@ -7,9 +7,10 @@
 //! costs some 400 instructions a number. Here a number's digits are checked
 //! and gathered in one pass and, for the short decimals a waypoint has,
 //! turned into the f64 by one exact product or quotient (Clinger's fast
-//! path); longer ones go to `fast_float2` (Eisel–Lemire with a big-decimal
-//! fallback). Both are correctly rounded, as serde_json's is, so the f64s
-//! are the same bit for bit (the tests below hold them to it).
+//! path); up to 19 digits, by Eisel–Lemire on the digits as read
+//! ([`super::decimal`]); longer ones go to `fast_float2` (Eisel–Lemire with
+//! a big-decimal fallback). All are correctly rounded, as serde_json's is,
+//! so the f64s are the same bit for bit (the tests below hold them to it).
 //!
 //! This reader takes only the plain forms: JSON whitespace, numbers of
 //! JSON's grammar that are finite and nonzero where their digits are. It
@@ -36,18 +37,22 @@ impl<'a> Reader<'a> {
         self.i == self.b.len()
     }
 
-    /// A waypoint array from here, and its points' dimension (0 if empty).
-    pub(super) fn points(&mut self) -> Option<(Vec<[f64; 3]>, usize)> {
+    /// A waypoint array from here, and its points' dimension (0 if empty);
+    /// room for `expected` points is made first.
+    ///
+    /// The array's length is not known before its end: a caller reading
+    /// many routes gives the last one's, which for a batch of like routes
+    /// spares the vector's growth (each doubling a copy of what it held).
+    pub(super) fn points(&mut self, expected: usize) -> Option<(Vec<[f64; 3]>, usize)> {
         let r = self;
         r.eat(b'[')?;
         r.ws();
-        // grown as read: the array's length is not known before its end
-        let mut points = Vec::new();
-        let mut dim = 0;
         if r.peek() == Some(b']') {
             r.i += 1;
-            return Some((points, 0));
+            return Some((Vec::new(), 0));
         }
+        let mut points = Vec::with_capacity(expected);
+        let mut dim = 0;
         loop {
             r.eat(b'[')?;
             let mut p = [0.0; 3];
@@ -158,7 +163,9 @@ impl<'a> Reader<'a> {
     /// fewer, their integer m at most 2⁵³ and the power of ten p within ±22
     /// (a waypoint's coordinates, to the micrometre, always are), m and 10^|p|
     /// are exact f64s and one product or quotient is the correctly rounded
-    /// value (Clinger's fast path); the rest goes to `fast_float2`, whose
+    /// value (Clinger's fast path). Other numbers of 19 digits or fewer with
+    /// p within ±27 (a coordinate printed shortest, 17 digits) are
+    /// [`super::decimal::nearest`]'s; the rest goes to `fast_float2`, whose
     /// own first pass over the digits would otherwise be a second one here.
     #[inline(always)]
     fn number(&mut self) -> Option<f64> {
@@ -213,12 +220,20 @@ impl<'a> Reader<'a> {
             };
             return Some(if negative { -v } else { v });
         }
+        if count <= 19
+            && !long_exponent
+            && let Some(v) = super::decimal::nearest(m, power)
+        {
+            return Some(if negative { -v } else { v });
+        }
         let v: f64 = fast_float2::parse(&b[start..i]).ok()?;
-        let zero_digits = b[int_start..i]
-            .iter()
-            .take_while(|c| !matches!(c, b'e' | b'E'))
-            .all(|&c| c == b'0' || c == b'.');
-        (v.is_finite() && (v != 0.0 || zero_digits)).then_some(v)
+        let zero_digits = || {
+            b[int_start..i]
+                .iter()
+                .take_while(|c| !matches!(c, b'e' | b'E'))
+                .all(|&c| c == b'0' || c == b'.')
+        };
+        (v.is_finite() && (v != 0.0 || zero_digits())).then_some(v)
     }
 }
 
@@ -252,7 +267,7 @@ mod tests {
     fn points(text: &str) -> Option<(Vec<[f64; 3]>, usize)> {
         let mut r = Reader::new(text);
         r.ws();
-        let points = r.points()?;
+        let points = r.points(0)?;
         r.ws();
         r.at_end().then_some(points)
     }
@@ -285,6 +300,17 @@ mod tests {
             "-9223372036854775808",
             "-9223372036854775809",
             "9007199254740993",
+            "9007199254740995",
+            "18014398509481986",
+            "18014398509481990",
+            "1801439850948198.6e1",
+            "0.18014398509481990e17",
+            "-0.031413629825035434",
+            "0.0000000031413629825035434",
+            "3141362982503543.4e-27",
+            "3141362982503543.4e-28",
+            "3141362982503543e11",
+            "3141362982503543e12",
             "0.1000000000000000055511151231257827021181583404541015625",
             "2.2250738585072011e-308",
             "2.2250738585072014e-308",
@@ -318,14 +344,18 @@ mod tests {
             });
         }
         for text in &texts {
-            let ours = points(&format!("[[{text}, 0]]")).map(|(p, _)| p[0][0]);
             let theirs = serde(text);
-            match ours {
-                Some(v) => assert_eq!(Some(v.to_bits()), theirs.map(f64::to_bits), "{text}"),
-                None => assert!(
-                    theirs.is_none_or(|v| v == 0.0),
-                    "{text} refused, serde reads {theirs:?}"
-                ),
+            // first, and last before the text's end
+            let first = points(&format!("[[{text}, 0]]")).map(|(p, _)| p[0][0]);
+            let last = points(&format!("[[0,{text}]]")).map(|(p, _)| p[0][1]);
+            for ours in [first, last] {
+                match ours {
+                    Some(v) => assert_eq!(Some(v.to_bits()), theirs.map(f64::to_bits), "{text}"),
+                    None => assert!(
+                        theirs.is_none_or(|v| v == 0.0),
+                        "{text} refused, serde reads {theirs:?}"
+                    ),
+                }
             }
         }
     }
