@@ -33,13 +33,15 @@ pub(crate) fn gl3(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 }
 
 /// 5-point Gauss–Legendre over [a, b]: exact for degree 9.
+///
+/// The five values of `f` are taken before they are weighed and added, so
+/// that, inlined, the compiler may evaluate them side by side (a spline's
+/// five square roots in one wide instruction).
+#[inline(always)]
 pub(crate) fn gl5(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-    half * GL5_X
-        .iter()
-        .zip(GL5_W)
-        .map(|(&x, w)| w * f(mid + half * x))
-        .sum::<f64>()
+    let values = GL5_X.map(|x| f(mid + half * x));
+    half * values.iter().zip(GL5_W).map(|(&v, w)| w * v).sum::<f64>()
 }
 
 /// Adaptive Gauss–Legendre: splits until the two halves agree with the whole to `rel_tol`.

@@ -52,6 +52,26 @@ struct Span {
 
 impl Spline {
     pub(super) fn new(route: &RouteId, points: &[[f64; 3]]) -> Result<Spline> {
+        #[cfg(target_arch = "x86_64")]
+        if arith::fused_available() {
+            // SAFETY: the processor has the features `new_wide` is compiled for
+            return unsafe { Self::new_wide(route, points) };
+        }
+        Self::new_with(route, points)
+    }
+
+    /// [`Spline::new`] compiled for AVX2, which lets the compiler put the
+    /// spans' divisions and square roots side by side in wide registers.
+    /// Without FMA and with no `mul_add` here, it rounds as the plain build
+    /// does, bit for bit (Rust never fuses a multiply and an add itself).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn new_wide(route: &RouteId, points: &[[f64; 3]]) -> Result<Spline> {
+        Self::new_with(route, points)
+    }
+
+    #[inline(always)]
+    fn new_with(route: &RouteId, points: &[[f64; 3]]) -> Result<Spline> {
         let rid = || route.clone();
         if points.len() < 2 {
             return Err(ErrorKind::TooFewWaypoints {
@@ -68,31 +88,24 @@ impl Spline {
             }
             .into());
         }
-        for (index, p) in points.iter().enumerate() {
-            for (axis, &value) in ['x', 'y', 'z'].iter().zip(p) {
-                if !value.is_finite() {
-                    return Err(ErrorKind::NonFiniteWaypoint {
-                        route: rid(),
-                        index,
-                        axis: *axis,
-                        value,
-                    }
-                    .into());
-                }
-                if value.abs() > MAX_COORDINATE_M {
-                    return Err(ErrorKind::WaypointTooFar {
-                        route: rid(),
-                        index,
-                        axis: *axis,
-                        value,
-                        max_m: MAX_COORDINATE_M,
-                    }
-                    .into());
-                }
-            }
+        // |v| <= the bound fails for NaN and ±infinity as well as for a
+        // coordinate too far, so one compare a coordinate (and no branch)
+        // finds whether any is bad; which one, and why, only then
+        let within = points
+            .iter()
+            .flatten()
+            .fold(true, |ok, v| ok & (v.abs() <= MAX_COORDINATE_M));
+        if !within {
+            check_coordinates(route, points)?;
         }
         let n = points.len() - 1;
+        // each chord's width h_j in plan and slope (P_{j+1} − P_j) / h_j, which
+        // the grade check, the system's right-hand side and the cubic's linear
+        // term share; the system takes each inner waypoint's row as its second
+        // chord comes
         let mut h = Vec::with_capacity(n);
+        let mut slopes: Vec<[f64; 3]> = Vec::with_capacity(n);
+        let mut system = tridiagonal::NaturalSystem::with_chords(n);
         for j in 0..n {
             let (a, b) = (points[j], points[j + 1]);
             // a root of the sum of squares, not hypot: with coordinates held to
@@ -111,8 +124,9 @@ impl Spline {
                 }
                 .into());
             }
+            let slope = [dx / d, dy / d, (b[2] - a[2]) / d];
             // the rise over the distance in plan, held to the bound
-            let grade_permille = (b[2] - a[2]) / d * 1000.0;
+            let grade_permille = slope[2] * 1000.0;
             if grade_permille.abs() > MAX_GRADE_PERMILLE {
                 return Err(ErrorKind::GradeTooSteep {
                     route: rid(),
@@ -122,23 +136,27 @@ impl Spline {
                 }
                 .into());
             }
+            if let (Some(&h0), Some(&s0)) = (h.last(), slopes.last()) {
+                system.push_row([h0, d], [s0, slope]);
+            }
             h.push(d);
+            slopes.push(slope);
         }
         // second derivatives m_j with natural ends (m_0 = m_n = 0)
-        let m = tridiagonal::natural_second_derivatives(points, &h);
+        let m = system.solve(&h);
         // one pass: each span's cubic, its cusp check, and what the walk needs
         // of it, built in place
         let mut spans = Vec::with_capacity(n);
         let mut length_m = 0.0;
-        for (j, &width) in h.iter().enumerate() {
-            let mut coef = [[0.0; 3]; 4];
-            for c in 0..3 {
-                let (y0, y1, m0, m1) = (points[j][c], points[j + 1][c], m[j][c], m[j + 1][c]);
-                coef[0][c] = y0;
-                coef[1][c] = (y1 - y0) / width - width * (2.0 * m0 + m1) / 6.0;
-                coef[2][c] = m0 / 2.0;
-                coef[3][c] = (m1 - m0) / (6.0 * width);
-            }
+        for (j, (&width, slope)) in h.iter().zip(&slopes).enumerate() {
+            let (m0, m1) = (m[j], m[j + 1]);
+            // the linear term is the chord's slope less the curvature's share
+            let coef = [
+                points[j],
+                std::array::from_fn(|c| slope[c] - width * (2.0 * m0[c] + m1[c]) / 6.0),
+                std::array::from_fn(|c| m0[c] / 2.0),
+                std::array::from_fn(|c| (m1[c] - m0[c]) / (6.0 * width)),
+            ];
             // a chord-length spline runs at about unit plan speed; where it nearly stops,
             // the waypoints double back (a cusp) and arc length, heading and curvature
             // break down
@@ -375,13 +393,23 @@ fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
 /// the adaptive rule (and within 1e-11 at 5 %, so the error goes as
 /// about ε³). Dense waypoints (a metre apart on curves of 30 m radius or
 /// more) take the single rule on every span.
+///
+/// Inlined, so that the single rule compiles with `Spline::new` (for AVX2
+/// where it is); the adaptive rule stays out of line.
+#[inline(always)]
 fn arc_length(q: &[f64; 5], h: f64) -> f64 {
     let drift = h * (q[1].abs() + h * (q[2].abs() + h * (q[3].abs() + h * q[4].abs())));
     if drift <= 0.01 * q[0] {
         gl5(|u| plan_speed_of(q, u), 0.0, h)
     } else {
-        integrate(|u| plan_speed_of(q, u), 0.0, h)
+        arc_length_adaptive(q, h)
     }
+}
+
+/// [`arc_length`] by the adaptive rule, to 1e-13.
+#[inline(never)]
+fn arc_length_adaptive(q: &[f64; 5], h: f64) -> f64 {
+    integrate(|u| plan_speed_of(q, u), 0.0, h)
 }
 
 /// |p'(u)| in plan from the speed² quartic `q` (0 where rounding leaves
@@ -424,6 +452,36 @@ fn sampled_plan_speed_min(coef: &[[f64; 3]; 4], h: f64) -> f64 {
         })
         .fold(f64::INFINITY, f64::min)
         .sqrt()
+}
+
+/// The first waypoint coordinate that is not finite or lies beyond
+/// MAX_COORDINATE_M, as an error.
+#[cold]
+fn check_coordinates(route: &RouteId, points: &[[f64; 3]]) -> Result<()> {
+    for (index, p) in points.iter().enumerate() {
+        for (axis, &value) in ['x', 'y', 'z'].iter().zip(p) {
+            if !value.is_finite() {
+                return Err(ErrorKind::NonFiniteWaypoint {
+                    route: route.clone(),
+                    index,
+                    axis: *axis,
+                    value,
+                }
+                .into());
+            }
+            if value.abs() > MAX_COORDINATE_M {
+                return Err(ErrorKind::WaypointTooFar {
+                    route: route.clone(),
+                    index,
+                    axis: *axis,
+                    value,
+                    max_m: MAX_COORDINATE_M,
+                }
+                .into());
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -1,84 +1,79 @@
 //! The natural cubic spline's second derivatives: a tridiagonal system,
 //! solved by the Thomas algorithm.
 //!
-//! With chord lengths h_j = |P_{j+1} − P_j| (in plan) and second derivatives
-//! m_j at the waypoints, the spline is C2 where, at each inner waypoint j,
+//! With chord lengths h_j = |P_{j+1} − P_j| (in plan), the chords' slopes
+//! s_j = (y_{j+1} − y_j) / h_j and second derivatives m_j at the waypoints,
+//! the spline is C2 where, at each inner waypoint j,
 //!
 //! ```text
-//! h_{j−1} m_{j−1} + 2 (h_{j−1} + h_j) m_j + h_j m_{j+1}
-//!     = 6 ((y_{j+1} − y_j) / h_j − (y_j − y_{j−1}) / h_{j−1})
+//! h_{j−1} m_{j−1} + 2 (h_{j−1} + h_j) m_j + h_j m_{j+1} = 6 (s_j − s_{j−1})
 //! ```
 //!
 //! for each coordinate y of x, y and z; natural ends set m_0 = m_n = 0. The
 //! matrix is strictly diagonally dominant (2 (h_{j−1} + h_j) against
 //! h_{j−1} + h_j off the diagonal), so elimination without pivoting is
 //! stable.
+//!
+//! The system takes its rows one at a time, as the caller measures the
+//! chords, and eliminates each as it comes (the forward sweep): the sweep's
+//! chain of divisions then runs alongside the caller's own work on the next
+//! chord, where a sweep of its own would wait on each division in turn.
 
-/// The second derivatives m_0 … m_n (each [x, y, z]) of the natural cubic
-/// spline through `points` at the chord lengths `h` (n of them), with
-/// m_0 = m_n = 0.
-///
-/// This and the two functions below are always inlined: `Spline::new`
-/// compiles with the whole solve in its body, as one function.
-#[inline(always)]
-pub(super) fn natural_second_derivatives(points: &[[f64; 3]], h: &[f64]) -> Vec<[f64; 3]> {
-    let n = h.len();
-    let mut m = vec![[0.0f64; 3]; n + 1];
-    if n >= 2 {
-        let (mut diag, mut rhs) = natural_system(points, h);
-        // the lower diagonal of row r is h[r] (= h[j − 1]), the upper h[r + 1]
-        solve(&h[..n - 1], &mut diag, &h[1..], &mut rhs, &mut m[1..n]);
-    }
-    m
+/// The natural spline's system, forward-swept as far as its rows have come.
+pub(super) struct NaturalSystem {
+    /// Each row's diagonal after elimination.
+    diag: Vec<f64>,
+    /// m_0 = 0, then each row's right-hand sides after elimination, which
+    /// the back substitution turns into m_1 … m_{n−1} in place.
+    m: Vec<[f64; 3]>,
 }
 
-/// The system for the inner second derivatives m_1 … m_{n−1} (n ≥ 2), row
-/// r for waypoint j = r + 1: its diagonal and its right-hand sides, each
-/// built as collected (not zeroed first). The lower diagonal of row r is
-/// `h[r]`, the upper `h[r + 1]`.
-#[inline(always)]
-fn natural_system(points: &[[f64; 3]], h: &[f64]) -> (Vec<f64>, Vec<[f64; 3]>) {
-    let diag = h.windows(2).map(|w| 2.0 * (w[0] + w[1])).collect();
-    let rhs = (1..h.len())
-        .map(|j| {
-            std::array::from_fn(|c| {
-                6.0 * ((points[j + 1][c] - points[j][c]) / h[j]
-                    - (points[j][c] - points[j - 1][c]) / h[j - 1])
-            })
-        })
-        .collect();
-    (diag, rhs)
-}
-
-/// Solves the tridiagonal system
-///
-/// ```text
-/// lower[r] x[r−1] + diag[r] x[r] + upper[r] x[r+1] = rhs[r]
-/// ```
-///
-/// for three right-hand sides at once, into `x`, by the Thomas algorithm
-/// (Gaussian elimination without pivoting: the matrix must be diagonally
-/// dominant, or otherwise need no pivoting). `lower[0]` is not read, and
-/// the last `upper` multiplies a zero; the forward sweep overwrites `diag`
-/// and `rhs`.
-#[inline(always)]
-fn solve(lower: &[f64], diag: &mut [f64], upper: &[f64], rhs: &mut [[f64; 3]], x: &mut [[f64; 3]]) {
-    let size = diag.len();
-    // forward sweep
-    for r in 1..size {
-        let w = lower[r] / diag[r - 1];
-        diag[r] -= w * upper[r - 1];
-        let prev = rhs[r - 1];
-        for (x, p) in rhs[r].iter_mut().zip(prev) {
-            *x -= w * p;
+impl NaturalSystem {
+    /// An empty system for a spline of `chords` chords.
+    #[inline(always)]
+    pub(super) fn with_chords(chords: usize) -> NaturalSystem {
+        let mut m = Vec::with_capacity(chords + 1);
+        m.push([0.0; 3]);
+        NaturalSystem {
+            diag: Vec::with_capacity(chords.saturating_sub(1)),
+            m,
         }
     }
-    // back substitution
-    for r in (0..size).rev() {
-        for c in 0..3 {
-            let next = if r + 1 < size { x[r + 1][c] } else { 0.0 };
-            x[r][c] = (rhs[r][c] - upper[r] * next) / diag[r];
+
+    /// The row of the next inner waypoint j, between chords j − 1 and j of
+    /// widths `h` and slopes `s`, eliminated against the row before (whose
+    /// upper diagonal, like this row's lower, is h_{j−1}).
+    #[inline(always)]
+    pub(super) fn push_row(&mut self, h: [f64; 2], s: [[f64; 3]; 2]) {
+        let mut diag = 2.0 * (h[0] + h[1]);
+        let mut rhs: [f64; 3] = std::array::from_fn(|c| 6.0 * (s[1][c] - s[0][c]));
+        if let Some(&prev_diag) = self.diag.last() {
+            // the row before's right-hand sides are the last pushed
+            let prev = self.m[self.m.len() - 1];
+            let w = h[0] / prev_diag;
+            diag -= w * h[0];
+            rhs = std::array::from_fn(|c| rhs[c] - w * prev[c]);
         }
+        self.diag.push(diag);
+        self.m.push(rhs);
+    }
+
+    /// The second derivatives m_0 … m_n (each [x, y, z]) by back
+    /// substitution, with m_0 = m_n = 0; `h` holds the n chords' widths,
+    /// and every inner waypoint's row must have been pushed.
+    #[inline(always)]
+    pub(super) fn solve(self, h: &[f64]) -> Vec<[f64; 3]> {
+        let NaturalSystem { diag, mut m } = self;
+        debug_assert_eq!(m.len(), h.len());
+        m.push([0.0; 3]);
+        // row r (waypoint r + 1) has upper diagonal h_{r+1}; the last row's
+        // multiplies m_n = 0
+        for r in (0..diag.len()).rev() {
+            let next = m[r + 2];
+            let row = &mut m[r + 1];
+            *row = std::array::from_fn(|c| (row[c] - h[r + 1] * next[c]) / diag[r]);
+        }
+        m
     }
 }
 
@@ -88,29 +83,32 @@ mod tests {
     use crate::synth::Rng;
     use nalgebra::DMatrix;
 
-    /// The largest difference between `x` and nalgebra's dense LU solution
-    /// of the same system, relative to that solution's largest entry, over
-    /// each of the three right-hand sides.
-    fn lu_difference(
-        lower: &[f64],
-        diag: &[f64],
-        upper: &[f64],
-        rhs: &[[f64; 3]],
-        x: &[[f64; 3]],
-    ) -> f64 {
-        let size = diag.len();
+    /// m_0 … m_n of the natural spline of chord widths `h` and slopes `s`.
+    fn second_derivatives(h: &[f64], s: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        let mut system = NaturalSystem::with_chords(h.len());
+        for j in 1..h.len() {
+            system.push_row([h[j - 1], h[j]], [s[j - 1], s[j]]);
+        }
+        system.solve(h)
+    }
+
+    /// The largest difference between m_1 … m_{n−1} and nalgebra's dense LU
+    /// solution of the same system, relative to that solution's largest
+    /// entry, over each of the three coordinates.
+    fn lu_difference(h: &[f64], s: &[[f64; 3]], m: &[[f64; 3]]) -> f64 {
+        let size = h.len() - 1;
         let a = DMatrix::from_fn(size, size, |r, c| {
             if r == c {
-                diag[r]
+                2.0 * (h[r] + h[r + 1])
             } else if c + 1 == r {
-                lower[r]
+                h[r]
             } else if r + 1 == c {
-                upper[r]
+                h[r + 1]
             } else {
                 0.0
             }
         });
-        let b = DMatrix::from_fn(size, 3, |r, c| rhs[r][c]);
+        let b = DMatrix::from_fn(size, 3, |r, c| 6.0 * (s[r + 1][c] - s[r][c]));
         let want = a
             .lu()
             .solve(&b)
@@ -119,47 +117,31 @@ mod tests {
             .map(|c| {
                 let scale = (0..size).map(|r| want[(r, c)].abs()).fold(0.0, f64::max);
                 let diff = (0..size)
-                    .map(|r| (x[r][c] - want[(r, c)]).abs())
+                    .map(|r| (m[r + 1][c] - want[(r, c)]).abs())
                     .fold(0.0, f64::max);
                 if scale > 0.0 { diff / scale } else { diff }
             })
             .fold(0.0, f64::max)
     }
 
-    /// The Thomas solve agrees with nalgebra's dense LU to 1e-12 (relative
-    /// to the solution's largest entry) on random strictly diagonally
-    /// dominant systems of 1 to 12 rows (the diagonal 1.2 to 4 times the
-    /// rest of its row), entries of either sign over two decades.
+    /// The swept system agrees with nalgebra's dense LU to 1e-12 (relative
+    /// to the solution's largest entry) on random chords: 1 to 12 inner
+    /// rows, widths over four decades, slopes of either sign; the ends are
+    /// zero.
     #[test]
-    fn thomas_solve_is_dense_lu_on_dominant_systems() {
+    fn thomas_solve_is_dense_lu_on_random_chords() {
         let mut rng = Rng::new(11);
         let mut worst = 0.0f64;
         for case in 0..500 {
-            let size = 1 + case % 12;
-            // magnitudes over two decades, of either sign
-            let entry = |rng: &mut Rng| {
-                let m = rng.log_uniform(0.1, 10.0);
-                if rng.chance(0.5) { -m } else { m }
-            };
-            let (mut lower, mut upper) = (vec![0.0; size], vec![0.0; size]);
-            for r in 0..size {
-                lower[r] = if r > 0 { entry(&mut rng) } else { 0.0 };
-                upper[r] = if r + 1 < size { entry(&mut rng) } else { 0.0 };
-            }
-            let diag: Vec<f64> = (0..size)
-                .map(|r| {
-                    let off = lower[r].abs() + upper[r].abs();
-                    let d = entry(&mut rng);
-                    d.signum() * (off * rng.uniform(1.2, 4.0) + d.abs() * 1e-3)
-                })
+            let chords = 2 + case % 12;
+            let h: Vec<f64> = (0..chords).map(|_| rng.log_uniform(0.01, 100.0)).collect();
+            let s: Vec<[f64; 3]> = (0..chords)
+                .map(|_| std::array::from_fn(|_| rng.uniform(-2.0, 2.0)))
                 .collect();
-            let rhs: Vec<[f64; 3]> = (0..size)
-                .map(|_| std::array::from_fn(|_| rng.uniform(-100.0, 100.0)))
-                .collect();
-            let mut x = vec![[0.0; 3]; size];
-            let (mut d, mut b) = (diag.clone(), rhs.clone());
-            solve(&lower, &mut d, &upper, &mut b, &mut x);
-            worst = worst.max(lu_difference(&lower, &diag, &upper, &rhs, &x));
+            let m = second_derivatives(&h, &s);
+            assert_eq!(m.len(), chords + 1);
+            assert_eq!((m[0], m[chords]), ([0.0; 3], [0.0; 3]));
+            worst = worst.max(lu_difference(&h, &s, &m));
         }
         println!("worst relative difference from LU {worst:e}");
         assert!(worst < 1e-12, "worst relative difference from LU {worst:e}");
@@ -167,8 +149,8 @@ mod tests {
 
     /// The natural spline's second derivatives are those of nalgebra's
     /// dense LU on the same system, to 1e-12 relative, on random waypoint
-    /// sets of 3 to 40 points (spacings 0.2–50 m, turns up to ±2.5 rad), and
-    /// the ends are zero.
+    /// sets of 3 to 40 points (spacings 0.2–50 m, turns up to ±2.5 rad);
+    /// a single chord has no inner waypoint, so both its ends are zero.
     #[test]
     fn natural_second_derivatives_are_dense_lu() {
         let mut rng = Rng::new(5);
@@ -191,20 +173,18 @@ mod tests {
                 .windows(2)
                 .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
                 .collect();
-            let m = natural_second_derivatives(&points, &h);
+            let s: Vec<[f64; 3]> = points
+                .windows(2)
+                .zip(&h)
+                .map(|(w, &h)| std::array::from_fn(|c| (w[1][c] - w[0][c]) / h))
+                .collect();
+            let m = second_derivatives(&h, &s);
             assert_eq!(m.len(), count);
             assert_eq!((m[0], m[count - 1]), ([0.0; 3], [0.0; 3]));
-            let (diag, rhs) = natural_system(&points, &h);
-            let size = count - 2;
-            worst = worst.max(lu_difference(
-                &h[..size],
-                &diag,
-                &h[1..],
-                &rhs,
-                &m[1..=size],
-            ));
+            worst = worst.max(lu_difference(&h, &s, &m));
         }
         println!("worst relative difference from LU {worst:e}");
         assert!(worst < 1e-12, "worst relative difference from LU {worst:e}");
+        assert_eq!(second_derivatives(&[2.0], &[[0.5; 3]]), vec![[0.0; 3]; 2]);
     }
 }
