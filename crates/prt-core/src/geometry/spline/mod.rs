@@ -142,14 +142,21 @@ impl Spline {
             h.push(d);
             slopes.push(slope);
         }
-        // second derivatives m_j with natural ends (m_0 = m_n = 0)
-        let m = system.solve(&h);
-        // one pass: each span's cubic, its cusp check, and what the walk needs
-        // of it, built in place
-        let mut spans = Vec::with_capacity(n);
-        let mut length_m = 0.0;
-        for (j, (&width, slope)) in h.iter().zip(&slopes).enumerate() {
-            let (m0, m1) = (m[j], m[j + 1]);
+        // the spans last first, each as soon as the back substitution gives
+        // the second derivative m_j at its start (natural ends: m_0 = m_n = 0),
+        // so that each span's work runs alongside the substitution's divisions;
+        // each is written to its own slot
+        let mut spans: Vec<Span> = Vec::with_capacity(n);
+        let slots = &mut spans.spare_capacity_mut()[..n];
+        let mut first_cusp = None;
+        let mut m1 = [0.0; 3];
+        for j in (0..n).rev() {
+            let (width, slope) = (h[j], slopes[j]);
+            let m0 = if j > 0 {
+                system.substitute(j, width, m1)
+            } else {
+                [0.0; 3]
+            };
             // the linear term is the chord's slope less the curvature's share
             let coef = [
                 points[j],
@@ -157,33 +164,41 @@ impl Spline {
                 std::array::from_fn(|c| m0[c] / 2.0),
                 std::array::from_fn(|c| (m1[c] - m0[c]) / (6.0 * width)),
             ];
+            m1 = m0;
+            let speed2 = speed_squared_quartic(&coef);
             // a chord-length spline runs at about unit plan speed; where it nearly stops,
             // the waypoints double back (a cusp) and arc length, heading and curvature
-            // break down
-            if !plan_speed_clears_cusp(&coef, width) {
+            // break down (the error names the first such span)
+            if !steady_speed_clears_cusp(&speed2, width) && !plan_speed_clears_cusp(&coef, width) {
                 let ratio = sampled_plan_speed_min(&coef, width);
                 if !(ratio >= MIN_PLAN_SPEED_RATIO) {
-                    return Err(ErrorKind::WaypointCusp {
-                        route: rid(),
-                        index: j,
-                        ratio,
-                    }
-                    .into());
+                    first_cusp = Some((j, ratio));
+                    continue;
                 }
             }
             let [_, b, c, d] = coef;
-            let speed2 = speed_squared_quartic(&coef);
-            let span_length_m = arc_length(&speed2, width);
-            length_m += span_length_m;
-            spans.push(Span {
+            slots[j].write(Span {
                 coef,
                 speed2,
                 d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
                 d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
                 width,
-                length_m: span_length_m,
+                length_m: arc_length(&speed2, width),
             });
         }
+        if let Some((index, ratio)) = first_cusp {
+            return Err(ErrorKind::WaypointCusp {
+                route: rid(),
+                index,
+                ratio,
+            }
+            .into());
+        }
+        // SAFETY: with no cusp, the loop wrote each of the n slots, which the
+        // vector's capacity holds
+        unsafe { spans.set_len(n) };
+        // added up first to last
+        let length_m = spans.iter().fold(0.0, |sum, span| sum + span.length_m);
         Ok(Spline { spans, length_m })
     }
 
@@ -398,8 +413,7 @@ fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
 /// where it is); the adaptive rule stays out of line.
 #[inline(always)]
 fn arc_length(q: &[f64; 5], h: f64) -> f64 {
-    let drift = h * (q[1].abs() + h * (q[2].abs() + h * (q[3].abs() + h * q[4].abs())));
-    if drift <= 0.01 * q[0] {
+    if speed_squared_drift(q, h) <= 0.01 * q[0] {
         gl5(|u| plan_speed_of(q, u), 0.0, h)
     } else {
         arc_length_adaptive(q, h)
@@ -410,6 +424,24 @@ fn arc_length(q: &[f64; 5], h: f64) -> f64 {
 #[inline(never)]
 fn arc_length_adaptive(q: &[f64; 5], h: f64) -> f64 {
     integrate(|u| plan_speed_of(q, u), 0.0, h)
+}
+
+/// How far the speed² quartic `q` can move from q[0] = |p'(0)|² over
+/// [0, h]: its other terms' magnitudes added up at h.
+#[inline(always)]
+fn speed_squared_drift(q: &[f64; 5], h: f64) -> f64 {
+    h * (q[1].abs() + h * (q[2].abs() + h * (q[3].abs() + h * q[4].abs())))
+}
+
+/// Whether the plan speed provably stays above the cusp bound, read off the
+/// speed² quartic `q` without a square root: where it moves by at most 1 %
+/// from q[0] (as on every dense span), |p'|² ≥ 0.99 q[0], and q[0] ≥ 2 times
+/// the bound² leaves |p'| at least 1.4 times the bound, a margin far above
+/// the quartic's rounding. A span that fails this takes the check below.
+#[inline(always)]
+fn steady_speed_clears_cusp(q: &[f64; 5], h: f64) -> bool {
+    speed_squared_drift(q, h) <= 0.01 * q[0]
+        && q[0] >= 2.0 * MIN_PLAN_SPEED_RATIO * MIN_PLAN_SPEED_RATIO
 }
 
 /// |p'(u)| in plan from the speed² quartic `q` (0 where rounding leaves

@@ -15,28 +15,30 @@
 //! stable.
 //!
 //! The system takes its rows one at a time, as the caller measures the
-//! chords, and eliminates each as it comes (the forward sweep): the sweep's
-//! chain of divisions then runs alongside the caller's own work on the next
-//! chord, where a sweep of its own would wait on each division in turn.
+//! chords, and eliminates each as it comes (the forward sweep); the caller
+//! then takes the m_j one at a time, last first (the back substitution).
+//! Each sweep is a chain of divisions, each waiting on the one before;
+//! taken a row at a time, they run alongside the caller's own work on each
+//! chord and span, where sweeps of their own would only wait.
 
 /// The natural spline's system, forward-swept as far as its rows have come.
 pub(super) struct NaturalSystem {
     /// Each row's diagonal after elimination.
     diag: Vec<f64>,
-    /// m_0 = 0, then each row's right-hand sides after elimination, which
-    /// the back substitution turns into m_1 … m_{n−1} in place.
-    m: Vec<[f64; 3]>,
+    /// Each row's right-hand sides after elimination, at its waypoint's
+    /// index (index 0, for m_0, holds zeros).
+    rhs: Vec<[f64; 3]>,
 }
 
 impl NaturalSystem {
     /// An empty system for a spline of `chords` chords.
     #[inline(always)]
     pub(super) fn with_chords(chords: usize) -> NaturalSystem {
-        let mut m = Vec::with_capacity(chords + 1);
-        m.push([0.0; 3]);
+        let mut rhs = Vec::with_capacity(chords);
+        rhs.push([0.0; 3]);
         NaturalSystem {
             diag: Vec::with_capacity(chords.saturating_sub(1)),
-            m,
+            rhs,
         }
     }
 
@@ -49,31 +51,22 @@ impl NaturalSystem {
         let mut rhs: [f64; 3] = std::array::from_fn(|c| 6.0 * (s[1][c] - s[0][c]));
         if let Some(&prev_diag) = self.diag.last() {
             // the row before's right-hand sides are the last pushed
-            let prev = self.m[self.m.len() - 1];
+            let prev = self.rhs[self.rhs.len() - 1];
             let w = h[0] / prev_diag;
             diag -= w * h[0];
             rhs = std::array::from_fn(|c| rhs[c] - w * prev[c]);
         }
         self.diag.push(diag);
-        self.m.push(rhs);
+        self.rhs.push(rhs);
     }
 
-    /// The second derivatives m_0 … m_n (each [x, y, z]) by back
-    /// substitution, with m_0 = m_n = 0; `h` holds the n chords' widths,
-    /// and every inner waypoint's row must have been pushed.
+    /// m_j of inner waypoint j (1 ≤ j < n, its row pushed) by back
+    /// substitution from m_{j+1} (m_n = 0): `h` is the width of chord j,
+    /// the row's upper diagonal.
     #[inline(always)]
-    pub(super) fn solve(self, h: &[f64]) -> Vec<[f64; 3]> {
-        let NaturalSystem { diag, mut m } = self;
-        debug_assert_eq!(m.len(), h.len());
-        m.push([0.0; 3]);
-        // row r (waypoint r + 1) has upper diagonal h_{r+1}; the last row's
-        // multiplies m_n = 0
-        for r in (0..diag.len()).rev() {
-            let next = m[r + 2];
-            let row = &mut m[r + 1];
-            *row = std::array::from_fn(|c| (row[c] - h[r + 1] * next[c]) / diag[r]);
-        }
-        m
+    pub(super) fn substitute(&self, j: usize, h: f64, next: [f64; 3]) -> [f64; 3] {
+        let (rhs, diag) = (self.rhs[j], self.diag[j - 1]);
+        std::array::from_fn(|c| (rhs[c] - h * next[c]) / diag)
     }
 }
 
@@ -89,7 +82,12 @@ mod tests {
         for j in 1..h.len() {
             system.push_row([h[j - 1], h[j]], [s[j - 1], s[j]]);
         }
-        system.solve(h)
+        let n = h.len();
+        let mut m = vec![[0.0; 3]; n + 1];
+        for j in (1..n).rev() {
+            m[j] = system.substitute(j, h[j], m[j + 1]);
+        }
+        m
     }
 
     /// The largest difference between m_1 … m_{n−1} and nalgebra's dense LU
