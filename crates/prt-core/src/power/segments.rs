@@ -224,6 +224,7 @@ impl Block {
 
     /// The block of segments `from..from + len`, after a kinetic energy of
     /// `e_kin0` at sample `from`; returns the kinetic energy at its last sample.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn fill(
         &mut self,
         k: &Constants,
