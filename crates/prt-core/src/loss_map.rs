@@ -1038,11 +1038,15 @@ mod tests {
             } else {
                 (next() - 0.5) * 0.7
             };
-            assert_eq!(
-                cursor.power_loss_w(v, c),
-                map.power_loss_w(v, c),
-                "v = {v}, k = {c}"
-            );
+            // each point asked again at once, with the curvature's sign
+            // flipped and once more: the cursor's remembered point each time
+            for (v, c) in [(v, c), (v, c), (v, -c), (v, c)] {
+                assert_eq!(
+                    cursor.power_loss_w(v, c),
+                    map.power_loss_w(v, c),
+                    "v = {v}, k = {c}"
+                );
+            }
         }
     }
 

@@ -3,8 +3,9 @@
 //! each segment's time, mean speed, acceleration, change of kinetic energy
 //! and kinetic, aerodynamic and grade powers.
 //!
-//! A segment takes a root and five divisions (its time, acceleration,
-//! grade, yaw factor and kinetic power), the slowest operations of the
+//! A segment driven with squared speeds takes a root and five divisions
+//! (its speed, time, acceleration, grade, yaw factor and kinetic power;
+//! with the times given, four divisions), the slowest operations of the
 //! loop. Here each is a loop of its own over a block, with no branch and no
 //! running state, which the compiler turns into vector instructions (eight
 //! at a time with AVX-512, two with the baseline SSE2). IEEE division and
@@ -20,7 +21,7 @@ use crate::error::{ErrorKind, Result, RouteId};
 use crate::geometry::Track;
 use crate::vehicle::{GRAVITY_MPS2, Vehicle};
 
-/// Segments per block: the block's columns (some 12 kB) stay in the first
+/// Segments per block: the block's columns (some 9 kB) stay in the first
 /// level cache, and the loops are long enough to amortise their set-up.
 pub(super) const BLOCK: usize = 128;
 
@@ -492,77 +493,90 @@ mod tests {
                 )
             })
             .collect();
+        // and tracks of two and three segments, shorter than a block
+        let short = crate::geometry::Route::from_elements(
+            "short",
+            vec![crate::geometry::Element::arc(
+                1.0,
+                20.0,
+                crate::geometry::Direction::Left,
+            )],
+        );
+        let tracks: Vec<_> = routes
+            .iter()
+            .flat_map(|route| [0.1, 0.37, 1.3].map(|step| (route, step)))
+            .chain([(&short, 0.5), (&short, 0.33)])
+            .collect();
         let (mut compared, mut errors) = (0usize, 0usize);
         let mut run = || {
-            for route in &routes {
-                for step in [0.1, 0.37, 1.3] {
-                    let track = route.sample_without_positions(step).unwrap();
-                    let n = track.segment_count();
-                    for (wheelbase_m, headwind_mps) in [(2.5, 0.0), (0.7, 3.0), (9.1, -2.0)] {
-                        let vehicle = Vehicle {
-                            wheelbase_m,
-                            ..Vehicle::eco_mobility()
-                        };
-                        for limits in [Limits::default(), fast] {
-                            let mut v2 = Vec::new();
-                            profile::minimum_time_squared_into(&track, &limits, &mut v2).unwrap();
-                            let mut cases = vec![v2.clone()];
-                            for k in [1, 5, 127, 128, 129, 255, 256, n / 2, n - 1] {
-                                if k >= n {
-                                    continue;
-                                }
-                                for bad in [f64::NAN, -1.0, f64::INFINITY] {
-                                    let mut c = v2.clone();
-                                    c[k] = bad;
-                                    cases.push(c);
-                                }
+            for &(route, step) in &tracks {
+                let track = route.sample_without_positions(step).unwrap();
+                let n = track.segment_count();
+                for (wheelbase_m, headwind_mps) in [(2.5, 0.0), (0.7, 3.0), (9.1, -2.0)] {
+                    let vehicle = Vehicle {
+                        wheelbase_m,
+                        ..Vehicle::eco_mobility()
+                    };
+                    for limits in [Limits::default(), fast] {
+                        let mut v2 = Vec::new();
+                        profile::minimum_time_squared_into(&track, &limits, &mut v2).unwrap();
+                        let mut cases = vec![v2.clone()];
+                        for k in [1, 5, 127, 128, 129, 255, 256, n / 2, n - 1, n] {
+                            if k > n {
+                                continue;
+                            }
+                            for bad in [f64::NAN, -1.0, f64::INFINITY] {
+                                let mut c = v2.clone();
+                                c[k] = bad;
+                                cases.push(c);
+                            }
+                            if k < n {
                                 let mut c = v2.clone();
                                 (c[k], c[k + 1]) = (0.0, 0.0);
                                 cases.push(c);
                             }
-                            for c in &cases {
-                                let squared = Squared {
-                                    v2: c,
-                                    twice_ds: 2.0 * track.step_m,
-                                };
-                                let what = format!("{} step {step} squared", route.id);
-                                let blocked = evaluate_driven(
-                                    &track,
-                                    &squared,
-                                    &vehicle,
-                                    &map,
-                                    headwind_mps,
-                                    None::<&mut Trace>,
-                                );
-                                let reference =
-                                    one_at_a_time(&track, &squared, &vehicle, &map, headwind_mps);
-                                compared += 1;
-                                errors += usize::from(!same(&what, blocked, reference));
+                        }
+                        for c in &cases {
+                            let squared = Squared {
+                                v2: c,
+                                twice_ds: 2.0 * track.step_m,
+                            };
+                            let what = format!("{} step {step} squared", route.id);
+                            let blocked = evaluate_driven(
+                                &track,
+                                &squared,
+                                &vehicle,
+                                &map,
+                                headwind_mps,
+                                None::<&mut Trace>,
+                            );
+                            let reference =
+                                one_at_a_time(&track, &squared, &vehicle, &map, headwind_mps);
+                            compared += 1;
+                            errors += usize::from(!same(&what, blocked, reference));
+                        }
+                        let p = profile::minimum_time(&track, &limits).unwrap();
+                        let mut profiles = vec![p.clone()];
+                        for k in [2, 128, 129, n / 2, n] {
+                            if k > n {
+                                continue;
                             }
-                            let p = profile::minimum_time(&track, &limits).unwrap();
-                            let mut profiles = vec![p.clone()];
-                            for k in [2, 128, 129, n / 2, n] {
-                                if k > n {
-                                    continue;
-                                }
-                                let mut q = p.clone();
-                                q.time_s[k] = q.time_s[k - 1];
-                                profiles.push(q);
-                            }
-                            for q in &profiles {
-                                let given = Given {
-                                    speed_mps: &q.speed_mps,
-                                    time_s: &q.time_s,
-                                };
-                                let what = format!("{} step {step} given", route.id);
-                                let blocked =
-                                    evaluate(&track, q, &vehicle, &map, headwind_mps, true)
-                                        .map(|e| e.summary);
-                                let reference =
-                                    one_at_a_time(&track, &given, &vehicle, &map, headwind_mps);
-                                compared += 1;
-                                errors += usize::from(!same(&what, blocked, reference));
-                            }
+                            let mut q = p.clone();
+                            q.time_s[k] = q.time_s[k - 1];
+                            profiles.push(q);
+                        }
+                        for q in &profiles {
+                            let given = Given {
+                                speed_mps: &q.speed_mps,
+                                time_s: &q.time_s,
+                            };
+                            let what = format!("{} step {step} given", route.id);
+                            let blocked = evaluate(&track, q, &vehicle, &map, headwind_mps, true)
+                                .map(|e| e.summary);
+                            let reference =
+                                one_at_a_time(&track, &given, &vehicle, &map, headwind_mps);
+                            compared += 1;
+                            errors += usize::from(!same(&what, blocked, reference));
                         }
                     }
                 }
