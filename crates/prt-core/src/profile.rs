@@ -209,24 +209,39 @@ fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
 
 /// Cumulative times for speeds at the samples: 2 ds / (v[i] + v[i+1]) per segment.
 pub(crate) fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>> {
-    let ds = track.step_m;
+    let twice_ds = 2.0 * track.step_m;
     let mut time_s = Vec::with_capacity(speed_mps.len());
     let mut t = 0.0;
     time_s.push(t);
     for i in 0..speed_mps.len() - 1 {
-        let sum = speed_mps[i] + speed_mps[i + 1];
-        if !(sum > 0.0) {
-            return Err(ErrorKind::Standstill {
-                route: RouteId::from(track.route_id.as_str()),
-                s0_m: track.s_at(i),
-                s1_m: track.s_at(i + 1),
-            }
-            .into());
-        }
-        t += 2.0 * ds / sum;
+        t += segment_time_s(track, i, twice_ds, speed_mps[i], speed_mps[i + 1])?;
         time_s.push(t);
     }
     Ok(time_s)
+}
+
+/// The time of segment `i` driven at `v0` then `v1` with constant
+/// acceleration, `twice_ds` / (v0 + v1); a standstill (both zero) is an
+/// error. The profile's arrival times and the power loop's squared speeds
+/// both take their segment times from here, so that they agree.
+#[inline(always)]
+pub(crate) fn segment_time_s(
+    track: &Track,
+    i: usize,
+    twice_ds: f64,
+    v0: f64,
+    v1: f64,
+) -> Result<f64> {
+    let sum = v0 + v1;
+    if !(sum > 0.0) {
+        return Err(ErrorKind::Standstill {
+            route: RouteId::from(track.route_id.as_str()),
+            s0_m: track.s_at(i),
+            s1_m: track.s_at(i + 1),
+        }
+        .into());
+    }
+    Ok(twice_ds / sum)
 }
 
 #[cfg(test)]

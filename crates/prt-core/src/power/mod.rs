@@ -323,13 +323,11 @@ impl<'a> YawWindow<'a> {
     #[inline(always)]
     pub(crate) fn curvature_per_m(&self, i: usize) -> f64 {
         let t = self.track;
-        let (m, f) = (self.whole, self.frac);
+        let m = self.whole;
         let n = t.segment_count();
         if i > m && i + m < n {
             let h = &t.heading_rad;
-            let hi = (1.0 - f) * h[i + m] + f * h[i + m + 1];
-            let lo = f * h[i - m - 1] + (1.0 - f) * h[i - m];
-            return (hi - lo) / (2.0 * self.half_m);
+            return self.interior([h[i + m], h[i + m + 1]], [h[i - m - 1], h[i - m]]);
         }
         let s = t.s_at(i);
         let lo = (s - self.half_m).max(0.0);
@@ -342,7 +340,7 @@ impl<'a> YawWindow<'a> {
     /// the ones near the route's ends one at a time.
     #[inline(always)]
     pub(crate) fn fill(&self, from: usize, out: &mut [f64]) {
-        let (m, f) = (self.whole, self.frac);
+        let m = self.whole;
         let n = self.track.segment_count();
         let end = from + out.len();
         // interior: m < i < n - m
@@ -359,16 +357,23 @@ impl<'a> YawWindow<'a> {
         let h = &self.track.heading_rad;
         let ahead = &h[lo + m..hi + m + 1];
         let behind = &h[lo - m - 1..hi - m];
-        let width = 2.0 * self.half_m;
         for ((o, a), b) in out[lo - from..hi - from]
             .iter_mut()
             .zip(ahead.windows(2))
             .zip(behind.windows(2))
         {
-            let up = (1.0 - f) * a[0] + f * a[1];
-            let down = f * b[0] + (1.0 - f) * b[1];
-            *o = (up - down) / width;
+            *o = self.interior([a[0], a[1]], [b[0], b[1]]);
         }
+    }
+
+    /// The interior formula, from the two headings around the window's
+    /// far end (`ahead`) and its near end (`behind`), in order along s.
+    #[inline(always)]
+    fn interior(&self, ahead: [f64; 2], behind: [f64; 2]) -> f64 {
+        let f = self.frac;
+        let hi = (1.0 - f) * ahead[0] + f * ahead[1];
+        let lo = f * behind[0] + (1.0 - f) * behind[1];
+        (hi - lo) / (2.0 * self.half_m)
     }
 }
 

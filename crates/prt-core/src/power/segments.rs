@@ -131,16 +131,7 @@ impl Driven for Squared<'_> {
 
     #[inline(always)]
     fn segment_time_s(&self, track: &Track, i: usize, v0: f64, v1: f64) -> Result<f64> {
-        let sum = v0 + v1;
-        if !(sum > 0.0) {
-            return Err(ErrorKind::Standstill {
-                route: RouteId::from(track.route_id.as_str()),
-                s0_m: track.s_at(i),
-                s1_m: track.s_at(i + 1),
-            }
-            .into());
-        }
-        Ok(self.twice_ds / sum)
+        crate::profile::segment_time_s(track, i, self.twice_ds, v0, v1)
     }
 
     #[inline(always)]
