@@ -1,10 +1,12 @@
 //! Many routes at once: the worker pool, and every route of a batch
 //! evaluated on it in input order, one failure never stopping the others.
 
+use crate::driving::DrivingReport;
 use crate::error::{ErrorKind, Result};
 use crate::geometry::Route;
 use crate::memory::MemoryBudget;
 use crate::power::Evaluation;
+use crate::sweep::{self, Sweep};
 
 pub use crate::evaluate::{DEFAULT_STEP_M, Driving, Settings, SettingsOverrides, evaluate_route};
 pub use crate::memory::WORKING_MEMORY_BYTES;
@@ -42,29 +44,78 @@ pub fn evaluate_all_with_progress(
     use std::sync::atomic::{AtomicBool, Ordering};
     let cancelled = AtomicBool::new(false);
     let budget = MemoryBudget::new(WORKING_MEMORY_BYTES);
-    routes
+    // routes along links from one station go together (see `crate::sweep`),
+    // in runs short enough that every thread has several
+    let sweepable = |route: &Route| {
+        !with_trace
+            && matches!(
+                Driving::of(route, &settings.driving).as_deref(),
+                Ok(Driving::MinimumTime)
+            )
+    };
+    let max_run = (routes.len() / (4 * rayon::current_num_threads())).max(32);
+    let runs = sweep::runs(routes, sweepable, max_run);
+    let evaluate = |index: usize, sweep: Option<&mut Sweep>| {
+        let route = &routes[index];
+        let result = match route {
+            _ if cancelled.load(Ordering::Relaxed) => Err(ErrorKind::Cancelled.into()),
+            Ok(route) => match sweep {
+                Some(sweep) => swept_guarded(sweep, route, settings, &budget),
+                None => evaluate_guarded(route, settings, with_trace, &budget),
+            },
+            Err((_, err)) => Err(err.clone()),
+        };
+        let route_id = match route {
+            Ok(r) => r.id.clone(),
+            Err((id, _)) => id.clone(),
+        };
+        if !on_done() {
+            cancelled.store(true, Ordering::Relaxed);
+        }
+        Outcome {
+            index,
+            route_id,
+            result,
+        }
+    };
+    let mut out: Vec<Outcome> = runs
         .par_iter()
-        .enumerate()
-        .map(|(index, route)| {
-            let result = match route {
-                _ if cancelled.load(Ordering::Relaxed) => Err(ErrorKind::Cancelled.into()),
-                Ok(route) => evaluate_guarded(route, settings, with_trace, &budget),
-                Err((_, err)) => Err(err.clone()),
-            };
-            let route_id = match route {
-                Ok(r) => r.id.clone(),
-                Err((id, _)) => id.clone(),
-            };
-            if !on_done() {
-                cancelled.store(true, Ordering::Relaxed);
-            }
-            Outcome {
-                index,
-                route_id,
-                result,
-            }
+        .flat_map_iter(|run| match run.as_slice() {
+            [index] => vec![evaluate(*index, None)],
+            run => sweep::with_sweep(|sweep| {
+                run.iter()
+                    .map(|&index| evaluate(index, Some(&mut *sweep)))
+                    .collect()
+            }),
         })
-        .collect()
+        .collect();
+    out.sort_unstable_by_key(|o| o.index);
+    out
+}
+
+/// A route of a run evaluated by `sweep`, with a panic turned into its
+/// error as [`evaluate_guarded`] does; after one the sweep keeps nothing.
+fn swept_guarded(
+    sweep: &mut Sweep,
+    route: &Route,
+    settings: &Settings,
+    budget: &MemoryBudget,
+) -> Result<Evaluation> {
+    let result = guarded(|| {
+        sweep
+            .summary(route, settings, Some(budget))
+            .map(|summary| Evaluation {
+                summary,
+                trace: None,
+                driving: DrivingReport::MinimumTime,
+            })
+    });
+    if let Err(e) = &result
+        && matches!(e.kind(), ErrorKind::Panicked { .. })
+    {
+        sweep.forget();
+    }
+    result
 }
 
 /// Why a worker pool could not be had.

@@ -702,7 +702,7 @@ mod tests {
         let track = route
             .prepare()
             .unwrap()
-            .sample_without_positions(settings.step_m)
+            .sample_without_positions(settings.step_m, crate::Spacing::Even)
             .unwrap();
         let reference = profile::minimum_time(&track, &settings.limits).unwrap();
         (track, reference)

@@ -4,7 +4,7 @@ use crate::comfort;
 use crate::drive_loop;
 use crate::driving::{Against, BatchDriving, DrivingReport, DrivingSpec, Mode};
 use crate::error::{ErrorKind, Result};
-use crate::geometry::Route;
+use crate::geometry::{Route, Spacing};
 use crate::loss_map::LossMap;
 use crate::memory::{self, MemoryBudget};
 use crate::power::{self, Evaluation, TraceColumn};
@@ -158,7 +158,7 @@ pub(crate) fn evaluate_within(
         // with only v² between the profile and the powers
         let summary = memory::with_scratch(|track, v2| {
             prepared
-                .sample_for_summary_into(settings.step_m, track)
+                .sample_for_summary_into(settings.step_m, prepared.minimum_time_spacing(), track)
                 .and_then(|()| profile::minimum_time_squared_into(track, &settings.limits, v2))
                 .and_then(|()| {
                     power::evaluate_squared(
@@ -176,7 +176,12 @@ pub(crate) fn evaluate_within(
             driving: DrivingReport::MinimumTime,
         });
     }
-    let track = prepared.sample_without_positions(settings.step_m)?;
+    // the minimum-time driving's own spacing; the others step evenly
+    let spacing = match driving {
+        Driving::MinimumTime => prepared.minimum_time_spacing(),
+        _ => Spacing::Even,
+    };
+    let track = prepared.sample_without_positions(settings.step_m, spacing)?;
     let powers = |profile: &Profile, with_trace: bool| {
         power::evaluate(
             &track,

@@ -88,6 +88,7 @@ pub mod profile;
 pub mod read;
 pub mod sizing;
 pub mod speed_trace;
+mod sweep;
 pub mod synth;
 pub mod vehicle;
 
@@ -95,7 +96,9 @@ pub use error::{Error, ErrorKind, Result};
 pub use evaluate::{
     DEFAULT_STEP_M, Driving, Settings, SettingsOverrides, evaluate_as_given, evaluate_route,
 };
-pub use geometry::{Direction, Element, ElementKind, Geometry, Pose, Route, SpeedZone, Track};
+pub use geometry::{
+    Direction, Element, ElementKind, Geometry, Pose, Route, Spacing, SpeedZone, Track,
+};
 pub use loss_map::{LossMap, OutOfRange};
 pub use power::{
     Evaluation, PowerBreakdown, Summary, Trace, VehicleState, evaluate, power_breakdown,

@@ -85,18 +85,28 @@ pub fn speed_limit_squared(track: &Track, limits: &Limits) -> Vec<f64> {
 }
 
 fn speed_limit_squared_into(track: &Track, limits: &Limits, out: &mut Vec<f64>) {
+    speed_limit_squared_from(track, limits, out, 0);
+}
+
+/// [`speed_limit_squared`] into `out` for the samples from `from` on,
+/// those before it left as they are.
+pub(crate) fn speed_limit_squared_from(
+    track: &Track,
+    limits: &Limits,
+    out: &mut Vec<f64>,
+    from: usize,
+) {
     let top2 = limits.max_speed_mps * limits.max_speed_mps;
     let a_lat = limits.max_lateral_accel_mps2;
-    out.clear();
+    out.truncate(from);
     out.extend(
-        track
-            .limit_curvature_per_m
+        track.limit_curvature_per_m[from..]
             .iter()
             .map(|&k| if k > 0.0 { fmin(top2, a_lat / k) } else { top2 }),
     );
     // each zone caps the samples with start <= s <= end (s is sorted)
     for z in &track.speed_zones {
-        let first = partition_samples(track, |s| s < z.start_m);
+        let first = partition_samples(track, |s| s < z.start_m).max(from);
         let end = partition_samples(track, |s| s <= z.end_m);
         let cap2 = z.max_speed_mps * z.max_speed_mps;
         for u in &mut out[first..end.max(first)] {
@@ -146,8 +156,13 @@ pub(crate) fn minimum_time_squared_into(
     let u = &mut u[..n + 1];
     u[0] = 0.0;
     u[n] = 0.0;
-    limit_pass::<false>(u, up);
-    limit_pass::<true>(u, down);
+    // the passes over the first n samples, whose steps are all ds; the
+    // forward pass cannot raise the standstill at the end, and the backward
+    // pass starts with the last segment, of its own length (0 + 2 d ds is
+    // what a pass over all n + 1 samples gives where it is ds long)
+    limit_pass::<false>(&mut u[..n], up);
+    u[n - 1] = fmin(u[n - 1], 2.0 * limits.max_decel_mps2 * track.last_step_m);
+    limit_pass::<true>(&mut u[..n], down);
     Ok(())
 }
 
@@ -213,8 +228,14 @@ pub(crate) fn arrival_times(track: &Track, speed_mps: &[f64]) -> Result<Vec<f64>
     let mut time_s = Vec::with_capacity(speed_mps.len());
     let mut t = 0.0;
     time_s.push(t);
-    for i in 0..speed_mps.len() - 1 {
-        t += segment_time_s(track, i, twice_ds, speed_mps[i], speed_mps[i + 1])?;
+    let n = speed_mps.len() - 1;
+    for i in 0..n {
+        let twice = if i + 1 == n {
+            2.0 * track.last_step_m
+        } else {
+            twice_ds
+        };
+        t += segment_time_s(track, i, twice, speed_mps[i], speed_mps[i + 1])?;
         time_s.push(t);
     }
     Ok(time_s)
@@ -356,6 +377,44 @@ mod tests {
         let p = minimum_time(&track, &limits).unwrap();
         let v = (2.0 * 30.0 * 0.5 / 1.5f64).sqrt();
         assert_relative_eq!(p.total_time_s(), v / 1.0 + v / 0.5, max_relative = 1e-3);
+    }
+
+    /// Spaced from the start, the last segment takes what remains; the
+    /// passes on v² stay exact there: at every sample the profile is
+    /// min(2 a s, v_max², 2 d (L − s)), and the trip time converges on the
+    /// trapezoid's as the step shrinks.
+    #[test]
+    fn a_last_segment_of_its_own_length_keeps_the_closed_form() {
+        let len = 500.3;
+        let exact_s = 60.0 + 0.3 / 10.0;
+        let mut errors = Vec::new();
+        for step in [0.7, 0.35, 0.175] {
+            let track = Route::from_elements("s", vec![Element::line(len)])
+                .sample_spaced(step, crate::geometry::Spacing::FromStart)
+                .unwrap();
+            let n = track.segment_count();
+            assert_eq!(track.step_m, step);
+            assert_eq!(track.last_step_m, len - track.s_at(n - 1));
+            assert!(track.last_step_differs());
+            assert!((0.5 * step..=1.5 * step).contains(&track.last_step_m));
+            for i in 0..n {
+                assert_eq!(track.s_at(i), i as f64 * step, "sample {i}");
+            }
+            let p = minimum_time(&track, &Limits::default()).unwrap();
+            for i in 0..=n {
+                let s = track.s_at(i);
+                let want = (2.0 * s).min(100.0).min(2.0 * (len - s));
+                let got = p.speed_mps[i] * p.speed_mps[i];
+                assert!(
+                    (got - want).abs() <= 1e-9 * want.max(1.0),
+                    "sample {i}: {got} against {want}"
+                );
+            }
+            errors.push((p.total_time_s() - exact_s).abs());
+        }
+        // the corners between samples cost time of order the step squared
+        assert!(errors[0] < 1e-3, "{errors:?}");
+        assert!(errors[1] < errors[0] && errors[2] < errors[1], "{errors:?}");
     }
 
     #[test]

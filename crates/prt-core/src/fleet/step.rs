@@ -174,7 +174,8 @@ impl<'a> Physics<'a> {
         if near.holds(pod.s_m, motion.s_m) {
             // PodTrack::locate's sample and fraction, to the bit: the
             // window's segment holds both ends and everything between
-            let (j, s_lo_m, step_m) = (near.window.j, near.s_lo_m, t.track.step_m);
+            let (j, s_lo_m) = (near.window.j, near.s_lo_m);
+            let step_m = t.track.segment_length_m(j);
             let locate = |s_m: f64| At {
                 j,
                 w: (s_m - s_lo_m) / step_m,
@@ -185,7 +186,8 @@ impl<'a> Physics<'a> {
             // into the next segment: PodTrack::locate's numbers again, with
             // the window's two rows and the one after them
             let (j, s_lo_m, s_hi_m) = (near.window.j, near.s_lo_m, near.s_hi_m);
-            let step_m = t.track.step_m;
+            let (step_m, next_step_m) =
+                (t.track.segment_length_m(j), t.track.segment_length_m(j + 1));
             debug_assert!(motion.s_m < s_next_m);
             let locate = |s_m: f64| {
                 if s_m < s_hi_m {
@@ -196,7 +198,7 @@ impl<'a> Physics<'a> {
                 } else {
                     At {
                         j: j + 1,
-                        w: (s_m - s_hi_m) / step_m,
+                        w: (s_m - s_hi_m) / next_step_m,
                     }
                 }
             };
@@ -246,7 +248,7 @@ impl<'a> Physics<'a> {
             let i = a.j;
             (
                 rows.row(i).segment_curvature_per_m,
-                (z_m - pod.z_m) / track.step_m,
+                (z_m - pod.z_m) / track.segment_length_m(i),
                 0.5 * (track.s_at(i) + track.s_at(i + 1)),
             )
         } else {
@@ -257,7 +259,7 @@ impl<'a> Physics<'a> {
             } else {
                 // standing: the slope under the pod
                 let j = a.j.min(t.segment_count() - 1);
-                (rows.row(j + 1).z_m - rows.row(j).z_m) / track.step_m
+                (rows.row(j + 1).z_m - rows.row(j).z_m) / track.segment_length_m(j)
             };
             (loss_curvature_per_m(rows, locate(s_mid)), grade, s_mid)
         };

@@ -92,10 +92,13 @@ pub(crate) struct At {
 }
 
 impl PodTrack {
-    /// Samples `route` as the evaluation does (without positions, at the
-    /// settings' step) and works out the columns a step reads.
+    /// Samples `route` as the minimum-time evaluation does (without
+    /// positions, at the settings' step and the route's spacing) and works
+    /// out the columns a step reads.
     pub fn new(route: &Route, settings: &Settings) -> Result<PodTrack> {
-        let track = route.sample_without_positions(settings.step_m)?;
+        let track = route
+            .prepare()?
+            .sample_without_positions(settings.step_m, route.minimum_time_spacing())?;
         let yaw = YawWindow::new(&track, settings.vehicle.wheelbase_m);
         let n = track.segment_count();
         let rows = (0..=n)
@@ -156,7 +159,7 @@ impl PodTrack {
         }
         At {
             j,
-            w: (s_m - t.s_at(j)) / t.step_m,
+            w: (s_m - t.s_at(j)) / t.segment_length_m(j),
         }
     }
 

@@ -34,7 +34,8 @@ pub use route::{
     Geometry, JOINT_GAP_TOLERANCE_M, JOINT_KINK_TOLERANCE_DEG, Link, LinkStretch, Pose, Route,
     SpeedZone, link_ends,
 };
-pub use track::Track;
+pub(crate) use sampler::Sampled;
+pub use track::{Spacing, Track};
 
 /// The largest waypoint coordinate accepted, m (a tenth of the way to the
 /// Moon: anything farther is a unit or projection mistake, and loses the

@@ -2,8 +2,8 @@
 //! sampling, with the check that a chain's links meet.
 
 use super::element::Element;
-use super::sampler::{Prepared, sample_parts};
-use super::track::{Track, segment_count};
+use super::sampler::{Prepared, Sampled, sample_parts};
+use super::track::{Spacing, Track, segment_count};
 use crate::driving::RouteDriving;
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::numeric::unwrap_angle;
@@ -110,14 +110,31 @@ impl Route {
 
     /// Samples the centerline every `step_m` (rounded so the end is a sample).
     pub fn sample(&self, step_m: f64) -> Result<Track> {
-        self.sample_with(step_m, true)
+        self.sample_with(step_m, Spacing::Even, true)
+    }
+
+    /// Samples the centerline at `step_m`, spaced as `spacing` says
+    /// (the minimum-time evaluation's spacing is [`Route::minimum_time_spacing`]).
+    pub fn sample_spaced(&self, step_m: f64, spacing: Spacing) -> Result<Track> {
+        self.sample_with(step_m, spacing, true)
+    }
+
+    /// How the minimum-time evaluation spaces this route's samples: from
+    /// the start for a route along links (a station pair's, or one that
+    /// names its links), so that routes from one station share them;
+    /// evenly otherwise.
+    pub fn minimum_time_spacing(&self) -> Spacing {
+        match self.geometry {
+            Geometry::Chain(_) => Spacing::FromStart,
+            _ => Spacing::Even,
+        }
     }
 
     /// The same without plan positions: `x_m` and `y_m` stay empty. The
     /// evaluation needs only heading, curvature and elevation, and skipping
     /// the position integral saves most of the sampling time.
     pub fn sample_without_positions(&self, step_m: f64) -> Result<Track> {
-        self.sample_with(step_m, false)
+        self.sample_with(step_m, Spacing::Even, false)
     }
 
     /// The centerline's length, m (for a spline, its arc length), which
@@ -170,14 +187,25 @@ impl Route {
         Ok(Some(stretches))
     }
 
-    fn sample_with(&self, step_m: f64, positions: bool) -> Result<Track> {
+    fn sample_with(&self, step_m: f64, spacing: Spacing, positions: bool) -> Result<Track> {
         self.prepare()?
-            .sample_columns(step_m, positions, true, Track::default())
+            .sample_columns(step_m, spacing, positions, true, Track::default(), None)
     }
 
     /// The geometry checked and ready to sample: every part prepared (a
     /// spline's arc length integrated), the joints between links checked.
     pub(crate) fn prepare(&self) -> Result<PreparedRoute<'_>> {
+        self.prepare_after(Vec::new())
+    }
+
+    /// [`Route::prepare`], with `parts` the prepared first links of this
+    /// route (those of a route before it that began with the same links):
+    /// only the rest are prepared, and the joints from the last of them on
+    /// checked.
+    pub(super) fn prepare_after(
+        &self,
+        mut parts: Vec<(Prepared, Option<f64>)>,
+    ) -> Result<PreparedRoute<'_>> {
         let route = RouteId::from(self.id.as_str());
         if let Some(v) = self.max_speed_mps
             && !(v.is_finite() && v > 0.0)
@@ -186,8 +214,10 @@ impl Route {
         }
         let parts: Vec<(Prepared, Option<f64>)> = match &self.geometry {
             Geometry::Chain(links) => {
-                let mut parts = Vec::with_capacity(links.len());
-                for link in links {
+                let kept = parts.len().min(links.len());
+                parts.truncate(kept);
+                parts.reserve(links.len() - kept);
+                for link in &links[kept..] {
                     if let Some(v) = link.max_speed_mps
                         && !(v.is_finite() && v > 0.0)
                     {
@@ -202,7 +232,7 @@ impl Route {
                         link.max_speed_mps,
                     ));
                 }
-                check_joints(&route, links, &parts)?;
+                check_joints(&route, links, &parts, kept.max(1))?;
                 parts
             }
             geometry => vec![(Prepared::new(&route, geometry)?, None)],
@@ -224,6 +254,12 @@ pub(crate) struct PreparedRoute<'a> {
 }
 
 impl PreparedRoute<'_> {
+    /// The prepared parts, for [`Route::prepare_after`] of a route that
+    /// begins with the same links.
+    pub(super) fn into_parts(self) -> Vec<(Prepared, Option<f64>)> {
+        self.parts
+    }
+
     /// The number of samples at `step_m`, or the step's error.
     pub fn sample_count(&self, step_m: f64) -> Result<usize> {
         Ok(segment_count(&self.route.id, self.length_m, step_m)? + 1)
@@ -234,31 +270,69 @@ impl PreparedRoute<'_> {
     /// Also without `s_m` ([`Track::s_at`] gives it), and into the buffers
     /// of `track`, which a batch reuses from route to route: a long route's
     /// columns are megabytes, and fresh ones would page-fault on every route.
-    pub fn sample_for_summary_into(&self, step_m: f64, track: &mut Track) -> Result<()> {
-        *track = self.sample_columns(step_m, false, false, std::mem::take(track))?;
+    pub fn sample_for_summary_into(
+        &self,
+        step_m: f64,
+        spacing: Spacing,
+        track: &mut Track,
+    ) -> Result<()> {
+        *track = self.sample_columns(step_m, spacing, false, false, std::mem::take(track), None)?;
         Ok(())
     }
 
     /// Samples without positions, with every trace column.
-    pub fn sample_without_positions(&self, step_m: f64) -> Result<Track> {
-        self.sample_columns(step_m, false, true, Track::default())
+    pub fn sample_without_positions(&self, step_m: f64, spacing: Spacing) -> Result<Track> {
+        self.sample_columns(step_m, spacing, false, true, Track::default(), None)
+    }
+
+    /// [`PreparedRoute::sample_for_summary_into`] for a route whose first
+    /// `from_part` parts are those of the route `track` and `kept` were
+    /// last sampled for: their samples are kept where they can be, and what
+    /// this route leaves goes into `kept` for the next. Spaced from the
+    /// start, the columns are the same bit for bit as sampled afresh.
+    pub(crate) fn sample_for_summary_keeping(
+        &self,
+        step_m: f64,
+        spacing: Spacing,
+        track: &mut Track,
+        kept: &mut Sampled,
+        from_part: usize,
+    ) -> Result<()> {
+        let buffers = std::mem::take(track);
+        *track = self.sample_columns(
+            step_m,
+            spacing,
+            false,
+            false,
+            buffers,
+            Some((kept, from_part)),
+        )?;
+        Ok(())
+    }
+
+    /// [`Route::minimum_time_spacing`].
+    pub fn minimum_time_spacing(&self) -> Spacing {
+        self.route.minimum_time_spacing()
     }
 
     fn sample_columns(
         &self,
         step_m: f64,
+        spacing: Spacing,
         positions: bool,
         trace_columns: bool,
         buffers: Track,
+        keep: Option<(&mut Sampled, usize)>,
     ) -> Result<Track> {
         let route = self.route;
         let mut track = sample_parts(
             &route.id,
             &self.parts,
-            step_m,
+            (step_m, spacing),
             positions,
             trace_columns,
             buffers,
+            keep,
         )?;
         if let Some(v) = route.max_speed_mps {
             track.speed_zones.push(SpeedZone {
@@ -283,8 +357,14 @@ pub const JOINT_GAP_TOLERANCE_M: f64 = 0.05;
 /// Largest kink between consecutive links of a chain, degrees.
 pub const JOINT_KINK_TOLERANCE_DEG: f64 = 3.0;
 
-fn check_joints(route: &RouteId, links: &[Link], parts: &[(Prepared, Option<f64>)]) -> Result<()> {
-    for k in 1..parts.len() {
+/// Checks the joints between parts, from the one before part `from` on.
+fn check_joints(
+    route: &RouteId,
+    links: &[Link],
+    parts: &[(Prepared, Option<f64>)],
+    from: usize,
+) -> Result<()> {
+    for k in from..parts.len() {
         let end = parts[k - 1].0.point_at(parts[k - 1].0.length_m());
         let start = parts[k].0.point_at(0.0);
         let gap_m = (end.x - start.x)

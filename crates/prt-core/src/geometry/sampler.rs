@@ -3,9 +3,9 @@
 //! the loss map's range check must see.
 
 use super::alignment::Alignment;
-use super::route::{Geometry, SpeedZone};
+use super::route::{Geometry, PreparedRoute, Route, SpeedZone};
 use super::spline::Spline;
-use super::track::{Track, segment_count};
+use super::track::{Spacing, Track, segment_count};
 use crate::arith::fmax;
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::numeric::{partition_index, unwrap_angle, within};
@@ -119,19 +119,41 @@ impl Prepared {
 }
 
 /// The sampling grid: samples at even indices k (s = k ds / 2), segment
-/// middles at odd ones, the last sample exactly at the end.
+/// middles at odd ones, the last sample exactly at the end and the last
+/// middle halfway to it.
 #[derive(Clone, Copy)]
 pub(super) struct Grid {
     half: f64,
     n: usize,
     length_m: f64,
+    /// s of the last segment's middle.
+    last_middle_m: f64,
 }
 
 impl Grid {
+    fn new(t: &Track, n: usize) -> Grid {
+        let half = t.step_m / 2.0;
+        let last_middle_m = if t.last_step_differs() {
+            0.5 * ((2 * (n - 1)) as i64 as f64 * half + t.length_m)
+        } else {
+            (2 * n - 1) as i64 as f64 * half
+        };
+        Grid {
+            half,
+            n,
+            length_m: t.length_m,
+            last_middle_m,
+        }
+    }
+
     #[inline(always)]
     fn s(self, k: usize) -> f64 {
-        if k == 2 * self.n {
-            self.length_m
+        if k >= 2 * self.n - 1 {
+            if k == 2 * self.n {
+                self.length_m
+            } else {
+                self.last_middle_m
+            }
         } else {
             // through i64, which converts in one instruction where usize takes
             // several; the same value, as a grid index is far below 2^53
@@ -207,31 +229,71 @@ impl Sink for TrackBuilder {
     }
 }
 
-/// Samples parts laid end to end on one uniform grid over their total length.
+/// Samples parts laid end to end on one grid over their total length,
+/// spaced as `spacing` says.
 ///
 /// The grid has the samples at i ds and, between them, the segment middles
-/// at (i + ½) ds. A sample on a joint belongs to the part that begins there
-/// and its speed-limit curvature is the larger of the two sides; headings
-/// are made continuous across joints; each part's own top speed becomes a
-/// speed zone.
+/// at (i + ½) ds (the last sample at the end, the last middle halfway to
+/// it). A sample on a joint belongs to the part that begins there and its
+/// speed-limit curvature is the larger of the two sides; headings are made
+/// continuous across joints; each part's own top speed becomes a speed zone.
+///
+/// With `keep`, what the parts leave is kept in it for the next route, and
+/// the parts before the one it names are taken from it: `t` holds the
+/// previous route's columns, which shared those parts (see [`Sampled`]).
 pub(super) fn sample_parts(
     route: &str,
     parts: &[(Prepared, Option<f64>)],
-    step_m: f64,
+    (step_m, spacing): (f64, Spacing),
     positions: bool,
     trace_columns: bool,
     mut t: Track,
+    mut keep: Option<(&mut Sampled, usize)>,
 ) -> Result<Track> {
     let lengths: Vec<f64> = parts.iter().map(|(p, _)| p.length_m()).collect();
     let length_m: f64 = lengths.iter().sum();
     let n = segment_count(route, length_m, step_m)?;
-    t.reset(route, length_m, n, positions, trace_columns);
-    let grid = Grid {
-        half: t.step_m / 2.0,
-        n,
-        length_m,
+    // the first part to sample, and what the ones before it left
+    let resume = match &mut keep {
+        Some((kept, from)) if *from > 0 && !positions && !trace_columns => {
+            kept.resumable(&lengths, *from, n).then_some(*from)
+        }
+        _ => None,
     };
-    let joint_tol = 1e-9 * length_m.max(1.0);
+    let first_part = resume.unwrap_or(0);
+    let mark = match (&keep, resume) {
+        (Some((kept, _)), Some(p)) => kept.marks[p],
+        _ => PartMark::default(),
+    };
+    if resume.is_some() {
+        t.resume(route, length_m, n, (spacing, step_m), &mark);
+    } else {
+        t.reset(
+            route,
+            length_m,
+            n,
+            (spacing, step_m),
+            positions,
+            trace_columns,
+        );
+    }
+    let grid = Grid::new(&t, n);
+    // how near a grid point is to a joint to count as on it: relative to the
+    // route's length, or, spaced from the start, to the distance from the
+    // start, so that routes sharing a start agree on what they share
+    let joint_tol = |s: f64| match spacing {
+        Spacing::Even => 1e-9 * length_m.max(1.0),
+        Spacing::FromStart => 1e-9 * s.max(1.0),
+    };
+    let (mut joints, mut between) = match &mut keep {
+        Some((kept, _)) => (
+            std::mem::take(&mut kept.joints),
+            std::mem::take(&mut kept.between),
+        ),
+        None => (Vec::new(), Vec::new()),
+    };
+    joints.truncate(mark.joints);
+    between.truncate(mark.between);
     // The speed limit at a sample takes the larger |κ| of its two sides; a joint
     // between two samples (and so any element shorter than a step) lends both
     // of its sides to both samples around it (below). Where the curvature is
@@ -240,24 +302,40 @@ pub(super) fn sample_parts(
     // inside) is kept for the loss map's range check.
     let mut b = TrackBuilder {
         t,
-        joints: Vec::new(),
+        joints,
         kk: 0,
         k_first: 0,
         joint_left: None,
-        offset: 0.0,
+        offset: mark.offset,
         positions,
         trace_columns,
         grid,
     };
     let mut local = Vec::new();
-    let (mut k, mut start) = (0usize, 0.0f64);
-    for (p, (part, max_speed)) in parts.iter().enumerate() {
+    let (mut k, mut start) = (mark.k, mark.start_m);
+    if let Some((kept, _)) = &mut keep {
+        kept.marks.truncate(first_part);
+    }
+    for (p, (part, max_speed)) in parts.iter().enumerate().skip(first_part) {
+        if let Some((kept, _)) = &mut keep {
+            kept.marks.push(PartMark {
+                k,
+                start_m: start,
+                offset: b.offset,
+                samples: b.t.z_m.len(),
+                middles: b.t.segment_curvature_per_m.len(),
+                joints: b.joints.len(),
+                between: between.len(),
+                zones: b.t.speed_zones.len(),
+                last_limit: b.t.limit_curvature_per_m.last().copied().unwrap_or(0.0),
+            });
+        }
         let end = start + lengths[p];
         let k_first = k;
         k = if p + 1 == parts.len() {
             2 * n + 1
         } else {
-            grid.first(k, 2 * n + 1, |s| s >= end - joint_tol)
+            grid.first(k, 2 * n + 1, |s| s >= end - joint_tol(end))
         };
         // continuous heading across the joint, and its other side's curvature
         b.joint_left = None;
@@ -275,7 +353,7 @@ pub(super) fn sample_parts(
             }
             // what makes this part's headings continue the previous part's
             b.offset = unwrap_angle(end, raw) - raw;
-            if k > k_first && within(grid.s(k_first) - start, lengths[p]) <= joint_tol {
+            if k > k_first && within(grid.s(k_first) - start, lengths[p]) <= joint_tol(start) {
                 b.joint_left = Some(before.curvature);
             }
         }
@@ -307,43 +385,63 @@ pub(super) fn sample_parts(
                 max_speed_mps: *v,
             });
         }
+        // joints between samples: both sides count at both samples around them
+        let mut inside = part.joints();
+        if p > 0 {
+            let before = parts[p - 1].0.point_at(lengths[p - 1]).curvature.abs();
+            inside.push((0.0, before.max(part.point_at(0.0).curvature.abs())));
+        }
+        for (s_local, kappa) in inside {
+            let s = start + s_local;
+            let f = s / b.t.step_m;
+            let i = (f.floor() as usize).min(n - 1);
+            let on_sample = if i + 1 == n && b.t.last_step_differs() {
+                // the last segment is not a step long: its ends are the samples
+                (s - b.t.s_at(i)).abs().min((length_m - s).abs()) <= joint_tol(s)
+            } else {
+                (f - f.round()).abs() * b.t.step_m <= joint_tol(s)
+            };
+            if !on_sample {
+                // (on a sample, its two sides are already there)
+                between.push((i, kappa));
+            }
+        }
         start = end;
     }
     let TrackBuilder { mut t, joints, .. } = b;
     debug_assert_eq!(t.z_m.len(), n + 1);
     debug_assert_eq!(t.segment_curvature_per_m.len(), n);
-    if let Some(k) = first_non_finite(&t) {
+    // from the last sample before the first part sampled now: the ones
+    // before it are the previous route's, finished
+    let from = mark.samples.saturating_sub(1);
+    if resume.is_some() {
+        t.limit_curvature_per_m[from] = mark.last_limit;
+    }
+    if let Some(k) = first_non_finite(&t, from) {
         return Err(ErrorKind::NonFiniteCurvature {
             route: RouteId::from(route),
             s_m: grid.s(k),
         }
         .into());
     }
-    // joints between samples: both sides count at both samples around them
-    let mut start = 0.0;
-    let mut between = Vec::new();
-    for (p, (part, _)) in parts.iter().enumerate() {
-        let mut inside = part.joints();
-        if p > 0 {
-            let before = parts[p - 1].0.point_at(lengths[p - 1]).curvature.abs();
-            inside.push((0.0, before.max(part.point_at(0.0).curvature.abs())));
-        }
-        for (s_local, k) in inside {
-            let f = (start + s_local) / t.step_m;
-            if (f - f.round()).abs() * t.step_m <= joint_tol {
-                continue; // on a sample: its two sides are already there
-            }
-            between.push(((f.floor() as usize).min(n - 1), k));
-        }
-        start += lengths[p];
+    finish_limits(&mut t, &joints, &between, from);
+    if let Some((kept, _)) = keep {
+        (kept.joints, kept.between, kept.segments) = (joints, between, n);
+        kept.unchanged = if resume.is_some() { from } else { 0 };
     }
-    finish_limits(&mut t, &joints, &between);
     Ok(t)
 }
 
-/// The first grid index whose curvature is not finite, if any.
-fn first_non_finite(t: &Track) -> Option<usize> {
-    let bad = |column: &[f64]| column.iter().position(|k| !k.is_finite());
+/// The first grid index whose curvature is not finite, if any, from sample
+/// `from` on.
+fn first_non_finite(t: &Track, from: usize) -> Option<usize> {
+    let bad = |column: &[f64]| {
+        let from = from.min(column.len());
+        column[from..]
+            .iter()
+            .position(|k| !k.is_finite())
+            .map(|i| from + i)
+    };
     let sample = bad(&t.limit_curvature_per_m).map(|i| 2 * i);
     let middle = bad(&t.segment_curvature_per_m).map(|j| 2 * j + 1);
     match (sample, middle) {
@@ -354,31 +452,136 @@ fn first_non_finite(t: &Track) -> Option<usize> {
 
 /// Turns the speed-limit column from |κ| after each sample into the larger of
 /// its two sides, and builds each segment's sharpest |κ| (its ends, its
-/// middle, and the joints `between` samples, given as segment index and |κ|).
-fn finish_limits(t: &mut Track, joints: &[JointSample], between: &[(usize, f64)]) {
+/// middle, and the joints `between` samples, given as segment index and |κ|),
+/// for samples and segments from `from` on (the ones before are finished).
+fn finish_limits(t: &mut Track, joints: &[JointSample], between: &[(usize, f64)], from: usize) {
     let limit = &mut t.limit_curvature_per_m;
     let mids = &t.segment_curvature_per_m;
     let seg = &mut t.segment_max_curvature_per_m;
-    seg.clear();
+    seg.truncate(from);
     seg.extend(
-        limit
+        limit[from..]
             .windows(2)
-            .zip(mids)
+            .zip(&mids[from..])
             .map(|(ends, mid)| fmax(fmax(ends[0], mid.abs()), ends[1])),
     );
     // a segment ending on a joint sees the curvature before it there
     for &(i, left) in joints {
-        if i > 0 {
+        if i > from {
             seg[i - 1] = fmax(fmax(limit[i - 1], mids[i - 1].abs()), left);
         }
     }
     for &(i, left) in joints {
-        limit[i] = fmax(limit[i], left);
+        if i >= from {
+            limit[i] = fmax(limit[i], left);
+        }
     }
     for &(i, k) in between {
-        seg[i] = fmax(seg[i], k);
-        limit[i] = fmax(limit[i], k);
-        limit[i + 1] = fmax(limit[i + 1], k);
+        if i >= from {
+            seg[i] = fmax(seg[i], k);
+            limit[i] = fmax(limit[i], k);
+        }
+        if i + 1 >= from {
+            limit[i + 1] = fmax(limit[i + 1], k);
+        }
+    }
+}
+
+/// The state of sampling before a part: its first grid index and s, the
+/// heading offset so far, and how long the columns and lists were.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct PartMark {
+    k: usize,
+    start_m: f64,
+    offset: f64,
+    samples: usize,
+    middles: usize,
+    joints: usize,
+    between: usize,
+    zones: usize,
+    /// The speed-limit column's last value then, before the joints around
+    /// it were taken in: the part sampled from here may bring more of them.
+    last_limit: f64,
+}
+
+impl PartMark {
+    /// How many samples and segment middles the columns held.
+    pub(super) fn columns(&self) -> (usize, usize) {
+        (self.samples, self.middles)
+    }
+
+    /// How many speed zones there were.
+    pub(super) fn zone_count(&self) -> usize {
+        self.zones
+    }
+}
+
+/// What sampling a route left for the next one that begins with the same
+/// parts: the state before each part, and the joints found. With the grid
+/// spaced from the start, a part's grid points and values depend only on
+/// the parts before it, so the next route can keep the columns up to the
+/// sample before its first part of its own and sample from there; only
+/// the speed-limit curvature of that sample and the segments from it on
+/// are finished again, since that part's joints may reach them.
+#[derive(Default)]
+pub(crate) struct Sampled {
+    /// The last route's prepared parts, for the next route's first links.
+    parts: Vec<(Prepared, Option<f64>)>,
+    marks: Vec<PartMark>,
+    joints: Vec<JointSample>,
+    between: Vec<(usize, f64)>,
+    /// The last route's segment count.
+    segments: usize,
+    /// How many of the last route's first samples (and segments, one fewer)
+    /// it kept from the route before it.
+    unchanged: usize,
+}
+
+impl Sampled {
+    /// Forgets what the last route left.
+    pub(crate) fn clear(&mut self) {
+        self.parts.clear();
+        self.marks.clear();
+        self.joints.clear();
+        self.between.clear();
+        self.segments = 0;
+        self.unchanged = 0;
+    }
+
+    /// `route` prepared, its first `shared_links` links taken from the
+    /// last route's (which began with the same ones).
+    pub(crate) fn prepare<'r>(
+        &mut self,
+        route: &'r Route,
+        shared_links: usize,
+    ) -> Result<PreparedRoute<'r>> {
+        let mut parts = std::mem::take(&mut self.parts);
+        parts.truncate(shared_links);
+        route.prepare_after(parts)
+    }
+
+    /// Keeps `prepared`'s parts for the next route.
+    pub(crate) fn keep_parts(&mut self, prepared: PreparedRoute<'_>) {
+        self.parts = prepared.into_parts();
+    }
+
+    /// How many samples the route sampled last kept from the one before
+    /// (their columns, and the segments between them, unchanged): 0 if none.
+    pub(crate) fn unchanged(&self) -> usize {
+        self.unchanged
+    }
+
+    /// Whether a route of parts `lengths` and `n` segments, whose first `from`
+    /// parts are the last route's, can keep what they left: the mark is
+    /// there, the parts come to the same s, and everything they sampled is
+    /// a whole segment short of either route's last sample (where the grid
+    /// points and joints depend on the route's end).
+    fn resumable(&self, lengths: &[f64], from: usize, n: usize) -> bool {
+        let Some(mark) = self.marks.get(from) else {
+            return false;
+        };
+        let start = lengths[..from].iter().fold(0.0, |s, l| s + l);
+        start.to_bits() == mark.start_m.to_bits() && mark.k + 4 <= 2 * n.min(self.segments)
     }
 }
 
@@ -444,14 +647,16 @@ mod tests {
 
     fn assert_summary_is_general_here(route: &Route, steps: &[f64]) {
         let mut scratch = Track::default();
-        for &step in steps {
-            let full = route.sample_without_positions(step).unwrap();
-            route
-                .prepare()
-                .unwrap()
-                .sample_for_summary_into(step, &mut scratch)
+        for (&step, spacing) in steps
+            .iter()
+            .flat_map(|s| [(s, Spacing::Even), (s, Spacing::FromStart)])
+        {
+            let prepared = route.prepare().unwrap();
+            let full = prepared.sample_without_positions(step, spacing).unwrap();
+            prepared
+                .sample_for_summary_into(step, spacing, &mut scratch)
                 .unwrap();
-            let id = format!("{} at {step} m", route.id);
+            let id = format!("{} at {step} m, {spacing:?}", route.id);
             assert_eq!(scratch.z_m, full.z_m, "{id}");
             assert_eq!(scratch.heading_rad, full.heading_rad, "{id}");
             assert_eq!(
@@ -468,8 +673,8 @@ mod tests {
             );
             assert_eq!(scratch.speed_zones, full.speed_zones, "{id}");
             assert_eq!(
-                (scratch.length_m, scratch.step_m),
-                (full.length_m, full.step_m)
+                (scratch.length_m, scratch.step_m, scratch.last_step_m),
+                (full.length_m, full.step_m, full.last_step_m)
             );
             for i in [0, full.segment_count() / 2, full.segment_count()] {
                 assert_eq!(scratch.s_at(i), full.s_m[i], "{id}");

@@ -1,11 +1,27 @@
-//! A centerline sampled at a uniform step: the columns the profile and the
-//! power evaluation read, and how many segments a route gets.
+//! A centerline sampled at a step: the columns the profile and the power
+//! evaluation read, how the samples are spaced, and how many segments a
+//! route gets.
 
 use super::route::SpeedZone;
 use super::{MAX_LENGTH_M, MAX_SEGMENTS};
 use crate::error::{Error, ErrorKind, Result, RouteId};
 
-/// A centerline sampled at a uniform arc-length step.
+/// How a route's samples are spaced along it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Spacing {
+    /// n equal steps of length / n, n the nearest whole number to
+    /// length / step: every step close to the one asked for.
+    #[default]
+    Even,
+    /// Steps of exactly the one asked for from the start, and a last one of
+    /// what remains (between a half and one and a half steps). Routes that
+    /// share a start then share their samples up to where they part, which
+    /// lets a batch evaluate routes from one station together; station-pair
+    /// and link routes driven in minimum time are sampled so.
+    FromStart,
+}
+
+/// A centerline sampled along its arc length.
 ///
 /// Per sample (n + 1 of them, s = 0 … length): position, heading, curvature,
 /// grade. Per segment (n of them, between samples i and i + 1): the curvature
@@ -14,8 +30,12 @@ use crate::error::{Error, ErrorKind, Result, RouteId};
 pub struct Track {
     pub route_id: String,
     pub length_m: f64,
-    /// The step actually used: length / n.
+    /// The step between samples: length / n when evenly spaced, the step
+    /// asked for when spaced from the start.
     pub step_m: f64,
+    /// The last segment's length: `step_m` when evenly spaced, what remains
+    /// after n − 1 steps when spaced from the start.
+    pub last_step_m: f64,
     pub s_m: Vec<f64>,
     /// Plan position; empty if sampled with [`Route::sample_without_positions`](super::Route::sample_without_positions).
     pub x_m: Vec<f64>,
@@ -65,13 +85,11 @@ impl Track {
         route_id: &str,
         length_m: f64,
         n: usize,
+        grid: (Spacing, f64),
         positions: bool,
         trace: bool,
     ) {
-        self.route_id.clear();
-        self.route_id.push_str(route_id);
-        self.length_m = length_m;
-        self.step_m = length_m / n as f64;
+        self.set_shape(route_id, length_m, n, grid);
         for (column, wanted) in [
             (&mut self.s_m, trace),
             (&mut self.x_m, positions),
@@ -97,13 +115,79 @@ impl Track {
         self.speed_zones.clear();
     }
 
+    /// Keeps the columns of the samples before `mark` (the previous route's,
+    /// which shared the parts before it) for a route of `n` segments, whose
+    /// sampling goes on from there.
+    pub(super) fn resume(
+        &mut self,
+        route_id: &str,
+        length_m: f64,
+        n: usize,
+        grid: (Spacing, f64),
+        mark: &super::sampler::PartMark,
+    ) {
+        self.set_shape(route_id, length_m, n, grid);
+        let (samples, middles) = mark.columns();
+        for column in [
+            &mut self.z_m,
+            &mut self.heading_rad,
+            &mut self.limit_curvature_per_m,
+        ] {
+            column.truncate(samples);
+            column.reserve((n + 1).saturating_sub(samples));
+        }
+        self.segment_curvature_per_m.truncate(middles);
+        self.segment_curvature_per_m
+            .reserve(n.saturating_sub(middles));
+        self.segment_max_curvature_per_m.reserve(n);
+        self.speed_zones.truncate(mark.zone_count());
+    }
+
+    /// Sets the route's id, length and steps for `n` segments.
+    fn set_shape(&mut self, route_id: &str, length_m: f64, n: usize, grid: (Spacing, f64)) {
+        self.route_id.clear();
+        self.route_id.push_str(route_id);
+        self.length_m = length_m;
+        match grid {
+            (Spacing::Even, _) => {
+                self.step_m = length_m / n as f64;
+                self.last_step_m = self.step_m;
+            }
+            (Spacing::FromStart, step_m) => {
+                self.step_m = step_m;
+                // the same value as s_at(n) - s_at(n - 1)
+                self.last_step_m = length_m - (2 * (n - 1)) as i64 as f64 * (step_m / 2.0);
+            }
+        }
+    }
+
+    /// Whether the last segment is shorter or longer than the others.
+    #[inline]
+    pub fn last_step_differs(&self) -> bool {
+        self.last_step_m != self.step_m
+    }
+
+    /// The length of segment `i`.
+    #[inline]
+    pub fn segment_length_m(&self, i: usize) -> f64 {
+        if i + 1 == self.segment_count() {
+            self.last_step_m
+        } else {
+            self.step_m
+        }
+    }
+
     /// Heading at any s (clamped to the route), linear between samples.
     pub fn heading_at(&self, s_m: f64) -> f64 {
         let s = s_m.clamp(0.0, self.length_m);
         let n = self.segment_count();
         let f = s / self.step_m;
         let i = (f.floor() as usize).min(n - 1);
-        let t = f - i as f64;
+        let t = if i + 1 == n && self.last_step_differs() {
+            (s - self.s_at(i)) / self.last_step_m
+        } else {
+            f - i as f64
+        };
         (1.0 - t) * self.heading_rad[i] + t * self.heading_rad[i + 1]
     }
 }

@@ -25,7 +25,8 @@ use crate::vehicle::{GRAVITY_MPS2, Vehicle};
 
 mod segments;
 
-use segments::{BLOCK, Block, Constants, Driven, Given, Squared};
+pub(crate) use segments::BLOCK;
+use segments::{Block, Constants, Driven, Given, Squared};
 
 /// The four parts of the traction power and their sum, W.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
@@ -305,6 +306,9 @@ pub(crate) struct YawWindow<'a> {
     /// The window's half width in samples: whole part and fraction.
     whole: usize,
     frac: f64,
+    /// The segments a step long: all of them, or all but a last one of
+    /// another length, which the interior formula must not reach into.
+    even_segments: usize,
 }
 
 impl<'a> YawWindow<'a> {
@@ -312,11 +316,13 @@ impl<'a> YawWindow<'a> {
         let half_m = 0.5 * wheelbase_m;
         let offset = half_m / track.step_m;
         let whole = offset.floor();
+        let n = track.segment_count();
         YawWindow {
             track,
             half_m,
             whole: whole as usize,
             frac: offset - whole,
+            even_segments: if track.last_step_differs() { n - 1 } else { n },
         }
     }
 
@@ -324,8 +330,7 @@ impl<'a> YawWindow<'a> {
     pub(crate) fn curvature_per_m(&self, i: usize) -> f64 {
         let t = self.track;
         let m = self.whole;
-        let n = t.segment_count();
-        if i > m && i + m < n {
+        if i > m && i + m < self.even_segments {
             let h = &t.heading_rad;
             return self.interior([h[i + m], h[i + m + 1]], [h[i - m - 1], h[i - m]]);
         }
@@ -341,10 +346,12 @@ impl<'a> YawWindow<'a> {
     #[inline(always)]
     pub(crate) fn fill(&self, from: usize, out: &mut [f64]) {
         let m = self.whole;
-        let n = self.track.segment_count();
         let end = from + out.len();
-        // interior: m < i < n - m
-        let (lo, hi) = (from.max(m + 1), end.min(n.saturating_sub(m)));
+        // interior: m < i < even_segments - m
+        let (lo, hi) = (
+            from.max(m + 1),
+            end.min(self.even_segments.saturating_sub(m)),
+        );
         if lo >= hi {
             for (i, o) in (from..end).zip(out.iter_mut()) {
                 *o = self.curvature_per_m(i);
@@ -460,10 +467,7 @@ pub(crate) fn evaluate_squared_rows<R: Rows>(
         }
         .into());
     }
-    let driven = Squared {
-        v2,
-        twice_ds: 2.0 * track.step_m,
-    };
+    let driven = Squared::new(track, v2);
     evaluate_driven(track, &driven, vehicle, loss_map, headwind_mps, rows)
 }
 
@@ -509,153 +513,274 @@ fn evaluate_driven<R: Rows>(
     vehicle: &Vehicle,
     loss_map: &LossMap,
     headwind_mps: f64,
-    mut trace: Option<&mut R>,
+    trace: Option<&mut R>,
 ) -> Result<Summary> {
-    vehicle.validate()?;
-    check_headwind(headwind_mps)?;
-    let route = || RouteId::from(track.route_id.as_str());
-    let n = track.segment_count();
-    let bad_speed = |i: usize, speed_mps: f64| {
+    let k = Loop::new(track, vehicle, loss_map, headwind_mps)?;
+    let start = k.start(driven)?;
+    let end = k.run(driven, 0, start, trace, |_| {})?;
+    k.finish(driven, end)
+}
+
+/// The power loop's running values at the start of a segment: the sums,
+/// the maxima, the time so far, and the speed and kinetic energy at the
+/// segment's first sample. A route that shares every segment before it
+/// with another (the same samples, the same speeds) can go on from the
+/// other's values there, and ends with the same numbers as from the start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Running {
+    /// net, motoring, braking, kinetic, aero, loss, grade
+    e: [f64; 7],
+    peak: f64,
+    max_lat: f64,
+    max_acc: f64,
+    max_dec: f64,
+    max_speed: f64,
+    time_s: f64,
+    v0: f64,
+    e_kin0: f64,
+}
+
+/// What the power loop reads besides the speeds: the track, the vehicle's
+/// and the wind's constants, the yaw window and the loss map.
+pub(crate) struct Loop<'a> {
+    track: &'a Track,
+    loss_map: &'a LossMap,
+    constants: Constants,
+    yaw: YawWindow<'a>,
+}
+
+impl<'a> Loop<'a> {
+    pub(crate) fn new(
+        track: &'a Track,
+        vehicle: &Vehicle,
+        loss_map: &'a LossMap,
+        headwind_mps: f64,
+    ) -> Result<Loop<'a>> {
+        vehicle.validate()?;
+        check_headwind(headwind_mps)?;
+        Ok(Loop {
+            track,
+            loss_map,
+            constants: Constants::new(vehicle, headwind_mps, track),
+            yaw: YawWindow::new(track, vehicle.wheelbase_m),
+        })
+    }
+
+    /// How far the yaw window reaches from a sample, in samples, either way.
+    pub(crate) fn yaw_reach(&self) -> usize {
+        self.yaw.whole + 1
+    }
+
+    fn route(&self) -> RouteId {
+        RouteId::from(self.track.route_id.as_str())
+    }
+
+    fn bad_speed(&self, i: usize, speed_mps: f64) -> Error {
         Error::from(ErrorKind::InvalidSpeed {
-            route: route(),
-            s_m: track.s_at(i),
+            route: self.route(),
+            s_m: self.track.s_at(i),
             speed_mps,
         })
-    };
-    let constants = Constants::new(vehicle, headwind_mps, track.step_m);
-    let yaw = YawWindow::new(track, vehicle.wheelbase_m);
-    let mut lookup = loss_map.cursor();
-    // the per-sample and per-segment columns, cut to their lengths once so the
-    // loop's indexing needs no bounds checks
-    let limit = &track.limit_curvature_per_m[..n + 1];
-    let (seg_curvature, seg_sharpest) = (
-        &track.segment_curvature_per_m[..n],
-        &track.segment_max_curvature_per_m[..n],
-    );
-
-    let mut e = [0.0f64; 7]; // net, motoring, braking, kinetic, aero, loss, grade
-    let (mut peak, mut max_lat, mut max_acc, mut max_dec) =
-        (f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
-    let mut v0 = driven.speed_mps(0);
-    if !(v0.is_finite() && v0 >= 0.0) {
-        return Err(bad_speed(0, v0));
     }
-    let mut max_speed = v0;
-    let mut time_s = 0.0;
-    let mut e_kin0 = constants.kinetic_j(v0, yaw.curvature_per_m(0));
-    let mut block = Block::new();
-    for from in (0..n).step_by(BLOCK) {
-        let len = BLOCK.min(n - from);
-        e_kin0 = block.fill(&constants, track, driven, &yaw, from, len, e_kin0);
-        for j in 0..len {
-            let i = from + j;
-            let v1 = block.v[j + 1];
-            let dt = if block.valid {
-                block.dt[j]
-            } else {
-                // the block has a bad speed or time: the first one is this
-                // segment's error unless one before it comes first
-                if !(v1.is_finite() && v1 >= 0.0) {
-                    return Err(bad_speed(i + 1, v1));
+
+    /// The running values before the first segment.
+    fn start(&self, driven: &impl Driven) -> Result<Running> {
+        let v0 = driven.speed_mps(0);
+        if !(v0.is_finite() && v0 >= 0.0) {
+            return Err(self.bad_speed(0, v0));
+        }
+        Ok(Running {
+            e: [0.0; 7],
+            peak: f64::NEG_INFINITY,
+            max_lat: 0.0,
+            max_acc: 0.0,
+            max_dec: 0.0,
+            max_speed: v0,
+            time_s: 0.0,
+            v0,
+            e_kin0: self.constants.kinetic_j(v0, self.yaw.curvature_per_m(0)),
+        })
+    }
+
+    /// Segments `first..n` from the running values `r` at `first` (a
+    /// multiple of [`BLOCK`]), calling `at_block` with the running values
+    /// at the start of each block.
+    fn run<R: Rows>(
+        &self,
+        driven: &impl Driven,
+        first: usize,
+        mut r: Running,
+        mut trace: Option<&mut R>,
+        mut at_block: impl FnMut(&Running),
+    ) -> Result<Running> {
+        debug_assert!(first.is_multiple_of(BLOCK));
+        let (track, loss_map) = (self.track, self.loss_map);
+        let n = track.segment_count();
+        let mut lookup = loss_map.cursor();
+        // the per-sample and per-segment columns, cut to their lengths once so the
+        // loop's indexing needs no bounds checks
+        let limit = &track.limit_curvature_per_m[..n + 1];
+        let (seg_curvature, seg_sharpest) = (
+            &track.segment_curvature_per_m[..n],
+            &track.segment_max_curvature_per_m[..n],
+        );
+        let mut block = Block::new();
+        for from in (first..n).step_by(BLOCK) {
+            at_block(&r);
+            let len = BLOCK.min(n - from);
+            r.e_kin0 = block.fill(
+                &self.constants,
+                track,
+                driven,
+                &self.yaw,
+                from,
+                len,
+                r.e_kin0,
+            );
+            for j in 0..len {
+                let i = from + j;
+                let v0 = r.v0;
+                let v1 = block.v[j + 1];
+                let dt = if block.valid {
+                    block.dt[j]
+                } else {
+                    // the block has a bad speed or time: the first one is this
+                    // segment's error unless one before it comes first
+                    if !(v1.is_finite() && v1 >= 0.0) {
+                        return Err(self.bad_speed(i + 1, v1));
+                    }
+                    driven.segment_time_s(track, i, v0, v1)?
+                };
+                r.max_speed = fmax(r.max_speed, v1);
+                r.max_lat = fmax(r.max_lat, v0 * v0 * limit[i]);
+                let vm = block.vm[j];
+                let s_mid = || 0.5 * (track.s_at(i) + track.s_at(i + 1));
+                let accel = block.accel[j];
+                r.max_acc = fmax(r.max_acc, accel);
+                r.max_dec = fmax(r.max_dec, -accel);
+
+                let d_kin = block.d_kin[j];
+                let (p_kin, p_aero, p_grade) = (block.p_kin[j], block.p_aero[j], block.p_grade[j]);
+                let curvature = seg_curvature[i];
+                // the map must cover the sharpest point of the segment, not only its
+                // middle, so a curvature outside it is named by the sharpest
+                let sharpest = seg_sharpest[i];
+                let outside = |axis: Axis| {
+                    loss_map
+                        .outside(axis, vm, sharpest)
+                        .into_error(Some((self.route(), s_mid())))
+                };
+                let p_loss = lookup.power_loss_w(vm, curvature).map_err(outside)?;
+                if !loss_map.covers_curvature(sharpest) {
+                    return Err(outside(Axis::Curvature));
                 }
-                driven.segment_time_s(track, i, v0, v1)?
-            };
-            max_speed = fmax(max_speed, v1);
-            max_lat = fmax(max_lat, v0 * v0 * limit[i]);
-            let vm = block.vm[j];
-            let s_mid = || 0.5 * (track.s_at(i) + track.s_at(i + 1));
-            let accel = block.accel[j];
-            max_acc = fmax(max_acc, accel);
-            max_dec = fmax(max_dec, -accel);
+                let p_total = p_kin + p_aero + p_loss + p_grade;
+                r.peak = fmax(r.peak, p_total);
+                let e_total = p_total * dt;
+                let e = &mut r.e;
+                e[0] += e_total;
+                // motoring or braking, by selection rather than a branch (the
+                // sign changes too often to predict); adding +0 to the other
+                // sum leaves it as it was, since neither is ever -0
+                let motoring = p_total > 0.0;
+                e[1] += if motoring { e_total } else { 0.0 };
+                e[2] += if motoring { 0.0 } else { e_total };
+                e[3] += d_kin;
+                e[4] += p_aero * dt;
+                e[5] += p_loss * dt;
+                e[6] += p_grade * dt;
+                if let Some(tr) = trace.as_deref_mut() {
+                    let row = [p_kin, p_aero, p_loss, p_grade, p_total];
+                    tr.row(track, i, driven.time_s(i, r.time_s), v0, accel, row);
+                }
+                r.time_s += dt;
+                r.v0 = v1;
+            }
+        }
+        if let Some(tr) = trace {
+            let n = track.segment_count();
+            tr.row(track, n, driven.time_s(n, r.time_s), r.v0, 0.0, [0.0; 5]);
+        }
+        Ok(r)
+    }
 
-            let d_kin = block.d_kin[j];
-            let (p_kin, p_aero, p_grade) = (block.p_kin[j], block.p_aero[j], block.p_grade[j]);
-            let curvature = seg_curvature[i];
-            // the map must cover the sharpest point of the segment, not only its
-            // middle, so a curvature outside it is named by the sharpest
-            let sharpest = seg_sharpest[i];
-            let outside = |axis: Axis| {
-                loss_map
-                    .outside(axis, vm, sharpest)
-                    .into_error(Some((route(), s_mid())))
-            };
-            let p_loss = lookup.power_loss_w(vm, curvature).map_err(outside)?;
-            if !loss_map.covers_curvature(sharpest) {
-                return Err(outside(Axis::Curvature));
+    /// The summary from the running values after the last segment.
+    fn finish(&self, driven: &impl Driven, r: Running) -> Result<Summary> {
+        let track = self.track;
+        let n = track.segment_count();
+        let max_lat = fmax(r.max_lat, r.v0 * r.v0 * track.limit_curvature_per_m[n]);
+        let time_s = driven.time_s(n, r.time_s);
+        let e = r.e;
+        let peak = r.peak;
+        let mean_power_w = e[0] / time_s;
+        let summary = Summary {
+            route_id: track.route_id.clone(),
+            length_m: track.length_m,
+            time_s,
+            mean_speed_mps: track.length_m / time_s,
+            max_speed_mps: r.max_speed,
+            max_lateral_accel_mps2: max_lat,
+            max_accel_mps2: r.max_acc,
+            max_decel_mps2: r.max_dec,
+            energy_net_j: e[0],
+            energy_motoring_j: e[1],
+            energy_braking_j: e[2],
+            energy_kinetic_j: e[3],
+            energy_aero_j: e[4],
+            energy_loss_j: e[5],
+            energy_grade_j: e[6],
+            peak_power_w: peak,
+            mean_power_w,
+            peak_factor: if mean_power_w > 0.0 {
+                peak / mean_power_w
+            } else {
+                f64::NAN
+            },
+            sample_count: n + 1,
+        };
+        for (field, value) in [
+            ("time_s", summary.time_s),
+            ("energy_net_j", summary.energy_net_j),
+            ("energy_motoring_j", summary.energy_motoring_j),
+            ("energy_braking_j", summary.energy_braking_j),
+            ("energy_aero_j", summary.energy_aero_j),
+            ("energy_grade_j", summary.energy_grade_j),
+            ("peak_power_w", summary.peak_power_w),
+            ("mean_power_w", summary.mean_power_w),
+        ] {
+            if !value.is_finite() {
+                return Err(ErrorKind::NonFiniteResult {
+                    route: self.route(),
+                    field,
+                    value,
+                }
+                .into());
             }
-            let p_total = p_kin + p_aero + p_loss + p_grade;
-            peak = fmax(peak, p_total);
-            let e_total = p_total * dt;
-            e[0] += e_total;
-            // motoring or braking, by selection rather than a branch (the
-            // sign changes too often to predict); adding +0 to the other
-            // sum leaves it as it was, since neither is ever -0
-            let motoring = p_total > 0.0;
-            e[1] += if motoring { e_total } else { 0.0 };
-            e[2] += if motoring { 0.0 } else { e_total };
-            e[3] += d_kin;
-            e[4] += p_aero * dt;
-            e[5] += p_loss * dt;
-            e[6] += p_grade * dt;
-            if let Some(tr) = trace.as_deref_mut() {
-                let row = [p_kin, p_aero, p_loss, p_grade, p_total];
-                tr.row(track, i, driven.time_s(i, time_s), v0, accel, row);
-            }
-            time_s += dt;
-            v0 = v1;
         }
+        Ok(summary)
     }
-    max_lat = fmax(max_lat, v0 * v0 * limit[n]);
-    let time_s = driven.time_s(n, time_s);
-    if let Some(tr) = trace {
-        tr.row(track, n, time_s, v0, 0.0, [0.0; 5]);
-    }
-    let mean_power_w = e[0] / time_s;
-    let summary = Summary {
-        route_id: track.route_id.clone(),
-        length_m: track.length_m,
-        time_s,
-        mean_speed_mps: track.length_m / time_s,
-        max_speed_mps: max_speed,
-        max_lateral_accel_mps2: max_lat,
-        max_accel_mps2: max_acc,
-        max_decel_mps2: max_dec,
-        energy_net_j: e[0],
-        energy_motoring_j: e[1],
-        energy_braking_j: e[2],
-        energy_kinetic_j: e[3],
-        energy_aero_j: e[4],
-        energy_loss_j: e[5],
-        energy_grade_j: e[6],
-        peak_power_w: peak,
-        mean_power_w,
-        peak_factor: if mean_power_w > 0.0 {
-            peak / mean_power_w
-        } else {
-            f64::NAN
-        },
-        sample_count: n + 1,
+}
+
+/// The summary of a track driven with the squared speeds `v2`, as
+/// [`evaluate_squared`] gives it, going on from `resume` (the running
+/// values at segment `first`, a multiple of [`BLOCK`]) when given, and
+/// pushing the running values at the start of each block from there onto
+/// `at_blocks` (which the caller has cut to `first / BLOCK` entries).
+pub(crate) fn evaluate_squared_from(
+    k: &Loop<'_>,
+    v2: &[f64],
+    resume: Option<(usize, Running)>,
+    at_blocks: &mut Vec<Running>,
+) -> Result<Summary> {
+    let driven = Squared::new(k.track, v2);
+    let (first, start) = match resume {
+        Some(at) => at,
+        None => (0, k.start(&driven)?),
     };
-    for (field, value) in [
-        ("time_s", summary.time_s),
-        ("energy_net_j", summary.energy_net_j),
-        ("energy_motoring_j", summary.energy_motoring_j),
-        ("energy_braking_j", summary.energy_braking_j),
-        ("energy_aero_j", summary.energy_aero_j),
-        ("energy_grade_j", summary.energy_grade_j),
-        ("peak_power_w", summary.peak_power_w),
-        ("mean_power_w", summary.mean_power_w),
-    ] {
-        if !value.is_finite() {
-            return Err(ErrorKind::NonFiniteResult {
-                route: route(),
-                field,
-                value,
-            }
-            .into());
-        }
-    }
-    Ok(summary)
+    let end = k.run(&driven, first, start, None::<&mut Trace>, |r| {
+        at_blocks.push(*r)
+    })?;
+    k.finish(&driven, end)
 }
 
 fn push_row(

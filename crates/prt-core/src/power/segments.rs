@@ -23,7 +23,7 @@ use crate::vehicle::{GRAVITY_MPS2, Vehicle};
 
 /// Segments per block: the block's columns (some 9 kB) stay in the first
 /// level cache, and the loops are long enough to amortise their set-up.
-pub(super) const BLOCK: usize = 128;
+pub(crate) const BLOCK: usize = 128;
 
 /// The speeds a track is driven with, as the power loop reads them.
 pub(super) trait Driven {
@@ -101,6 +101,29 @@ impl Driven for Given<'_> {
 pub(super) struct Squared<'a> {
     pub(super) v2: &'a [f64],
     pub(super) twice_ds: f64,
+    /// The last segment: its index and twice its length.
+    last: usize,
+    twice_last_ds: f64,
+}
+
+impl<'a> Squared<'a> {
+    pub(super) fn new(track: &Track, v2: &'a [f64]) -> Squared<'a> {
+        Squared {
+            v2,
+            twice_ds: 2.0 * track.step_m,
+            last: track.segment_count() - 1,
+            twice_last_ds: 2.0 * track.last_step_m,
+        }
+    }
+
+    #[inline(always)]
+    fn twice_length(&self, i: usize) -> f64 {
+        if i == self.last {
+            self.twice_last_ds
+        } else {
+            self.twice_ds
+        }
+    }
 }
 
 impl Driven for Squared<'_> {
@@ -118,9 +141,15 @@ impl Driven for Squared<'_> {
     }
 
     #[inline(always)]
-    fn times_into(&self, _: usize, v: &[f64], out: &mut [f64]) {
+    fn times_into(&self, from: usize, v: &[f64], out: &mut [f64]) {
         for (o, w) in out.iter_mut().zip(v.windows(2)) {
             *o = self.twice_ds / (w[0] + w[1]);
+        }
+        // the last segment, of its own length
+        if let Some(j) = self.last.checked_sub(from)
+            && j < out.len()
+        {
+            out[j] = self.twice_last_ds / (v[j] + v[j + 1]);
         }
     }
 
@@ -131,7 +160,7 @@ impl Driven for Squared<'_> {
 
     #[inline(always)]
     fn segment_time_s(&self, track: &Track, i: usize, v0: f64, v1: f64) -> Result<f64> {
-        crate::profile::segment_time_s(track, i, self.twice_ds, v0, v1)
+        crate::profile::segment_time_s(track, i, self.twice_length(i), v0, v1)
     }
 
     #[inline(always)]
@@ -151,18 +180,23 @@ pub(super) struct Constants {
     /// m g.
     weight_n: f64,
     headwind_mps: f64,
+    /// The step, and the last segment's length and index.
     ds: f64,
+    last_ds: f64,
+    last: usize,
 }
 
 impl Constants {
-    pub(super) fn new(vehicle: &Vehicle, headwind_mps: f64, ds: f64) -> Constants {
+    pub(super) fn new(vehicle: &Vehicle, headwind_mps: f64, track: &Track) -> Constants {
         Constants {
             half_m: 0.5 * vehicle.effective_mass_kg(),
             half_j: 0.5 * vehicle.yaw_inertia_kgm2,
             drag: vehicle.drag_factor_kgpm(),
             weight_n: vehicle.mass_kg * GRAVITY_MPS2,
             headwind_mps,
-            ds,
+            ds: track.step_m,
+            last_ds: track.last_step_m,
+            last: track.segment_count() - 1,
         }
     }
 
@@ -291,6 +325,16 @@ impl Block {
             let grade = (zw[1] - zw[0]) / ds;
             *p_grade = k.weight_n * grade * m;
         }
+        // the last segment, where it is of another length than the others
+        if k.last_ds != k.ds
+            && let Some(j) = k.last.checked_sub(from)
+            && j < len
+        {
+            let (v0, v1) = (v[j], v[j + 1]);
+            self.accel[j] = (v1 * v1 - v0 * v0) / (2.0 * k.last_ds);
+            let grade = (z[j + 1] - z[j]) / k.last_ds;
+            self.p_grade[j] = k.weight_n * grade * self.vm[j];
+        }
         let kin = &mut self.kin[..len];
         yaw.fill(from + 1, kin);
         for (e, &v1) in kin.iter_mut().zip(&v[1..]) {
@@ -318,6 +362,7 @@ mod tests {
     use super::*;
     use crate::arith::fmax;
     use crate::error::{Axis, Error};
+    use crate::geometry::Spacing;
     use crate::loss_map::LossMap;
     use crate::profile::{self, Limits};
     use crate::synth::{self, SynthOptions};
@@ -341,7 +386,6 @@ mod tests {
             })
             .to_string()
         };
-        let ds = track.step_m;
         let (half_m, half_j) = (
             0.5 * vehicle.effective_mass_kg(),
             0.5 * vehicle.yaw_inertia_kgm2,
@@ -363,6 +407,7 @@ mod tests {
         let mut time_s = 0.0;
         let mut e_kin0 = kinetic(0, v0);
         for i in 0..n {
+            let ds = track.segment_length_m(i);
             let v1 = driven.speed_mps(i + 1);
             if !(v1.is_finite() && v1 >= 0.0) {
                 return Err(bad_speed(i + 1, v1));
@@ -493,15 +538,17 @@ mod tests {
                 crate::geometry::Direction::Left,
             )],
         );
+        // evenly spaced, and spaced from the start with a last segment of its own length
         let tracks: Vec<_> = routes
             .iter()
             .flat_map(|route| [0.1, 0.37, 1.3].map(|step| (route, step)))
-            .chain([(&short, 0.5), (&short, 0.33)])
+            .chain([(&short, 0.5), (&short, 0.33), (&short, 0.4)])
+            .flat_map(|(route, step)| [Spacing::Even, Spacing::FromStart].map(|s| (route, step, s)))
             .collect();
         let (mut compared, mut errors) = (0usize, 0usize);
         let mut run = || {
-            for &(route, step) in &tracks {
-                let track = route.sample_without_positions(step).unwrap();
+            for &(route, step, spacing) in &tracks {
+                let track = route.sample_spaced(step, spacing).unwrap();
                 let n = track.segment_count();
                 for (wheelbase_m, headwind_mps) in [(2.5, 0.0), (0.7, 3.0), (9.1, -2.0)] {
                     let vehicle = Vehicle {
@@ -528,10 +575,7 @@ mod tests {
                             }
                         }
                         for c in &cases {
-                            let squared = Squared {
-                                v2: c,
-                                twice_ds: 2.0 * track.step_m,
-                            };
+                            let squared = Squared::new(&track, c);
                             let what = format!("{} step {step} squared", route.id);
                             let blocked = evaluate_driven(
                                 &track,
@@ -586,7 +630,8 @@ mod tests {
     #[test]
     fn trace_rows_carry_the_blocks_powers() {
         let route = &synth::routes(1, 4, &SynthOptions::default())[0];
-        let track = route.sample_without_positions(0.1).unwrap();
+        let track = route.sample_spaced(0.1, Spacing::FromStart).unwrap();
+        assert!(track.last_step_differs());
         let p = profile::minimum_time(&track, &Limits::default()).unwrap();
         let map = LossMap::eco_mobility();
         let ev = evaluate(&track, &p, &Vehicle::eco_mobility(), &map, 0.0, true).unwrap();

@@ -52,7 +52,11 @@ pub(crate) fn duty_cycle(
         column.reserve_exact(samples);
     }
     memory::with_scratch(|track, v2| {
-        prepared.sample_for_summary_into(settings.step_m, track)?;
+        prepared.sample_for_summary_into(
+            settings.step_m,
+            prepared.minimum_time_spacing(),
+            track,
+        )?;
         profile::minimum_time_squared_into(track, &settings.limits, v2)?;
         power::evaluate_squared_rows(
             track,

@@ -277,7 +277,7 @@ mod tests {
                     route
                         .prepare()
                         .unwrap()
-                        .sample_for_summary_into(step, &mut t)
+                        .sample_for_summary_into(step, crate::Spacing::Even, &mut t)
                         .unwrap();
                     t
                 };

@@ -1,0 +1,437 @@
+//! Routes that share a start, evaluated one after another so that each goes
+//! on from the work of the one before.
+//!
+//! The routes from one station of a network all begin along its
+//! shortest-path tree. Spaced from the start ([`Spacing::FromStart`]), their
+//! samples are the same up to where their paths part, and so are the speed
+//! limit there, the minimum-time profile's forward pass, its backward pass
+//! short of the braking before the earlier route's end, and the power
+//! loop's sums. A batch therefore sorts a station's routes by their links
+//! (the tree depth first, so each route follows one that shares much with
+//! it) and, for each route:
+//!
+//! - keeps the previous route's samples up to the last one before its
+//!   first link of its own, and samples only from there
+//!   ([`Sampled`] says why that gives the same columns);
+//! - goes on with the forward pass from there;
+//! - runs the backward pass from its own end until a value comes out equal,
+//!   bit for bit, to the previous profile's at a sample where the forward
+//!   pass is shared: from there down the recursion gives the previous
+//!   values again;
+//! - restarts the power loop from the running values saved at the start of
+//!   the last block before any of that (and before the yaw window reaches
+//!   either route's end).
+//!
+//! Every number is formed by the same operations in the same order as
+//! evaluating the route alone, so the summary is the same bit for bit (a
+//! test holds every station pair of generated networks to that); only less
+//! of it is computed.
+
+use std::cell::RefCell;
+
+use crate::arith::fmin;
+use crate::error::Result;
+use crate::evaluate::Settings;
+use crate::geometry::{Geometry, Link, Route, Sampled, Spacing, Track};
+use crate::memory::{self, MemoryBudget, RETAINED_SAMPLES};
+use crate::power::{self, BLOCK, Loop, Running, Summary};
+use crate::profile;
+
+/// A route longer than this many samples is evaluated on its own: the
+/// sweep keeps two routes' columns, which for such a route is more memory
+/// than the sharing saves time.
+pub(crate) const MAX_SWEPT_SAMPLES: usize = RETAINED_SAMPLES / 4;
+
+/// What the sweep keeps from route to route, each column overwritten from
+/// where the next route differs: the track, what its sampling left, the
+/// squared speed limits, the forward pass, the profile, and the power
+/// loop's running values at each block's start.
+#[derive(Default)]
+pub(crate) struct Sweep {
+    track: Track,
+    sampled: Sampled,
+    limit2: Vec<f64>,
+    forward: Vec<f64>,
+    v2: Vec<f64>,
+    at_blocks: Vec<Running>,
+    /// The previous route's links, top speed and segment count.
+    links: Vec<String>,
+    max_speed_mps: Option<f64>,
+    segments: usize,
+    /// Whether all of that is there (false at the start, and after a route
+    /// that failed before its profile was done).
+    kept: bool,
+    /// Segments the power loop ran, and segments of the routes swept.
+    #[cfg(test)]
+    run_segments: usize,
+    #[cfg(test)]
+    all_segments: usize,
+}
+
+impl Sweep {
+    /// Forgets the previous route: the next one is evaluated whole.
+    pub(crate) fn forget(&mut self) {
+        self.kept = false;
+        self.sampled.clear();
+        self.at_blocks.clear();
+    }
+
+    /// The summary of `route` driven in minimum time, as
+    /// [`crate::evaluate_route`] gives it, bit for bit.
+    pub(crate) fn summary(
+        &mut self,
+        route: &Route,
+        settings: &Settings,
+        budget: Option<&MemoryBudget>,
+    ) -> Result<Summary> {
+        settings.validate()?;
+        let links: &[Link] = match &route.geometry {
+            Geometry::Chain(links) => links,
+            _ => &[],
+        };
+        let spacing = route.minimum_time_spacing();
+        // the parts the previous route began with too
+        let same_start = self.kept
+            && spacing == Spacing::FromStart
+            && route.max_speed_mps.map(f64::to_bits) == self.max_speed_mps.map(f64::to_bits);
+        let shared_links = if same_start {
+            links
+                .iter()
+                .zip(&self.links)
+                .take_while(|(a, b)| a.id == **b)
+                .count()
+                // a route's last part reaches its end, whose grid points
+                // are its own: that part is sampled again
+                .min(links.len().saturating_sub(1))
+                .min(self.links.len().saturating_sub(1))
+        } else {
+            0
+        };
+        let prepared = self.sampled.prepare(route, shared_links)?;
+        let samples = prepared.sample_count(settings.step_m)?;
+        if samples > MAX_SWEPT_SAMPLES {
+            self.forget();
+            let driving = crate::Driving::MinimumTime;
+            return crate::evaluate::evaluate_within(route, settings, &driving, false, budget)
+                .map(|e| e.summary);
+        }
+        let _held = budget.map(|b| b.take(memory::working_bytes(samples as u64, false)));
+        // from here the previous route's columns are being overwritten
+        self.kept = false;
+        if let Err(e) = prepared.sample_for_summary_keeping(
+            settings.step_m,
+            spacing,
+            &mut self.track,
+            &mut self.sampled,
+            shared_links,
+        ) {
+            self.forget();
+            return Err(e);
+        }
+        self.sampled.keep_parts(prepared);
+        // samples before `unchanged` and the segments between them are the
+        // previous route's, and so are their squared speed limits
+        let unchanged = self.sampled.unchanged();
+        self.links.truncate(shared_links);
+        self.links
+            .extend(links[shared_links..].iter().map(|l| l.id.clone()));
+        self.max_speed_mps = route.max_speed_mps;
+        let limits = &settings.limits;
+        limits.validate()?;
+        let track = &self.track;
+        profile::speed_limit_squared_from(track, limits, &mut self.limit2, unchanged);
+        let n = track.segment_count();
+        let n_prev = if unchanged > 0 { self.segments } else { 0 };
+        let first_new_v2 = minimum_time_from(
+            track,
+            &self.limit2,
+            limits,
+            unchanged.min(n_prev).min(n),
+            &mut self.forward,
+            &mut self.v2,
+        );
+        self.segments = n;
+        self.kept = true;
+
+        let k = Loop::new(
+            track,
+            &settings.vehicle,
+            &settings.loss_map,
+            settings.headwind_mps,
+        )
+        .inspect_err(|_| self.at_blocks.clear())?;
+        // the segments whose every input is the previous route's: both
+        // speeds, both elevations, the curvatures, and the yaw window's
+        // headings, away from either route's end where the window is clipped
+        let reach = k.yaw_reach();
+        let same = [
+            first_new_v2.saturating_sub(1),
+            unchanged.saturating_sub(reach + 2),
+            n.saturating_sub(reach + 2),
+            n_prev.saturating_sub(reach + 2),
+        ]
+        .into_iter()
+        .min()
+        .unwrap_or(0);
+        let block = (same / BLOCK).min(self.at_blocks.len().saturating_sub(1));
+        let resume = if block > 0 {
+            let at = self.at_blocks[block];
+            self.at_blocks.truncate(block);
+            Some((block * BLOCK, at))
+        } else {
+            self.at_blocks.clear();
+            None
+        };
+        #[cfg(test)]
+        {
+            self.all_segments += n;
+            self.run_segments += n - resume.map_or(0, |(first, _)| first);
+        }
+        power::evaluate_squared_from(&k, &self.v2[..n + 1], resume, &mut self.at_blocks)
+    }
+}
+
+/// The minimum-time profile of `track` (whose squared speed limits are
+/// `limit2`) into `v2`, as [`profile::minimum_time`] forms it, with
+/// `forward` (the forward pass) and `v2` holding the previous route's up to
+/// sample `same_forward`, where the squared speed limits are the same and
+/// which is below both routes' ends. Returns the first sample whose squared
+/// speed may differ from the previous profile's.
+fn minimum_time_from(
+    track: &Track,
+    limit2: &[f64],
+    limits: &profile::Limits,
+    same_forward: usize,
+    forward: &mut Vec<f64>,
+    v2: &mut Vec<f64>,
+) -> usize {
+    let n = track.segment_count();
+    let ds = track.step_m;
+    let (up, down) = (
+        2.0 * limits.max_accel_mps2 * ds,
+        2.0 * limits.max_decel_mps2 * ds,
+    );
+    forward.resize(n + 1, 0.0);
+    // the forward pass over the first n samples, from a standstill; it
+    // cannot raise the standstill at the end
+    forward[0] = 0.0;
+    for i in same_forward.max(1)..n {
+        forward[i] = fmin(limit2[i], forward[i - 1] + up);
+    }
+    forward[n] = 0.0;
+    // the backward pass from the end, the last segment of its own length,
+    // until it meets the previous profile where the forward pass is shared
+    v2.resize(n + 1, 0.0);
+    v2[n] = 0.0;
+    let mut i = n - 1;
+    let mut x = fmin(forward[i], 2.0 * limits.max_decel_mps2 * track.last_step_m);
+    loop {
+        if i < same_forward && v2[i].to_bits() == x.to_bits() {
+            return i + 1;
+        }
+        v2[i] = x;
+        if i == 0 {
+            return 0;
+        }
+        i -= 1;
+        x = fmin(forward[i], v2[i + 1] + down);
+    }
+}
+
+thread_local! {
+    static SWEEP: RefCell<Sweep> = RefCell::default();
+}
+
+/// Runs `work` with this thread's sweep, forgotten first; its buffers go
+/// afterwards if they grew past [`RETAINED_SAMPLES`] between them.
+pub(crate) fn with_sweep<T>(work: impl FnOnce(&mut Sweep) -> T) -> T {
+    SWEEP.with(|sweep| {
+        let mut sweep = sweep.borrow_mut();
+        sweep.forget();
+        let out = work(&mut sweep);
+        let held = sweep.v2.capacity();
+        if held > RETAINED_SAMPLES {
+            *sweep = Sweep::default();
+        }
+        out
+    })
+}
+
+/// The key a route is swept by: its links' ids, if it follows links.
+fn links_of(route: &Route) -> Option<Vec<&str>> {
+    match &route.geometry {
+        Geometry::Chain(links) => Some(links.iter().map(|l| l.id.as_str()).collect()),
+        _ => None,
+    }
+}
+
+/// The order a batch evaluates `routes` in: runs of indices, each run
+/// evaluated in order on one thread. Routes that `sweepable` admits and that
+/// follow links are grouped by their first link (as they come: a station's
+/// pairs come together), sorted by their links within a group, and cut
+/// into runs of at most `max_run`; every other route is a run of its own.
+pub(crate) fn runs(
+    routes: &[std::result::Result<Route, (String, crate::Error)>],
+    sweepable: impl Fn(&Route) -> bool,
+    max_run: usize,
+) -> Vec<Vec<usize>> {
+    let keys: Vec<Option<Vec<&str>>> = routes
+        .iter()
+        .map(|r| match r {
+            Ok(route) if sweepable(route) => links_of(route).filter(|k| !k.is_empty()),
+            _ => None,
+        })
+        .collect();
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < routes.len() {
+        let Some(first) = keys[k].as_ref().map(|key| key[0]) else {
+            out.push(vec![k]);
+            k += 1;
+            continue;
+        };
+        let end = (k..routes.len())
+            .find(|&j| keys[j].as_ref().is_none_or(|key| key[0] != first))
+            .unwrap_or(routes.len());
+        let mut group: Vec<usize> = (k..end).collect();
+        // depth first over the links: each route after the one it shares most with
+        group.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
+        out.extend(group.chunks(max_run.max(1)).map(<[usize]>::to_vec));
+        k = end;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluate::evaluate_route;
+    use crate::input::Input;
+    use crate::loss_map::LossMap;
+    use crate::synth::network::network;
+    use crate::{Driving, Limits, Vehicle};
+
+    type Parsed = std::result::Result<Route, (String, crate::Error)>;
+
+    /// The station pairs of a generated network, every third link with a
+    /// top speed of its own when `zones`.
+    fn pairs(stations: usize, seed: u64, zones: bool) -> Vec<Parsed> {
+        let mut net = serde_json::to_value(network(stations, seed).unwrap()).unwrap();
+        if zones {
+            for (k, link) in net["links"].as_array_mut().unwrap().iter_mut().enumerate() {
+                if k % 3 == 0 {
+                    link["max_speed_mps"] = serde_json::json!(4.0 + (k % 5) as f64);
+                }
+            }
+        }
+        let input = Input::from_json_str(&net.to_string(), "net", std::path::Path::new("."));
+        input.unwrap().routes
+    }
+
+    /// What a route gives alone, and what it gives swept, as comparable
+    /// text: every figure's exact value, or the error.
+    fn text(result: Result<Summary>) -> String {
+        match result {
+            Ok(s) => serde_json::to_string(&s).unwrap(),
+            Err(e) => format!("error: {e}"),
+        }
+    }
+
+    /// Sweeps `routes` in the batch's order and holds every summary to the
+    /// route's own evaluation bit for bit; returns the share of segments
+    /// the power loop ran, and how many routes failed.
+    fn sweep_matches_alone(routes: &[Parsed], settings: &Settings, max_run: usize) -> (f64, usize) {
+        let runs = runs(routes, |_| true, max_run);
+        let mut order: Vec<usize> = runs.iter().flatten().copied().collect();
+        order.sort_unstable();
+        assert_eq!(
+            order,
+            (0..routes.len()).collect::<Vec<_>>(),
+            "every route once"
+        );
+        let mut sweep = Sweep::default();
+        let mut failed = 0;
+        for run in &runs {
+            sweep.forget();
+            for &k in run {
+                let Ok(route) = &routes[k] else { continue };
+                let swept = text(sweep.summary(route, settings, None));
+                let alone = text(
+                    evaluate_route(route, settings, &Driving::MinimumTime, false)
+                        .map(|e| e.summary),
+                );
+                assert_eq!(swept, alone, "{} at step {}", route.id, settings.step_m);
+                failed += usize::from(alone.starts_with("error"));
+            }
+        }
+        (
+            sweep.run_segments as f64 / sweep.all_segments as f64,
+            failed,
+        )
+    }
+
+    /// Every station pair of generated networks, swept, is the same bit for
+    /// bit as evaluated alone: at several steps, with link top speeds, a
+    /// long and a short wheelbase, head wind, short runs, shuffled routes,
+    /// and speeds beyond the loss map that fail some routes part way along
+    /// what they share with others.
+    #[test]
+    fn a_swept_route_is_the_route_alone_bit_for_bit() {
+        let map = LossMap::eco_mobility();
+        let mut failures = 0;
+        for (stations, seed, zones) in [(12, 3, false), (20, 7, true)] {
+            let routes = pairs(stations, seed, zones);
+            for step_m in [0.5, 0.37, 1.3] {
+                let settings = Settings {
+                    step_m,
+                    ..Settings::default()
+                };
+                let (share, _) = sweep_matches_alone(&routes, &settings, usize::MAX);
+                // the tree once, and each route from the block before it
+                // parts from the previous one (a block is 128 steps)
+                eprintln!("{stations} stations at {step_m} m: {share:.3} of the segments run");
+                assert!(share < 0.6, "{stations} stations at {step_m} m: {share}");
+            }
+            let variants = [
+                Settings {
+                    vehicle: Vehicle {
+                        wheelbase_m: 9.1,
+                        ..Vehicle::eco_mobility()
+                    },
+                    headwind_mps: 3.0,
+                    ..Settings::default()
+                },
+                Settings {
+                    vehicle: Vehicle {
+                        wheelbase_m: 0.7,
+                        ..Vehicle::eco_mobility()
+                    },
+                    step_m: 0.25,
+                    ..Settings::default()
+                },
+                Settings {
+                    limits: Limits {
+                        max_speed_mps: map.max_speed_mps() * 1.05,
+                        max_accel_mps2: 0.4,
+                        ..Limits::default()
+                    },
+                    ..Settings::default()
+                },
+            ];
+            for settings in &variants {
+                failures += sweep_matches_alone(&routes, settings, 7).1;
+            }
+            let mut shuffled = routes.clone();
+            let mut state = seed;
+            for k in (1..shuffled.len()).rev() {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                shuffled.swap(k, (state >> 33) as usize % (k + 1));
+            }
+            sweep_matches_alone(&shuffled, &Settings::default(), 50);
+        }
+        // the speeds beyond the map failed routes, so errors were compared too
+        assert!(failures > 10, "{failures}");
+    }
+}
