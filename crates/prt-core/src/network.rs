@@ -87,7 +87,7 @@ pub const MAX_CHUNK_GEOMETRY: usize = 1 << 20;
 /// A link ready to drive: its geometry, ends and length.
 #[derive(Debug, Clone)]
 struct ResolvedLink {
-    link: Link,
+    link: Arc<Link>,
     from: String,
     to: String,
     /// The places of its from-node and to-node in `"nodes"`.
@@ -198,7 +198,7 @@ impl Network {
         route: &RouteId,
         index: Option<usize>,
         ids: &[String],
-    ) -> Result<Vec<Link>> {
+    ) -> Result<Vec<Arc<Link>>> {
         if ids.is_empty() {
             return Err(ErrorKind::NoLinks {
                 route: route.clone(),
@@ -735,7 +735,7 @@ fn resolve_link(l: &LinkSpec, node_at: &HashMap<&str, (usize, [f64; 3])>) -> Res
         }
     }
     Ok(ResolvedLink {
-        link,
+        link: Arc::new(link),
         from: l.from.clone(),
         to: l.to.clone(),
         from_node,

@@ -28,6 +28,7 @@
 //! of it is computed.
 
 use std::cell::RefCell;
+use std::sync::Arc;
 
 use crate::arith::fmin;
 use crate::error::Result;
@@ -55,7 +56,7 @@ pub(crate) struct Sweep {
     v2: Vec<f64>,
     at_blocks: Vec<Running>,
     /// The previous route's links, top speed and segment count.
-    links: Vec<String>,
+    links: Vec<Arc<Link>>,
     max_speed_mps: Option<f64>,
     segments: usize,
     /// Whether all of that is there (false at the start, and after a route
@@ -85,7 +86,7 @@ impl Sweep {
         budget: Option<&MemoryBudget>,
     ) -> Result<Summary> {
         settings.validate()?;
-        let links: &[Link] = match &route.geometry {
+        let links: &[Arc<Link>] = match &route.geometry {
             Geometry::Chain(links) => links,
             _ => &[],
         };
@@ -98,7 +99,7 @@ impl Sweep {
             links
                 .iter()
                 .zip(&self.links)
-                .take_while(|(a, b)| a.id == **b)
+                .take_while(|(a, b)| Arc::ptr_eq(a, b) || a.id == b.id)
                 .count()
                 // a route's last part reaches its end, whose grid points
                 // are its own: that part is sampled again
@@ -133,8 +134,7 @@ impl Sweep {
         // previous route's, and so are their squared speed limits
         let unchanged = self.sampled.unchanged();
         self.links.truncate(shared_links);
-        self.links
-            .extend(links[shared_links..].iter().map(|l| l.id.clone()));
+        self.links.extend(links[shared_links..].iter().cloned());
         self.max_speed_mps = route.max_speed_mps;
         let limits = &settings.limits;
         limits.validate()?;

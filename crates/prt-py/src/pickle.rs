@@ -348,12 +348,12 @@ fn geometry_of_state(state: &Bound<'_, PyAny>) -> PyResult<Geometry> {
                     ) = item
                         .extract()
                         .map_err(|e: PyErr| bad_state(ROUTE, format!("link: {e}")))?;
-                    Ok(Link {
+                    Ok(std::sync::Arc::new(Link {
                         id,
                         geometry: geometry_of_state(&geometry)?,
                         max_speed_mps,
                         section,
-                    })
+                    }))
                 })
                 .collect::<PyResult<Vec<_>>>()?;
             Ok(Geometry::Chain(links))

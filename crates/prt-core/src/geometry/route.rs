@@ -1,6 +1,8 @@
 //! A route as given (its geometry, top speed and links) and as prepared for
 //! sampling, with the check that a chain's links meet.
 
+use std::sync::Arc;
+
 use super::element::Element;
 use super::sampler::{Prepared, Sampled, sample_parts};
 use super::track::{Spacing, Track, segment_count};
@@ -24,8 +26,10 @@ pub enum Geometry {
     Waypoints(Vec<[f64; 3]>),
     /// Alignment elements in order, from a starting pose.
     Elements { start: Pose, elements: Vec<Element> },
-    /// Network links driven one after the other (their geometry is waypoints or elements).
-    Chain(Vec<Link>),
+    /// Network links driven one after the other (their geometry is waypoints
+    /// or elements). Shared, since every route over a link holds it: the
+    /// station pairs of a network are many routes over few links.
+    Chain(Vec<Arc<Link>>),
 }
 
 /// One network link of a route that follows links.
@@ -360,7 +364,7 @@ pub const JOINT_KINK_TOLERANCE_DEG: f64 = 3.0;
 /// Checks the joints between parts, from the one before part `from` on.
 fn check_joints(
     route: &RouteId,
-    links: &[Link],
+    links: &[Arc<Link>],
     parts: &[(Prepared, Option<f64>)],
     from: usize,
 ) -> Result<()> {

@@ -863,7 +863,7 @@ mod tests {
             }
             let route = Route {
                 id: format!("chain-{c}"),
-                geometry: Geometry::Chain(links),
+                geometry: Geometry::Chain(links.into_iter().map(std::sync::Arc::new).collect()),
                 max_speed_mps: None,
                 driving: Default::default(),
             };
@@ -910,14 +910,15 @@ mod tests {
         let route = Route {
             id: "r".into(),
             geometry: Geometry::Chain(vec![
-                line("a", 0.0, 2.25),
+                line("a", 0.0, 2.25).into(),
                 Link {
                     id: "b".into(),
                     geometry: Geometry::Waypoints(vec![[2.25, 0.0, 0.0], [2.35, 0.0, 0.0]]),
                     max_speed_mps: None,
                     section: None,
-                },
-                line("c", 2.35, 10.0),
+                }
+                .into(),
+                line("c", 2.35, 10.0).into(),
             ]),
             max_speed_mps: None,
             driving: Default::default(),
@@ -967,7 +968,7 @@ mod tests {
             };
             Route {
                 id: "r".into(),
-                geometry: Geometry::Chain(vec![spline, line]),
+                geometry: Geometry::Chain(vec![spline.into(), line.into()]),
                 max_speed_mps: None,
                 driving: Default::default(),
             }
