@@ -101,10 +101,6 @@ impl Sweep {
                 .zip(&self.links)
                 .take_while(|(a, b)| Arc::ptr_eq(a, b) || a.id == b.id)
                 .count()
-                // a route's last part reaches its end, whose grid points
-                // are its own: that part is sampled again
-                .min(links.len().saturating_sub(1))
-                .min(self.links.len().saturating_sub(1))
         } else {
             0
         };
@@ -314,14 +310,49 @@ mod tests {
     type Parsed = std::result::Result<Route, (String, crate::Error)>;
 
     /// The station pairs of a generated network, every third link with a
-    /// top speed of its own when `zones`.
-    fn pairs(stations: usize, seed: u64, zones: bool) -> Vec<Parsed> {
+    /// top speed of its own when `zones`, and its straight links given as
+    /// waypoints (a spline) when `waypoints`.
+    fn pairs(stations: usize, seed: u64, zones: bool, waypoints: bool) -> Vec<Parsed> {
         let mut net = serde_json::to_value(network(stations, seed).unwrap()).unwrap();
-        if zones {
-            for (k, link) in net["links"].as_array_mut().unwrap().iter_mut().enumerate() {
-                if k % 3 == 0 {
-                    link["max_speed_mps"] = serde_json::json!(4.0 + (k % 5) as f64);
-                }
+        let nodes: std::collections::HashMap<String, [f64; 3]> = net["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| {
+                let at = |k: &str| n[k].as_f64().unwrap();
+                (
+                    n["id"].as_str().unwrap().to_owned(),
+                    [at("x_m"), at("y_m"), at("z_m")],
+                )
+            })
+            .collect();
+        for (k, link) in net["links"].as_array_mut().unwrap().iter_mut().enumerate() {
+            if zones && k % 3 == 0 {
+                link["max_speed_mps"] = serde_json::json!(4.0 + (k % 5) as f64);
+            }
+            let line = &link["elements"][0];
+            if waypoints
+                && link["elements"].as_array().unwrap().len() == 1
+                && line["type"] == "line"
+            {
+                let [x, y, z] = nodes[link["from"].as_str().unwrap()];
+                let heading = link["start"]["heading_deg"].as_f64().unwrap().to_radians();
+                let (len, grade) = (
+                    line["length_m"].as_f64().unwrap(),
+                    line["grade_permille"].as_f64().unwrap() / 1000.0,
+                );
+                // unevenly along the line: the spline is the line again
+                let points: Vec<[f64; 3]> = [0.0, 0.3, 0.55, 0.8, 1.0]
+                    .iter()
+                    .map(|f| {
+                        let d = f * len;
+                        [x + d * heading.cos(), y + d * heading.sin(), z + d * grade]
+                    })
+                    .collect();
+                let object = link.as_object_mut().unwrap();
+                object.remove("start");
+                object.remove("elements");
+                object.insert("waypoints".into(), serde_json::json!(points));
             }
         }
         let input = Input::from_json_str(&net.to_string(), "net", std::path::Path::new("."));
@@ -379,14 +410,23 @@ mod tests {
     fn a_swept_route_is_the_route_alone_bit_for_bit() {
         let map = LossMap::eco_mobility();
         let mut failures = 0;
-        for (stations, seed, zones) in [(12, 3, false), (20, 7, true)] {
-            let routes = pairs(stations, seed, zones);
+        for (stations, seed, zones, waypoints) in [
+            (12, 3, false, false),
+            (20, 7, true, false),
+            (12, 5, true, true),
+        ] {
+            let routes = pairs(stations, seed, zones, waypoints);
             for step_m in [0.5, 0.37, 1.3] {
                 let settings = Settings {
                     step_m,
                     ..Settings::default()
                 };
-                let (share, _) = sweep_matches_alone(&routes, &settings, usize::MAX);
+                let (share, failed) = sweep_matches_alone(&routes, &settings, usize::MAX);
+                assert!(
+                    failed < routes.len() / 10,
+                    "{failed} of {} failed",
+                    routes.len()
+                );
                 // the tree once, and each route from the block before it
                 // parts from the previous one (a block is 128 steps)
                 eprintln!("{stations} stations at {step_m} m: {share:.3} of the segments run");

@@ -253,20 +253,25 @@ pub(super) fn sample_parts(
     let lengths: Vec<f64> = parts.iter().map(|(p, _)| p.length_m()).collect();
     let length_m: f64 = lengths.iter().sum();
     let n = segment_count(route, length_m, step_m)?;
-    // the first part to sample, and what the ones before it left
-    let resume = match &mut keep {
-        Some((kept, from)) if *from > 0 && !positions && !trace_columns => {
-            kept.resumable(&lengths, *from, n).then_some(*from)
+    // where to go on from what the last route left, if anywhere
+    let resume = match &keep {
+        Some((kept, shared)) if !positions && !trace_columns => {
+            kept.resume_point(parts, &lengths, *shared, n)
         }
-        _ => None,
+        _ => Resume::Afresh,
     };
-    let first_part = resume.unwrap_or(0);
-    let mark = match (&keep, resume) {
-        (Some((kept, _)), Some(p)) => kept.marks[p],
-        _ => PartMark::default(),
+    let (first_part, mark) = match (&keep, resume) {
+        (Some((kept, _)), Resume::AtPart(p) | Resume::Inside { part: p, .. }) => (p, kept.marks[p]),
+        _ => (0, PartMark::default()),
     };
-    if resume.is_some() {
-        t.resume(route, length_m, n, (spacing, step_m), &mark);
+    // the samples and segment middles kept
+    let kept_columns = match resume {
+        Resume::Afresh => None,
+        Resume::AtPart(_) => Some((mark.samples, mark.middles)),
+        Resume::Inside { sample, .. } => Some((sample, sample)),
+    };
+    if let Some(columns) = kept_columns {
+        t.resume(route, length_m, n, (spacing, step_m), columns, mark.zones);
     } else {
         t.reset(
             route,
@@ -292,7 +297,11 @@ pub(super) fn sample_parts(
         ),
         None => (Vec::new(), Vec::new()),
     };
-    joints.truncate(mark.joints);
+    // the joints of the samples kept (they come in order of their sample)
+    let samples_kept = kept_columns.map_or(0, |(samples, _)| samples);
+    while joints.last().is_some_and(|&(i, _)| i >= samples_kept) {
+        joints.pop();
+    }
     between.truncate(mark.between);
     // The speed limit at a sample takes the larger |κ| of its two sides; a joint
     // between two samples (and so any element shorter than a step) lends both
@@ -314,32 +323,40 @@ pub(super) fn sample_parts(
     let mut local = Vec::new();
     let (mut k, mut start) = (mark.k, mark.start_m);
     if let Some((kept, _)) = &mut keep {
-        kept.marks.truncate(first_part);
+        // inside a part, its own mark stays
+        let inside = matches!(resume, Resume::Inside { .. });
+        kept.marks.truncate(first_part + usize::from(inside));
     }
     for (p, (part, max_speed)) in parts.iter().enumerate().skip(first_part) {
-        if let Some((kept, _)) = &mut keep {
+        // going on inside the part: from that sample, with the part's own offset
+        let inside = match resume {
+            Resume::Inside { sample, .. } if p == first_part => Some(2 * sample),
+            _ => None,
+        };
+        if let (Some((kept, _)), None) = (&mut keep, inside) {
             kept.marks.push(PartMark {
                 k,
                 start_m: start,
                 offset: b.offset,
+                own_offset: 0.0,
                 samples: b.t.z_m.len(),
                 middles: b.t.segment_curvature_per_m.len(),
-                joints: b.joints.len(),
                 between: between.len(),
                 zones: b.t.speed_zones.len(),
-                last_limit: b.t.limit_curvature_per_m.last().copied().unwrap_or(0.0),
             });
         }
         let end = start + lengths[p];
-        let k_first = k;
+        let k_first = inside.unwrap_or(k);
         k = if p + 1 == parts.len() {
             2 * n + 1
         } else {
-            grid.first(k, 2 * n + 1, |s| s >= end - joint_tol(end))
+            grid.first(k_first, 2 * n + 1, |s| s >= end - joint_tol(end))
         };
         // continuous heading across the joint, and its other side's curvature
         b.joint_left = None;
-        if p > 0 {
+        if inside.is_some() {
+            b.offset = mark.own_offset;
+        } else if p > 0 {
             let before = parts[p - 1].0.point_at(lengths[p - 1]);
             let raw = part.point_at(0.0).heading;
             // the previous part's end heading as its samples have it: a spline's
@@ -356,6 +373,11 @@ pub(super) fn sample_parts(
             if k > k_first && within(grid.s(k_first) - start, lengths[p]) <= joint_tol(start) {
                 b.joint_left = Some(before.curvature);
             }
+        }
+        if let (Some((kept, _)), None) = (&mut keep, inside)
+            && let Some(m) = kept.marks.last_mut()
+        {
+            m.own_offset = b.offset;
         }
         b.k_first = k_first;
         b.kk = k_first;
@@ -413,9 +435,9 @@ pub(super) fn sample_parts(
     debug_assert_eq!(t.segment_curvature_per_m.len(), n);
     // from the last sample before the first part sampled now: the ones
     // before it are the previous route's, finished
-    let from = mark.samples.saturating_sub(1);
-    if resume.is_some() {
-        t.limit_curvature_per_m[from] = mark.last_limit;
+    let from = kept_columns.map_or(0, |(samples, _)| samples - 1);
+    if let (Some((kept, _)), Some(_)) = (&mut keep, kept_columns) {
+        t.limit_curvature_per_m[from] = kept.raw_limit[from];
     }
     if let Some(k) = first_non_finite(&t, from) {
         return Err(ErrorKind::NonFiniteCurvature {
@@ -424,10 +446,15 @@ pub(super) fn sample_parts(
         }
         .into());
     }
+    if let Some((kept, _)) = &mut keep {
+        kept.raw_limit.truncate(from);
+        kept.raw_limit
+            .extend_from_slice(&t.limit_curvature_per_m[from..]);
+    }
     finish_limits(&mut t, &joints, &between, from);
     if let Some((kept, _)) = keep {
         (kept.joints, kept.between, kept.segments) = (joints, between, n);
-        kept.unchanged = if resume.is_some() { from } else { 0 };
+        kept.unchanged = if kept_columns.is_some() { from } else { 0 };
     }
     Ok(t)
 }
@@ -490,30 +517,28 @@ fn finish_limits(t: &mut Track, joints: &[JointSample], between: &[(usize, f64)]
 /// The state of sampling before a part: its first grid index and s, the
 /// heading offset so far, and how long the columns and lists were.
 #[derive(Debug, Clone, Copy, Default)]
-pub(super) struct PartMark {
+struct PartMark {
     k: usize,
     start_m: f64,
     offset: f64,
     samples: usize,
     middles: usize,
-    joints: usize,
     between: usize,
     zones: usize,
-    /// The speed-limit column's last value then, before the joints around
-    /// it were taken in: the part sampled from here may bring more of them.
-    last_limit: f64,
+    /// The part's own heading offset (`offset` carried across its joint).
+    own_offset: f64,
 }
 
-impl PartMark {
-    /// How many samples and segment middles the columns held.
-    pub(super) fn columns(&self) -> (usize, usize) {
-        (self.samples, self.middles)
-    }
-
-    /// How many speed zones there were.
-    pub(super) fn zone_count(&self) -> usize {
-        self.zones
-    }
+/// Where a route's sampling goes on from what the last route left.
+#[derive(Debug, Clone, Copy)]
+enum Resume {
+    /// From the start: nothing is kept.
+    Afresh,
+    /// From the start of this part, the parts before it kept.
+    AtPart(usize),
+    /// From this sample inside this part (the last route's last, which this
+    /// route goes on past), everything before the sample kept.
+    Inside { part: usize, sample: usize },
 }
 
 /// What sampling a route left for the next one that begins with the same
@@ -532,6 +557,9 @@ pub(crate) struct Sampled {
     between: Vec<(usize, f64)>,
     /// The last route's segment count.
     segments: usize,
+    /// The last route's speed-limit curvature before the joints were taken
+    /// in: where a route goes on from, its joints may differ.
+    raw_limit: Vec<f64>,
     /// How many of the last route's first samples (and segments, one fewer)
     /// it kept from the route before it.
     unchanged: usize,
@@ -546,6 +574,7 @@ impl Sampled {
         self.between.clear();
         self.segments = 0;
         self.unchanged = 0;
+        self.raw_limit.clear();
     }
 
     /// `route` prepared, its first `shared_links` links taken from the
@@ -571,17 +600,45 @@ impl Sampled {
         self.unchanged
     }
 
-    /// Whether a route of parts `lengths` and `n` segments, whose first `from`
-    /// parts are the last route's, can keep what they left: the mark is
-    /// there, the parts come to the same s, and everything they sampled is
-    /// a whole segment short of either route's last sample (where the grid
-    /// points and joints depend on the route's end).
-    fn resumable(&self, lengths: &[f64], from: usize, n: usize) -> bool {
-        let Some(mark) = self.marks.get(from) else {
-            return false;
-        };
-        let start = lengths[..from].iter().fold(0.0, |s, l| s + l);
-        start.to_bits() == mark.start_m.to_bits() && mark.k + 4 <= 2 * n.min(self.segments)
+    /// Where a route of `parts` (of `lengths`, `n` segments), whose first
+    /// `shared` parts are the last route's, goes on from: inside the last
+    /// route's last part if this one goes on past it and the part's points
+    /// are evaluated one by one (elements: a spline's walk carries its
+    /// state from point to point), else at the start of the first part of
+    /// its own or its last part. Only where the parts come to the same s,
+    /// and where all that is kept lies a whole segment short of either
+    /// route's last sample (whose grid points and joints are the route's own).
+    fn resume_point(
+        &self,
+        parts: &[(Prepared, Option<f64>)],
+        lengths: &[f64],
+        shared: usize,
+        n: usize,
+    ) -> Resume {
+        let last = self.marks.len();
+        let before = |p: usize| lengths[..p].iter().fold(0.0, |s, l| s + l);
+        let short_of_ends = |k: usize| k + 4 <= 2 * n.min(self.segments);
+        if last == 0 || shared == 0 {
+            return Resume::Afresh;
+        }
+        if shared >= last && parts.len() > last {
+            let (part, mark) = (last - 1, &self.marks[last - 1]);
+            let sample = self.segments.saturating_sub(2);
+            if matches!(parts[part].0, Prepared::Alignment(_))
+                && sample > mark.samples
+                && short_of_ends(2 * sample)
+                && before(part).to_bits() == mark.start_m.to_bits()
+            {
+                return Resume::Inside { part, sample };
+            }
+        }
+        let part = shared.min(last - 1).min(parts.len() - 1);
+        let mark = &self.marks[part];
+        if part > 0 && short_of_ends(mark.k) && before(part).to_bits() == mark.start_m.to_bits() {
+            Resume::AtPart(part)
+        } else {
+            Resume::Afresh
+        }
     }
 }
 

@@ -115,19 +115,19 @@ impl Track {
         self.speed_zones.clear();
     }
 
-    /// Keeps the columns of the samples before `mark` (the previous route's,
-    /// which shared the parts before it) for a route of `n` segments, whose
-    /// sampling goes on from there.
+    /// Keeps the first `samples` samples, `middles` segment middles and
+    /// `zones` speed zones (the previous route's, which shared them) for a
+    /// route of `n` segments, whose sampling goes on from there.
     pub(super) fn resume(
         &mut self,
         route_id: &str,
         length_m: f64,
         n: usize,
         grid: (Spacing, f64),
-        mark: &super::sampler::PartMark,
+        (samples, middles): (usize, usize),
+        zones: usize,
     ) {
         self.set_shape(route_id, length_m, n, grid);
-        let (samples, middles) = mark.columns();
         for column in [
             &mut self.z_m,
             &mut self.heading_rad,
@@ -140,7 +140,7 @@ impl Track {
         self.segment_curvature_per_m
             .reserve(n.saturating_sub(middles));
         self.segment_max_curvature_per_m.reserve(n);
-        self.speed_zones.truncate(mark.zone_count());
+        self.speed_zones.truncate(zones);
     }
 
     /// Sets the route's id, length and steps for `n` segments.
