@@ -181,7 +181,7 @@ pub(crate) fn minimum_time_squared_into(
 /// to the run's: from there on the run was exact. A limit that binds ends
 /// the correction, and on a route the top speed or a curve binds every few
 /// hundred samples; at worst the correction walks the whole run again.
-fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
+pub(crate) fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
     const CHAINS: usize = 4;
     let len = u.len();
     // position k along the pass is index at(k)

@@ -211,18 +211,33 @@ fn minimum_time_from(
     // the forward pass over the first n samples, from a standstill; it
     // cannot raise the standstill at the end
     forward[0] = 0.0;
-    for i in same_forward.max(1)..n {
-        forward[i] = fmin(limit2[i], forward[i - 1] + up);
+    let first = same_forward.max(1);
+    if first < n {
+        forward[first..n].copy_from_slice(&limit2[first..n]);
+        profile::limit_pass::<false>(&mut forward[first - 1..n], up);
     }
     forward[n] = 0.0;
-    // the backward pass from the end, the last segment of its own length,
-    // until it meets the previous profile where the forward pass is shared
+    // the backward pass from the end, the last segment of its own length;
+    // below `same_forward` it may meet the previous profile, and from a
+    // value equal to it down it would give the previous values again
     v2.resize(n + 1, 0.0);
     v2[n] = 0.0;
-    let mut i = n - 1;
-    let mut x = fmin(forward[i], 2.0 * limits.max_decel_mps2 * track.last_step_m);
+    let last = fmin(forward[n - 1], 2.0 * limits.max_decel_mps2 * track.last_step_m);
+    let (mut i, mut x) = if same_forward < n {
+        // samples same_forward..n cannot meet it: one pass over them
+        v2[same_forward..n].copy_from_slice(&forward[same_forward..n]);
+        v2[n - 1] = last;
+        profile::limit_pass::<true>(&mut v2[same_forward..n], down);
+        if same_forward == 0 {
+            return 0;
+        }
+        let i = same_forward - 1;
+        (i, fmin(forward[i], v2[i + 1] + down))
+    } else {
+        (n - 1, last)
+    };
     loop {
-        if i < same_forward && v2[i].to_bits() == x.to_bits() {
+        if v2[i].to_bits() == x.to_bits() {
             return i + 1;
         }
         v2[i] = x;
