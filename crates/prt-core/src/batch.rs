@@ -215,6 +215,54 @@ mod tests {
         }
     }
 
+    /// A network's station pairs, among other routes and a route that
+    /// failed to parse, come out in input order, each as evaluated alone,
+    /// on two threads in runs of a few routes and in runs of all of them.
+    #[test]
+    fn swept_pairs_keep_their_order_and_their_numbers() {
+        let net = synth::network::network(9, 4).unwrap();
+        let text = serde_json::to_string(&net).unwrap();
+        let input = crate::input::Input::from_json_str(&text, "net", std::path::Path::new("."));
+        let mut routes = input.unwrap().routes;
+        let others = synth::routes(3, 2, &Default::default());
+        routes.insert(5, Ok(others[0].clone()));
+        routes.insert(
+            20,
+            Err((
+                "bad".to_owned(),
+                crate::Error::from(crate::ErrorKind::NoElements {
+                    route: "bad".into(),
+                }),
+            )),
+        );
+        routes.push(Ok(others[1].clone()));
+        let settings = Settings::default();
+        for (threads, with_trace) in [(2, false), (1, false), (2, true)] {
+            let pool = thread_pool(Some(threads)).unwrap();
+            let out = pool.install(|| evaluate_all(&routes, &settings, with_trace));
+            assert_eq!(out.len(), routes.len());
+            for (k, o) in out.iter().enumerate() {
+                assert_eq!(o.index, k);
+                match &routes[k] {
+                    Ok(r) => {
+                        let one = evaluate_route(r, &settings, &Driving::MinimumTime, with_trace)
+                            .unwrap();
+                        let got = o.result.as_ref().unwrap();
+                        assert_eq!(o.route_id, r.id);
+                        assert_eq!(
+                            serde_json::to_string(&got.summary).unwrap(),
+                            serde_json::to_string(&one.summary).unwrap(),
+                            "{}",
+                            r.id
+                        );
+                        assert_eq!(got.trace.is_some(), with_trace);
+                    }
+                    Err(_) => assert!(o.result.is_err() && o.route_id == "bad"),
+                }
+            }
+        }
+    }
+
     #[test]
     fn too_many_threads_is_named() {
         let err = thread_pool(Some(usize::MAX / 2)).unwrap_err();
