@@ -30,7 +30,6 @@
 use std::cell::RefCell;
 use std::sync::Arc;
 
-use crate::arith::fmin;
 use crate::error::Result;
 use crate::evaluate::Settings;
 use crate::geometry::{Geometry, Link, Route, Sampled, Spacing, Track};
@@ -138,7 +137,7 @@ impl Sweep {
         profile::speed_limit_squared_from(track, limits, &mut self.limit2, unchanged);
         let n = track.segment_count();
         let n_prev = if unchanged > 0 { self.segments } else { 0 };
-        let first_new_v2 = minimum_time_from(
+        let first_new_v2 = profile::minimum_time_after(
             track,
             &self.limit2,
             limits,
@@ -184,68 +183,6 @@ impl Sweep {
             self.run_segments += n - resume.map_or(0, |(first, _)| first);
         }
         power::evaluate_squared_from(&k, &self.v2[..n + 1], resume, &mut self.at_blocks)
-    }
-}
-
-/// The minimum-time profile of `track` (whose squared speed limits are
-/// `limit2`) into `v2`, as [`profile::minimum_time`] forms it, with
-/// `forward` (the forward pass) and `v2` holding the previous route's up to
-/// sample `same_forward`, where the squared speed limits are the same and
-/// which is below both routes' ends. Returns the first sample whose squared
-/// speed may differ from the previous profile's.
-fn minimum_time_from(
-    track: &Track,
-    limit2: &[f64],
-    limits: &profile::Limits,
-    same_forward: usize,
-    forward: &mut Vec<f64>,
-    v2: &mut Vec<f64>,
-) -> usize {
-    let n = track.segment_count();
-    let ds = track.step_m;
-    let (up, down) = (
-        2.0 * limits.max_accel_mps2 * ds,
-        2.0 * limits.max_decel_mps2 * ds,
-    );
-    forward.resize(n + 1, 0.0);
-    // the forward pass over the first n samples, from a standstill; it
-    // cannot raise the standstill at the end
-    forward[0] = 0.0;
-    let first = same_forward.max(1);
-    if first < n {
-        forward[first..n].copy_from_slice(&limit2[first..n]);
-        profile::limit_pass::<false>(&mut forward[first - 1..n], up);
-    }
-    forward[n] = 0.0;
-    // the backward pass from the end, the last segment of its own length;
-    // below `same_forward` it may meet the previous profile, and from a
-    // value equal to it down it would give the previous values again
-    v2.resize(n + 1, 0.0);
-    v2[n] = 0.0;
-    let last = fmin(forward[n - 1], 2.0 * limits.max_decel_mps2 * track.last_step_m);
-    let (mut i, mut x) = if same_forward < n {
-        // samples same_forward..n cannot meet it: one pass over them
-        v2[same_forward..n].copy_from_slice(&forward[same_forward..n]);
-        v2[n - 1] = last;
-        profile::limit_pass::<true>(&mut v2[same_forward..n], down);
-        if same_forward == 0 {
-            return 0;
-        }
-        let i = same_forward - 1;
-        (i, fmin(forward[i], v2[i + 1] + down))
-    } else {
-        (n - 1, last)
-    };
-    loop {
-        if v2[i].to_bits() == x.to_bits() {
-            return i + 1;
-        }
-        v2[i] = x;
-        if i == 0 {
-            return 0;
-        }
-        i -= 1;
-        x = fmin(forward[i], v2[i + 1] + down);
     }
 }
 
