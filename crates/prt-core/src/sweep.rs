@@ -98,7 +98,9 @@ impl Sweep {
             links
                 .iter()
                 .zip(&self.links)
-                .take_while(|(a, b)| Arc::ptr_eq(a, b) || a.id == b.id)
+                // the same link, not only the same id: a batch may hold
+                // routes of several networks
+                .take_while(|(a, b)| Arc::ptr_eq(a, b) || a == b)
                 .count()
         } else {
             0
@@ -190,15 +192,22 @@ thread_local! {
     static SWEEP: RefCell<Sweep> = RefCell::default();
 }
 
-/// Runs `work` with this thread's sweep, forgotten first; its buffers go
-/// afterwards if they grew past [`RETAINED_SAMPLES`] between them.
+/// The most samples whose columns a thread's sweep keeps after a run
+/// (about 6 km at the default step, some 5 MB): a run's last route is not
+/// needed after it, and a thread that swept long routes once should not
+/// hold their columns for good.
+const KEPT_AFTER_RUN_SAMPLES: usize = RETAINED_SAMPLES / 16;
+
+/// Runs `work` with this thread's sweep, forgotten before and after (so
+/// the last route's prepared links go); its buffers go too if they grew
+/// past [`KEPT_AFTER_RUN_SAMPLES`].
 pub(crate) fn with_sweep<T>(work: impl FnOnce(&mut Sweep) -> T) -> T {
     SWEEP.with(|sweep| {
         let mut sweep = sweep.borrow_mut();
         sweep.forget();
         let out = work(&mut sweep);
-        let held = sweep.v2.capacity();
-        if held > RETAINED_SAMPLES {
+        sweep.forget();
+        if sweep.v2.capacity() > KEPT_AFTER_RUN_SAMPLES {
             *sweep = Sweep::default();
         }
         out
@@ -254,8 +263,10 @@ pub(crate) fn runs(
 mod tests {
     use super::*;
     use crate::evaluate::evaluate_route;
+    use crate::geometry::{Direction, Element, Pose};
     use crate::input::Input;
     use crate::loss_map::LossMap;
+    use crate::synth::Rng;
     use crate::synth::network::network;
     use crate::{Driving, Limits, Vehicle};
 
@@ -318,6 +329,312 @@ mod tests {
             Ok(s) => serde_json::to_string(&s).unwrap(),
             Err(e) => format!("error: {e}"),
         }
+    }
+
+    /// Sweeps `routes` in the order given, as one run, and holds every
+    /// summary (or error) to the route's own evaluation, bit for bit.
+    fn in_order_matches_alone(routes: &[Parsed], settings: &Settings) {
+        let mut sweep = Sweep::default();
+        for route in routes.iter().flatten() {
+            let swept = text(sweep.summary(route, settings, None));
+            let alone = text(
+                evaluate_route(route, settings, &Driving::MinimumTime, false).map(|e| e.summary),
+            );
+            assert_eq!(swept, alone, "{} at step {}", route.id, settings.step_m);
+        }
+    }
+
+    /// Routes A-C, A-D, A-E, C beginning on an arc right after A's line (a
+    /// jump in curvature between two samples): A-D goes on from A-C's
+    /// samples and A-E from A-D's; the speed-limit curvature of the last
+    /// sample they share must be A's own, not A-C's with its joint.
+    #[test]
+    fn a_joint_of_the_route_two_before_does_not_come_back() {
+        let json = r#"{
+          "nodes": [{"id": "a", "x_m": 0, "y_m": 0}, {"id": "b", "x_m": 10.2, "y_m": 0},
+                    {"id": "c", "x_m": 16.312095996447304, "y_m": 33.64190079145082},
+                    {"id": "d", "x_m": 40, "y_m": 0}, {"id": "e", "x_m": 45, "y_m": 0}],
+          "links": [
+            {"id": "A", "from": "a", "to": "b", "waypoints": [[0, 0], [10.2, 0]]},
+            {"id": "C", "from": "b", "to": "c", "start": {"heading_deg": 0}, "elements": [
+               {"type": "arc", "length_m": 6, "radius_m": 4, "direction": "left"},
+               {"type": "line", "length_m": 30}]},
+            {"id": "D", "from": "b", "to": "d", "waypoints": [[10.2, 0], [40, 0]]},
+            {"id": "E", "from": "b", "to": "e", "waypoints": [[10.2, 0], [45, 0]]}],
+          "routes": [{"id": "AC", "links": ["A", "C"]}, {"id": "AD", "links": ["A", "D"]},
+                     {"id": "AE", "links": ["A", "E"]}]
+        }"#;
+        let input = Input::from_json_str(json, "net", std::path::Path::new("."));
+        let routes = input.unwrap().routes;
+        assert_eq!(runs(&routes, |_| true, 100), vec![vec![0, 1, 2]]);
+        for step_m in [0.5, 0.3] {
+            let settings = Settings {
+                step_m,
+                ..Settings::default()
+            };
+            in_order_matches_alone(&routes, &settings);
+        }
+    }
+
+    fn link(id: &str, start: Pose, elements: Vec<Element>) -> Arc<Link> {
+        Arc::new(Link {
+            id: id.into(),
+            geometry: Geometry::Elements { start, elements },
+            max_speed_mps: None,
+            section: None,
+        })
+    }
+
+    fn chain(id: &str, links: Vec<Arc<Link>>) -> Parsed {
+        Ok(Route {
+            id: id.into(),
+            geometry: Geometry::Chain(links),
+            max_speed_mps: None,
+            driving: Default::default(),
+        })
+    }
+
+    /// Two routes whose first links have one id but not one geometry (from
+    /// two networks in one batch): the second shares nothing with the first.
+    #[test]
+    fn links_of_one_id_but_another_geometry_are_not_shared() {
+        let straight = link("A", Pose::default(), vec![Element::line(30.0)]);
+        let curved = link(
+            "A",
+            Pose::default(),
+            vec![
+                Element::line(10.0),
+                Element::arc(20.0, 8.0, Direction::Left),
+            ],
+        );
+        let b = link(
+            "B",
+            Pose {
+                x_m: 30.0,
+                ..Pose::default()
+            },
+            vec![Element::line(40.0)],
+        );
+        let turned = 20.0f64 / 8.0;
+        let c_start = Pose {
+            x_m: 10.0 + 8.0 * turned.sin(),
+            y_m: 8.0 * (1.0 - turned.cos()),
+            z_m: 0.0,
+            heading_rad: turned,
+        };
+        let c = link("C", c_start, vec![Element::line(40.0)]);
+        let routes = vec![
+            chain("first", vec![straight, b]),
+            chain("second", vec![curved, c]),
+        ];
+        assert_eq!(runs(&routes, |_| true, 100), vec![vec![0, 1]]);
+        in_order_matches_alone(&routes, &Settings::default());
+    }
+
+    /// The end pose of a link: its last sample's (the end is always one).
+    fn end_pose(g: &Geometry) -> Pose {
+        let r = Route {
+            id: "x".into(),
+            geometry: g.clone(),
+            max_speed_mps: None,
+            driving: Default::default(),
+        };
+        let t = r.sample((r.approximate_length_m() / 4.0).min(1.0)).unwrap();
+        let last = |c: &[f64]| *c.last().unwrap();
+        Pose {
+            x_m: last(&t.x_m),
+            y_m: last(&t.y_m),
+            z_m: last(&t.z_m),
+            heading_rad: last(&t.heading_rad),
+        }
+    }
+
+    /// A random link from `at`: a straight or curved spline, or one to three
+    /// elements (lines, arcs, clothoids, some graded), some shorter than a
+    /// step, some a whole number of half steps long or 1e-10 or 3e-9 off it.
+    fn random_link(rng: &mut Rng, at: Pose, step_m: f64) -> Geometry {
+        let u = rng.unit();
+        let side = |rng: &mut Rng| {
+            if rng.unit() < 0.5 {
+                Direction::Left
+            } else {
+                Direction::Right
+            }
+        };
+        if u < 0.15 {
+            let len = if rng.unit() < 0.5 {
+                rng.uniform(0.02, 0.7)
+            } else {
+                rng.uniform(1.0, 30.0)
+            };
+            let (c, s) = (at.heading_rad.cos(), at.heading_rad.sin());
+            return Geometry::Waypoints(vec![
+                [at.x_m, at.y_m, at.z_m],
+                [at.x_m + len * c, at.y_m + len * s, at.z_m],
+            ]);
+        }
+        if u < 0.25 {
+            let (r, turn) = (rng.uniform(15.0, 80.0), rng.uniform(0.1, 0.6));
+            let sign = if rng.unit() < 0.5 { 1.0 } else { -1.0 };
+            let h0 = at.heading_rad;
+            let (cx, cy) = (at.x_m - sign * r * h0.sin(), at.y_m + sign * r * h0.cos());
+            let points = (0..=8)
+                .map(|q| {
+                    let a = h0 + sign * turn * f64::from(q) / 8.0;
+                    [cx + sign * r * a.sin(), cy - sign * r * a.cos(), at.z_m]
+                })
+                .collect();
+            return Geometry::Waypoints(points);
+        }
+        let count = 1 + (rng.unit() * 3.0) as usize;
+        let elements = (0..count)
+            .map(|_| {
+                let v = rng.unit();
+                let len = if rng.unit() < 0.2 {
+                    rng.uniform(0.02, 0.8)
+                } else if rng.unit() < 0.3 {
+                    let halves = rng.uniform(2.0, 60.0).round() * 0.5 * step_m;
+                    halves + [0.0, 1e-10, -1e-10, 3e-9][(rng.unit() * 4.0) as usize]
+                } else {
+                    rng.uniform(2.0, 40.0)
+                };
+                let grade = if rng.unit() < 0.3 {
+                    rng.uniform(-30.0, 30.0)
+                } else {
+                    0.0
+                };
+                let e = if v < 0.4 {
+                    Element::line(len)
+                } else if v < 0.7 {
+                    let r = if rng.unit() < 0.05 {
+                        2.5
+                    } else {
+                        rng.uniform(4.0, 60.0)
+                    };
+                    Element::arc(len, r, side(rng))
+                } else {
+                    let r = rng.uniform(5.0, 60.0);
+                    if rng.unit() < 0.5 {
+                        Element::clothoid(len, None, Some(r), side(rng))
+                    } else {
+                        Element::clothoid(len, Some(r), None, side(rng))
+                    }
+                };
+                e.with_grade_permille(grade)
+            })
+            .collect();
+        Geometry::Elements {
+            start: at,
+            elements,
+        }
+    }
+
+    /// Routes over a random tree of links, one to each link's end, in the
+    /// tree's order: some links kinked (their routes fail), some with a top
+    /// speed, some routes with one of their own, some given twice.
+    fn random_tree(seed: u64, step_m: f64) -> Vec<Parsed> {
+        let mut rng = Rng::new(seed);
+        let mut routes = Vec::new();
+        let mut frontier: Vec<(Pose, Vec<Arc<Link>>)> = vec![(Pose::default(), Vec::new())];
+        let depth = 3 + (rng.unit() * 4.0) as usize;
+        let mut next_id = 0;
+        for _ in 0..depth {
+            let mut next = Vec::new();
+            for (pose, links) in &frontier {
+                for _ in 0..1 + (rng.unit() * 2.6) as usize {
+                    let mut at = *pose;
+                    if rng.unit() < 0.04 {
+                        at.heading_rad += 0.1;
+                    }
+                    let geometry = if rng.unit() < 0.1 {
+                        let len = rng.uniform(150.0, 400.0);
+                        Geometry::Elements {
+                            start: at,
+                            elements: vec![Element::line(len)],
+                        }
+                    } else {
+                        random_link(&mut rng, at, step_m)
+                    };
+                    let end = end_pose(&geometry);
+                    let mut path = links.clone();
+                    path.push(Arc::new(Link {
+                        id: format!("L{next_id:03}"),
+                        geometry,
+                        max_speed_mps: (rng.unit() < 0.2).then(|| rng.uniform(3.0, 9.0)),
+                        section: None,
+                    }));
+                    next_id += 1;
+                    let max_speed_mps = (rng.unit() < 0.15).then_some(6.5);
+                    let copies = if rng.unit() < 0.1 { 2 } else { 1 };
+                    for _ in 0..copies {
+                        routes.push(Ok(Route {
+                            id: format!("r{}", routes.len()),
+                            geometry: Geometry::Chain(path.clone()),
+                            max_speed_mps,
+                            driving: Default::default(),
+                        }));
+                    }
+                    next.push((end, path));
+                }
+            }
+            frontier = next;
+            frontier.truncate(40);
+        }
+        routes
+    }
+
+    /// Random trees of links, swept in the batch's order and shuffled, are
+    /// the routes alone bit for bit: spline and element links, links shorter
+    /// than a step, lengths on and just off the grid, kinks, top speeds,
+    /// repeated routes, and speeds beyond the loss map.
+    #[test]
+    fn random_trees_swept_are_the_routes_alone() {
+        let map = LossMap::eco_mobility();
+        let (mut all, mut failures) = (0, 0);
+        for seed in 0..10 {
+            for (k, step_m) in [0.5, 0.37, 1.3, 0.1].into_iter().enumerate() {
+                let mut routes = random_tree(1000 + seed, step_m);
+                let settings = match (seed as usize + k) % 3 {
+                    0 => Settings {
+                        step_m,
+                        ..Settings::default()
+                    },
+                    1 => Settings {
+                        step_m,
+                        vehicle: Vehicle {
+                            wheelbase_m: 9.1,
+                            ..Vehicle::eco_mobility()
+                        },
+                        headwind_mps: 3.0,
+                        ..Settings::default()
+                    },
+                    _ => Settings {
+                        step_m,
+                        limits: Limits {
+                            max_speed_mps: map.max_speed_mps() * 1.05,
+                            max_accel_mps2: 0.4,
+                            ..Limits::default()
+                        },
+                        ..Settings::default()
+                    },
+                };
+                let (_, failed) = sweep_matches_alone(&routes, &settings, usize::MAX);
+                (all, failures) = (all + routes.len(), failures + failed);
+                let mut state = seed + 17;
+                for j in (1..routes.len()).rev() {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    routes.swap(j, (state >> 33) as usize % (j + 1));
+                }
+                in_order_matches_alone(&routes, &settings);
+            }
+        }
+        // kinks, tight radii and speeds beyond the map fail some, not most
+        assert!(
+            failures > 0 && failures < all / 2,
+            "{failures} of {all} failed"
+        );
     }
 
     /// Sweeps `routes` in the batch's order and holds every summary to the
