@@ -128,6 +128,9 @@ pub(super) struct Grid {
     length_m: f64,
     /// s of the last segment's middle.
     last_middle_m: f64,
+    /// The first grid index not at k ds / 2: the last sample, or the last
+    /// middle when the last segment has a length of its own.
+    first_special: usize,
 }
 
 impl Grid {
@@ -143,12 +146,13 @@ impl Grid {
             n,
             length_m: t.length_m,
             last_middle_m,
+            first_special: if t.last_step_differs() { 2 * n - 1 } else { 2 * n },
         }
     }
 
     #[inline(always)]
     fn s(self, k: usize) -> f64 {
-        if k >= 2 * self.n - 1 {
+        if k >= self.first_special {
             if k == 2 * self.n {
                 self.length_m
             } else {

@@ -611,7 +611,7 @@ impl<'a> Loop<'a> {
         first: usize,
         mut r: Running,
         mut trace: Option<&mut R>,
-        mut at_block: impl FnMut(&Running),
+        mut at_block: impl FnMut(Running),
     ) -> Result<Running> {
         debug_assert!(first.is_multiple_of(BLOCK));
         let (track, loss_map) = (self.track, self.loss_map);
@@ -626,7 +626,8 @@ impl<'a> Loop<'a> {
         );
         let mut block = Block::new();
         for from in (first..n).step_by(BLOCK) {
-            at_block(&r);
+            // by value: a reference would keep the running values in memory
+            at_block(r);
             let len = BLOCK.min(n - from);
             r.e_kin0 = block.fill(
                 &self.constants,
@@ -778,7 +779,7 @@ pub(crate) fn evaluate_squared_from(
         None => (0, k.start(&driven)?),
     };
     let end = k.run(&driven, first, start, None::<&mut Trace>, |r| {
-        at_blocks.push(*r)
+        at_blocks.push(r)
     })?;
     k.finish(&driven, end)
 }
