@@ -158,6 +158,9 @@ impl Route {
 
     /// The centerline sampled every ``step_m``: a dict of arrays s_m, x_m,
     /// y_m, z_m, heading_rad, curvature_per_m, limit_curvature_per_m, grade.
+    /// The samples are where the minimum-time evaluation puts them (for a
+    /// route along links, exactly ``step_m`` apart from its start), so they
+    /// line up with its trace.
     #[pyo3(signature = (step_m=0.1))]
     fn sample<'py>(
         &self,
@@ -165,7 +168,9 @@ impl Route {
         #[pyo3(from_py_with = crate::convert::arg::step_m)] step_m: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let route = self.0.clone();
-        let t = py.detach(move || route.sample(step_m)).map_err(to_py)?;
+        let t = py
+            .detach(move || route.sample_spaced(step_m, route.minimum_time_spacing()))
+            .map_err(to_py)?;
         let d = PyDict::new(py);
         for (name, col) in [
             ("s_m", &t.s_m),
