@@ -38,8 +38,9 @@ use crate::power::{self, BLOCK, Loop, Running, Summary};
 use crate::profile;
 
 /// A route longer than this many samples is evaluated on its own: the
-/// sweep keeps two routes' columns, which for such a route is more memory
-/// than the sharing saves time.
+/// sweep's columns (some ten a sample, kept while a run lasts) would grow
+/// to its size, and the stretch it shares with another route is a small
+/// part of it.
 pub(crate) const MAX_SWEPT_SAMPLES: usize = RETAINED_SAMPLES / 4;
 
 /// What the sweep keeps from route to route, each column overwritten from
