@@ -138,6 +138,25 @@ pub fn minimum_time(track: &Track, limits: &Limits) -> Result<Profile> {
     Ok(Profile { speed_mps, time_s })
 }
 
+/// What the profile's passes add to v² over a step: 2 a ds forward,
+/// 2 d ds backward, and 2 d times the last segment's own length.
+struct PassSteps {
+    up: f64,
+    down: f64,
+    last_down: f64,
+}
+
+impl PassSteps {
+    fn of(track: &Track, limits: &Limits) -> PassSteps {
+        let ds = track.step_m;
+        PassSteps {
+            up: 2.0 * limits.max_accel_mps2 * ds,
+            down: 2.0 * limits.max_decel_mps2 * ds,
+            last_down: 2.0 * limits.max_decel_mps2 * track.last_step_m,
+        }
+    }
+}
+
 /// The minimum-time profile as v² at the samples, into `u` (whose
 /// allocation a batch reuses): what the summary needs, no roots taken.
 pub(crate) fn minimum_time_squared_into(
@@ -148,11 +167,11 @@ pub(crate) fn minimum_time_squared_into(
     limits.validate()?;
     speed_limit_squared_into(track, limits, u);
     let n = track.segment_count();
-    let ds = track.step_m;
-    let (up, down) = (
-        2.0 * limits.max_accel_mps2 * ds,
-        2.0 * limits.max_decel_mps2 * ds,
-    );
+    let PassSteps {
+        up,
+        down,
+        last_down,
+    } = PassSteps::of(track, limits);
     let u = &mut u[..n + 1];
     u[0] = 0.0;
     u[n] = 0.0;
@@ -161,7 +180,7 @@ pub(crate) fn minimum_time_squared_into(
     // pass starts with the last segment, of its own length (0 + 2 d ds is
     // what a pass over all n + 1 samples gives where it is ds long)
     limit_pass::<false>(&mut u[..n], up);
-    u[n - 1] = fmin(u[n - 1], 2.0 * limits.max_decel_mps2 * track.last_step_m);
+    u[n - 1] = fmin(u[n - 1], last_down);
     limit_pass::<true>(&mut u[..n], down);
     Ok(())
 }
@@ -238,11 +257,11 @@ pub(crate) fn minimum_time_after(
     v2: &mut Vec<f64>,
 ) -> usize {
     let n = track.segment_count();
-    let ds = track.step_m;
-    let (up, down) = (
-        2.0 * limits.max_accel_mps2 * ds,
-        2.0 * limits.max_decel_mps2 * ds,
-    );
+    let PassSteps {
+        up,
+        down,
+        last_down,
+    } = PassSteps::of(track, limits);
     forward.resize(n + 1, 0.0);
     // the forward pass over the first n samples, from a standstill; it
     // cannot raise the standstill at the end
@@ -258,10 +277,7 @@ pub(crate) fn minimum_time_after(
     // value equal to it down it would give the previous values again
     v2.resize(n + 1, 0.0);
     v2[n] = 0.0;
-    let last = fmin(
-        forward[n - 1],
-        2.0 * limits.max_decel_mps2 * track.last_step_m,
-    );
+    let last = fmin(forward[n - 1], last_down);
     let (mut i, mut x) = if same_forward < n {
         // samples same_forward..n cannot meet it: one pass over them
         v2[same_forward..n].copy_from_slice(&forward[same_forward..n]);

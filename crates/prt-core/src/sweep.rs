@@ -55,10 +55,9 @@ pub(crate) struct Sweep {
     forward: Vec<f64>,
     v2: Vec<f64>,
     at_blocks: Vec<Running>,
-    /// The previous route's links, top speed and segment count.
+    /// The previous route's links and top speed.
     links: Vec<Arc<Link>>,
     max_speed_mps: Option<f64>,
-    segments: usize,
     /// Whether all of that is there (false at the start, and after a route
     /// that failed before its profile was done).
     kept: bool,
@@ -117,6 +116,7 @@ impl Sweep {
         let _held = budget.map(|b| b.take(memory::working_bytes(samples as u64, false)));
         // from here the previous route's columns are being overwritten
         self.kept = false;
+        let n_prev = self.sampled.segments();
         if let Err(e) = prepared.sample_for_summary_keeping(
             settings.step_m,
             spacing,
@@ -139,7 +139,7 @@ impl Sweep {
         let track = &self.track;
         profile::speed_limit_squared_from(track, limits, &mut self.limit2, unchanged);
         let n = track.segment_count();
-        let n_prev = if unchanged > 0 { self.segments } else { 0 };
+        let n_prev = if unchanged > 0 { n_prev } else { 0 };
         let first_new_v2 = profile::minimum_time_after(
             track,
             &self.limit2,
@@ -148,7 +148,6 @@ impl Sweep {
             &mut self.forward,
             &mut self.v2,
         );
-        self.segments = n;
         self.kept = true;
 
         let k = Loop::new(

@@ -146,7 +146,11 @@ impl Grid {
             n,
             length_m: t.length_m,
             last_middle_m,
-            first_special: if t.last_step_differs() { 2 * n - 1 } else { 2 * n },
+            first_special: if t.last_step_differs() {
+                2 * n - 1
+            } else {
+                2 * n
+            },
         }
     }
 
@@ -596,6 +600,11 @@ impl Sampled {
     /// Keeps `prepared`'s parts for the next route.
     pub(crate) fn keep_parts(&mut self, prepared: PreparedRoute<'_>) {
         self.parts = prepared.into_parts();
+    }
+
+    /// The segment count of the route sampled last (0 after [`Sampled::clear`]).
+    pub(crate) fn segments(&self) -> usize {
+        self.segments
     }
 
     /// How many samples the route sampled last kept from the one before
