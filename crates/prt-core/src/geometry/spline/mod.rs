@@ -4,8 +4,12 @@
 //!
 //! The spans and their evaluation are here; the natural-spline system is
 //! solved in [`tridiagonal`], and the walk to given arc lengths, with its
-//! mathematics, is in [`walk`].
+//! mathematics, is in [`walk`]. Where the processor has AVX2 and FMA, the
+//! summary's walks run four spans at a time in [`lanes`], to the same
+//! points bit for bit.
 
+#[cfg(target_arch = "x86_64")]
+mod lanes;
 #[cfg(test)]
 mod reference;
 mod tridiagonal;
@@ -276,11 +280,12 @@ impl Spline {
         self.fill_summary_with::<Plain>(at, t, joints)
     }
 
-    /// [`Spline::fill_summary`] compiled for AVX2 and FMA, with fused multiply-adds.
+    /// [`Spline::fill_summary`] compiled for AVX2 and FMA, with fused
+    /// multiply-adds and the walks in lanes.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn fill_summary_fused(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
-        self.fill_summary_with::<Fused>(at, t, joints)
+        lanes::fill_summary(self, at, t, joints)
     }
 
     #[inline(always)]

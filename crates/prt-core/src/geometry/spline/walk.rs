@@ -280,21 +280,21 @@ impl Span {
 
 /// The reciprocal of ds/du, and d²s/du², at a point of a span.
 #[derive(Clone, Copy)]
-struct Slope {
-    inv_speed: f64,
-    accel: f64,
+pub(super) struct Slope {
+    pub(super) inv_speed: f64,
+    pub(super) accel: f64,
 }
 
 impl Slope {
     /// At a span's start, u = 0, where p' and p'' are the span's `b` and `2 c`.
     #[inline(always)]
-    fn at_start(span: &Span) -> Slope {
+    pub(super) fn at_start(span: &Span) -> Slope {
         let [b, c2, _] = &span.d1;
         Slope::at([b[0], b[1]], [c2[0], c2[1]])
     }
 
     #[inline(always)]
-    fn at(d1: [f64; 2], d2: [f64; 2]) -> Slope {
+    pub(super) fn at(d1: [f64; 2], d2: [f64; 2]) -> Slope {
         let inv_speed = 1.0 / fmax(1e-300, (d1[0] * d1[0] + d1[1] * d1[1]).sqrt());
         Slope {
             inv_speed,
@@ -335,15 +335,64 @@ pub(super) struct Walk<'a, A: Arith> {
     span: &'a Span,
     j: usize,
     span_end: f64,
-    /// The last point solved in this span (or its start), its arc length,
-    /// and the slope there.
-    u: f64,
-    s_at_u: f64,
-    slope: Slope,
-    /// The two points solved in this span before `u`, newest first, and
-    /// how many points of the span `u` and these hold.
-    before: [f64; 2],
-    count: usize,
+    at: InSpan,
+}
+
+/// Where a walk stands in its span: the last point solved there (or the
+/// span's start), its arc length and the slope there, the two points solved
+/// in the span before it, newest first, and how many of the span's points
+/// these three hold.
+#[derive(Clone, Copy)]
+pub(super) struct InSpan {
+    pub(super) u: f64,
+    pub(super) s_at_u: f64,
+    pub(super) slope: Slope,
+    pub(super) before: [f64; 2],
+    pub(super) count: usize,
+}
+
+impl InSpan {
+    /// At the start of `span`, arc length `s` along the spline.
+    #[inline(always)]
+    pub(super) fn start(span: &Span, s: f64) -> InSpan {
+        InSpan {
+            u: 0.0,
+            s_at_u: s,
+            slope: Slope::at_start(span),
+            before: [0.0; 2],
+            count: 0,
+        }
+    }
+
+    /// The parameter at arc length `target` in `span` (at or after this
+    /// point, before the spline's end), and 1/σ and σ' there where the
+    /// Newton step gave them.
+    #[inline(always)]
+    pub(super) fn solve<A: Arith>(&self, span: &Span, target: f64) -> (f64, Option<Slope>) {
+        // on the grid's even hops, the parabola through the last three points
+        // guesses to ~h³ |d³u/ds³|, and one Newton step lands well below a picometre
+        let [b, c] = self.before;
+        let guessed = if self.count == 3 && target - self.s_at_u <= 0.5 {
+            let parabola = within(A::madd(3.0, self.u, c - 3.0 * b), span.width);
+            span.newton_step::<A>((self.u, self.s_at_u), target, parabola)
+        } else {
+            None
+        };
+        match guessed {
+            Some((u, slope)) => (u, Some(slope)),
+            None => span.solve_arc_length::<A>(self.u, self.s_at_u, target, self.slope),
+        }
+    }
+
+    /// On to the point `u` at `target`, with `slope` there.
+    #[inline(always)]
+    pub(super) fn moved(&mut self, u: f64, target: f64, slope: Slope) {
+        self.before = [self.u, self.before[0]];
+        self.u = u;
+        self.count = (self.count + 1).min(3);
+        self.s_at_u = target;
+        self.slope = slope;
+    }
 }
 
 impl<'a, A: Arith> Walk<'a, A> {
@@ -358,11 +407,7 @@ impl<'a, A: Arith> Walk<'a, A> {
             span,
             j: 0,
             span_end: span.length_m,
-            u: 0.0,
-            s_at_u: 0.0,
-            slope: Slope::at_start(span),
-            before: [0.0; 2],
-            count: 0,
+            at: InSpan::start(span, 0.0),
         }
     }
 
@@ -376,35 +421,19 @@ impl<'a, A: Arith> Walk<'a, A> {
         let (u, known) = if target >= self.length_m {
             (span.width, None)
         } else {
-            // on the grid's even hops, the parabola through the last three points
-            // guesses to ~h³ |d³u/ds³|, and one Newton step lands well below a picometre
-            let [b, c] = self.before;
-            let guessed = if self.count == 3 && target - self.s_at_u <= 0.5 {
-                let parabola = within(A::madd(3.0, self.u, c - 3.0 * b), span.width);
-                span.newton_step::<A>((self.u, self.s_at_u), target, parabola)
-            } else {
-                None
-            };
-            match guessed {
-                Some((u, slope)) => (u, Some(slope)),
-                None => span.solve_arc_length::<A>(self.u, self.s_at_u, target, self.slope),
-            }
+            self.at.solve::<A>(span, target)
         };
-        self.before = [self.u, self.before[0]];
-        self.u = u;
-        self.count = (self.count + 1).min(3);
-        self.s_at_u = target;
         let (d1, d2) = span.plan_derivatives::<A>(u);
         // 1/σ and σ' from the Newton step where it took one: a root and a
         // division at the end of every point would hold the processor's
         // window up
         let slope = known.unwrap_or_else(|| Slope::at(d1, d2));
-        self.slope = slope;
+        self.at.moved(u, target, slope);
         SplinePoint {
             span,
             #[cfg(test)]
             j: self.j,
-            u: self.u,
+            u,
             d1,
             d2,
             inv_speed: slope.inv_speed,
@@ -426,10 +455,7 @@ impl<'a, A: Arith> Walk<'a, A> {
             self.span_end = start + self.spline.spans[self.j].length_m;
         }
         self.span = &self.spline.spans[self.j];
-        self.u = 0.0;
-        self.s_at_u = start;
-        self.slope = Slope::at_start(self.span);
-        self.count = 0;
+        self.at = InSpan::start(self.span, start);
     }
 }
 
