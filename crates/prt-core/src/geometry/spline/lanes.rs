@@ -95,14 +95,18 @@ pub(super) fn fill_summary(
     );
     let mids = &mut t.segment_curvature_per_m[from_mid..][..n_mid];
     let mut heading = Heading::default();
-    for m in 0..n {
-        let (span, u, d1, inv, curvature) = point(spline, samples, m);
+    let solved = samples.span.iter().zip(&samples.u).zip(&samples.inv_speed);
+    for (m, ((&j, &u), &inv)) in solved.enumerate() {
+        let span = &spline.spans[j as usize];
+        let (d1, d2) = span.plan_derivatives::<Fused>(u);
         z[m] = span.z_at(u);
         h[m] = heading.next([d1[0], d1[1]], inv) + at.heading_offset;
-        lim[m] = curvature.abs();
+        lim[m] = curvature(d1, d2, inv).abs();
     }
-    for (q, c) in mids.iter_mut().enumerate() {
-        *c = point(spline, middles, q).4;
+    let solved = middles.span.iter().zip(&middles.u).zip(&middles.inv_speed);
+    for (c, ((&j, &u), &inv)) in mids.iter_mut().zip(solved) {
+        let (d1, d2) = spline.spans[j as usize].plan_derivatives::<Fused>(u);
+        *c = curvature(d1, d2, inv);
     }
     // a part that starts on a sample at a joint: the only sample the
     // joint's other side can be, so it is checked here
@@ -115,16 +119,11 @@ pub(super) fn fill_summary(
     SCRATCH.with_borrow_mut(|kept| *kept = scratch);
 }
 
-/// The `i`-th point of a walk: its span, parameter, dp/du in plan, 1/σ and
-/// curvature, as `Walk::to` and `SplinePoint::curvature` form them.
-#[target_feature(enable = "avx2,fma")]
-#[inline]
-fn point<'a>(spline: &'a Spline, solved: &Solved, i: usize) -> (&'a Span, f64, [f64; 2], f64, f64) {
-    let span = &spline.spans[solved.span[i] as usize];
-    let (u, inv) = (solved.u[i], solved.inv_speed[i]);
-    let (d1, d2) = span.plan_derivatives::<Fused>(u);
-    let curvature = (d1[0] * d2[1] - d1[1] * d2[0]) * (inv * inv * inv);
-    (span, u, d1, inv, curvature)
+/// The signed plan curvature from dp/du, d²p/du² and 1/σ, as
+/// `SplinePoint::curvature` forms it.
+#[inline(always)]
+fn curvature(d1: [f64; 2], d2: [f64; 2], inv: f64) -> f64 {
+    (d1[0] * d2[1] - d1[1] * d2[0]) * (inv * inv * inv)
 }
 
 /// What a walk gives at each of its targets: the span, the parameter in it
