@@ -16,9 +16,15 @@
 //!   stays blocked until the other end opens or closes (or the process
 //!   ends), and what it reads then is dropped. A regular file is read on
 //!   the caller's thread: its open and read do not wait on anyone.
+//!
+//! A regular file of [`MAP_FROM_BYTES`] or more is mapped rather than read:
+//! its pages are the page cache's own, where a read would copy them into
+//! fresh pages the kernel first zeroes (for a batch of dense routes, the
+//! copy and the zeroing were a fifth of the whole run).
 
 use std::fmt;
 use std::io::Read;
+use std::ops::Deref;
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::mpsc;
@@ -122,6 +128,41 @@ pub(crate) enum Expect {
     JsonObject,
 }
 
+/// Regular files of this many bytes or more are mapped, not read: below it
+/// a read costs less than setting up and tearing down a mapping.
+pub(crate) const MAP_FROM_BYTES: u64 = 1 << 20;
+
+/// A file's text, checked to be UTF-8: read into memory, or mapped.
+pub(crate) enum Text {
+    Read(String),
+    /// A regular file's pages, mapped read-only and checked whole.
+    Mapped(memmap2::Mmap),
+}
+
+impl Deref for Text {
+    type Target = str;
+
+    fn deref(&self) -> &str {
+        match self {
+            Text::Read(text) => text,
+            // SAFETY: `map_text` checked the mapped bytes to be UTF-8
+            Text::Mapped(map) => unsafe { std::str::from_utf8_unchecked(map) },
+        }
+    }
+}
+
+impl fmt::Debug for Text {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(&**self, f)
+    }
+}
+
+impl PartialEq for Text {
+    fn eq(&self, other: &Text) -> bool {
+        **self == **other
+    }
+}
+
 /// The text of `path`, read whole: at most `max_bytes` of it (a byte more is
 /// [`ReadError::TooLarge`]), given up when `cancel` says so while a FIFO or
 /// a device blocks the open or the read.
@@ -130,7 +171,7 @@ pub(crate) fn read_text(
     max_bytes: u64,
     expect: Expect,
     cancel: &Cancel,
-) -> Result<String, ReadError> {
+) -> Result<Text, ReadError> {
     let meta = std::fs::metadata(path)?;
     if meta.is_dir() {
         return Err(ReadError::Io(IoCause::IsDirectory));
@@ -142,6 +183,9 @@ pub(crate) fn read_text(
             });
         }
         let file = std::fs::File::open(path)?;
+        if meta.len() >= MAP_FROM_BYTES {
+            return map_text(&file, expect);
+        }
         read_limited(file, max_bytes, meta.len(), expect, Utf8::Whole)?
     } else {
         let owned = path.to_owned();
@@ -152,7 +196,32 @@ pub(crate) fn read_text(
     };
     // a stream's was checked as it came, and is checked again here, as
     // cheaply, without unsafe
-    String::from_utf8(bytes).map_err(|_| ReadError::Io(IoCause::NotUtf8))
+    String::from_utf8(bytes)
+        .map(Text::Read)
+        .map_err(|_| ReadError::Io(IoCause::NotUtf8))
+}
+
+/// A regular file's text, mapped: checked whole to be UTF-8 and, for
+/// [`Expect::JsonObject`], to begin (past white space) with `{`.
+///
+/// A mapping is the file as it stands on disk while it is mapped: a file
+/// rewritten or cut short meanwhile changes the text under the reader, or
+/// (where cut) ends the process with SIGBUS. The inputs are a planner's own
+/// files, written before the run; a read would copy them, at a fifth of a
+/// batch's time, only to guard against that.
+fn map_text(file: &std::fs::File, expect: Expect) -> Result<Text, ReadError> {
+    // SAFETY: see above: the file is taken not to change while it is read
+    let map = unsafe { memmap2::MmapOptions::new().populate().map(file) }?;
+    if expect == Expect::JsonObject
+        && map
+            .iter()
+            .find(|b| !is_json_blank(**b))
+            .is_some_and(|&b| b != b'{')
+    {
+        return Err(ReadError::NotObject);
+    }
+    std::str::from_utf8(&map).map_err(|_| ReadError::Io(IoCause::NotUtf8))?;
+    Ok(Text::Mapped(map))
 }
 
 /// Runs `work` (an open, a read) on a helper thread, waiting for it in
@@ -297,8 +366,9 @@ mod tests {
         assert_eq!(read(&text, 1 << 30, Expect::JsonObject), Ok(text.clone()));
     }
 
-    /// A regular file's text is checked whole: what is not UTF-8 anywhere
-    /// in it (a character cut at its end too) is refused, as a stream's is.
+    /// A regular file's text is checked whole, mapped (as this one is) or
+    /// read: what is not UTF-8 anywhere in it (a character cut at its end
+    /// too) is refused, as a stream's is.
     #[test]
     fn a_regular_files_text_is_utf8_whole() {
         let dir = std::env::temp_dir().join(format!("prt-core-read-{}", std::process::id()));
@@ -309,8 +379,10 @@ mod tests {
         text.extend_from_slice("é}".as_bytes());
         std::fs::write(&path, &text).unwrap();
         let read = |expect| read_text(&path, 1 << 30, expect, &Cancel::never());
+        assert!(text.len() as u64 >= MAP_FROM_BYTES);
+        assert!(matches!(read(Expect::JsonObject), Ok(Text::Mapped(_))));
         assert_eq!(
-            read(Expect::JsonObject).map(String::into_bytes),
+            read(Expect::JsonObject).map(|t| t.as_bytes().to_vec()),
             Ok(text.clone())
         );
         for bad in [
@@ -330,6 +402,17 @@ mod tests {
             at_end.extend_from_slice(&bad);
             std::fs::write(&path, &at_end).unwrap();
             assert_eq!(read(Expect::Text), Err(ReadError::Io(IoCause::NotUtf8)));
+        }
+        // mapped or read, a text that cannot begin an object is refused as
+        // one, and white space alone is not
+        for size in [100, MAP_FROM_BYTES as usize + 10] {
+            let mut array = vec![b' '; size];
+            array[size / 2] = b'[';
+            std::fs::write(&path, &array).unwrap();
+            assert_eq!(read(Expect::JsonObject), Err(ReadError::NotObject));
+            assert_eq!(read(Expect::Text).map(|t| t.len()), Ok(size));
+            std::fs::write(&path, vec![b'\n'; size]).unwrap();
+            assert_eq!(read(Expect::JsonObject).map(|t| t.len()), Ok(size));
         }
         std::fs::remove_dir_all(&dir).unwrap();
     }

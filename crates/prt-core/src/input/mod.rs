@@ -264,7 +264,7 @@ fn read_config(cfg: &Path, cancel: &Cancel) -> Result<(InputSpec, PathBuf)> {
 
 /// A JSON input file's text, at most [`MAX_JSON_BYTES`] by bytes actually
 /// read; refused at its first bytes when they cannot begin a JSON object.
-fn read_text(path: &Path, cancel: &Cancel) -> Result<String> {
+fn read_text(path: &Path, cancel: &Cancel) -> Result<crate::read::Text> {
     crate::read::read_text(path, MAX_JSON_BYTES, Expect::JsonObject, cancel).map_err(|e| {
         Error::from(e.into_kind(path, |size| match size {
             Some(bytes) => IoCause::JsonTooLarge {
