@@ -57,6 +57,9 @@ pub fn stderr_text(text: &str) {
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     stop::install_handler();
+    // a run of its own, whose outputs are written whole or not at all: an
+    // input cut short while mapped ends it and loses nothing
+    prt_core::read::map_large_files(true);
     let result = match cli.command {
         cli::Command::Eval(args) => commands::eval::run(args),
         cli::Command::Synth(args) => commands::synth::run(args),

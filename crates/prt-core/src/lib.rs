@@ -56,7 +56,7 @@
 //! | [`batch`] | the worker pool and [`batch::evaluate_all`] |
 //! | [`memory`] | the memory policies: the working-memory budget, reused buffers, traces held for writing |
 //! | [`input`] | the JSON and JSON Lines input: serde types, settings resolution, reading files |
-//! | [`read`] | every file read bounded by bytes actually read, and interruptible ([`Cancel`]) when it blocks |
+//! | [`read`] | every file read bounded by bytes actually read (or mapped), and interruptible ([`Cancel`]) when it blocks |
 //! | [`network`] | nodes, links, stations, shortest paths, station-pair routes |
 //! | [`synth`] | deterministic synthetic candidate routes, and networks of stations ([`synth::network`]) |
 //! | [`sizing`] | the paper's further work: the drive characteristic, the supercapacitor on a limited supply, the fleet's substation load ([`sizing::Sizer`]) |

@@ -6,7 +6,8 @@
 //! - **Bytes actually read are bounded.** A file's size says nothing for a
 //!   device (`/dev/zero`), a FIFO or a socket, so a read stops at its limit
 //!   plus one byte and refuses the file, whatever the size said. A regular
-//!   file above the limit is refused before it is read.
+//!   file above the limit is refused before it is read, and a mapped one
+//!   (below) by the mapping's own length.
 //! - **A read that blocks can be given up.** Opening a FIFO blocks until a
 //!   writer opens it, and reading one blocks until the writer writes. Such a
 //!   file (anything but a regular file) is opened and read on a helper
@@ -17,16 +18,20 @@
 //!   ends), and what it reads then is dropped. A regular file is read on
 //!   the caller's thread: its open and read do not wait on anyone.
 //!
-//! A regular file of [`MAP_FROM_BYTES`] or more is mapped rather than read:
-//! its pages are the page cache's own, where a read would copy them into
-//! fresh pages the kernel first zeroes (for a batch of dense routes, the
-//! copy and the zeroing were a fifth of the whole run).
+//! Where the process has asked for it ([`map_large_files`], as the CLI
+//! does), a regular file of [`MAP_FROM_BYTES`] or more is mapped rather
+//! than read: its pages are the page cache's own, where a read would copy
+//! them into fresh pages the kernel first zeroes (for a batch of dense
+//! routes, the copy and the zeroing were a fifth of the whole run). The
+//! mapping's length, taken when it is made, is held to the limit as a
+//! read's bytes are; a file that cannot be mapped is read.
 
 use std::fmt;
 use std::io::Read;
 use std::ops::Deref;
 use std::path::Path;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
@@ -128,9 +133,27 @@ pub(crate) enum Expect {
     JsonObject,
 }
 
-/// Regular files of this many bytes or more are mapped, not read: below it
-/// a read costs less than setting up and tearing down a mapping.
-pub(crate) const MAP_FROM_BYTES: u64 = 1 << 20;
+/// Regular files of this many bytes or more are mapped, not read, where
+/// [`map_large_files`] allows it: below it a read costs less than setting
+/// up and tearing down a mapping.
+pub const MAP_FROM_BYTES: u64 = 1 << 20;
+
+/// Whether large regular files are mapped; off unless the process asks.
+static MAP_LARGE_FILES: AtomicBool = AtomicBool::new(false);
+
+/// Lets every later read of a regular file of [`MAP_FROM_BYTES`] or more in
+/// this process map the file instead of copying it into memory.
+///
+/// A mapping is the file as it stands on disk while it is read: a file
+/// rewritten in place or cut short meanwhile changes the text under the
+/// reader or, where cut, ends the process with SIGBUS. The CLI, a process
+/// of its own reading a planner's files, turns this on (its outputs are
+/// written whole or not at all, so such an end loses nothing); a host that
+/// embeds the library (Python, the C ABI) and must outlive its inputs
+/// being changed leaves it off and reads by copying.
+pub fn map_large_files(on: bool) {
+    MAP_LARGE_FILES.store(on, Ordering::Relaxed);
+}
 
 /// A file's text, checked to be UTF-8: read into memory, or mapped.
 pub(crate) enum Text {
@@ -172,6 +195,18 @@ pub(crate) fn read_text(
     expect: Expect,
     cancel: &Cancel,
 ) -> Result<Text, ReadError> {
+    let map = MAP_LARGE_FILES.load(Ordering::Relaxed);
+    read_text_with(path, max_bytes, expect, cancel, map)
+}
+
+/// [`read_text`], mapping a large regular file where `map` says so.
+fn read_text_with(
+    path: &Path,
+    max_bytes: u64,
+    expect: Expect,
+    cancel: &Cancel,
+    map: bool,
+) -> Result<Text, ReadError> {
     let meta = std::fs::metadata(path)?;
     if meta.is_dir() {
         return Err(ReadError::Io(IoCause::IsDirectory));
@@ -183,8 +218,14 @@ pub(crate) fn read_text(
             });
         }
         let file = std::fs::File::open(path)?;
-        if meta.len() >= MAP_FROM_BYTES {
-            return map_text(&file, expect);
+        if map && meta.len() >= MAP_FROM_BYTES {
+            // the file opened, which the path may no longer name: its own
+            // kind and length, and the mapping's, are what count
+            match map_text(&file, max_bytes, expect) {
+                Mapped::Text(text) => return Ok(text),
+                Mapped::Refused(e) => return Err(e),
+                Mapped::Not => {}
+            }
         }
         read_limited(file, max_bytes, meta.len(), expect, Utf8::Whole)?
     } else {
@@ -201,27 +242,50 @@ pub(crate) fn read_text(
         .map_err(|_| ReadError::Io(IoCause::NotUtf8))
 }
 
-/// A regular file's text, mapped: checked whole to be UTF-8 and, for
+/// What mapping a file gave: its text, a refusal, or nothing (the file is
+/// not a regular file of [`MAP_FROM_BYTES`] or more, or cannot be mapped),
+/// for the caller to read it instead.
+enum Mapped {
+    Text(Text),
+    Refused(ReadError),
+    Not,
+}
+
+/// An open regular file's text, mapped: its length (the mapping's, as made)
+/// held to `max_bytes`, and checked whole to be UTF-8 and, for
 /// [`Expect::JsonObject`], to begin (past white space) with `{`.
-///
-/// A mapping is the file as it stands on disk while it is mapped: a file
-/// rewritten or cut short meanwhile changes the text under the reader, or
-/// (where cut) ends the process with SIGBUS. The inputs are a planner's own
-/// files, written before the run; a read would copy them, at a fifth of a
-/// batch's time, only to guard against that.
-fn map_text(file: &std::fs::File, expect: Expect) -> Result<Text, ReadError> {
-    // SAFETY: see above: the file is taken not to change while it is read
-    let map = unsafe { memmap2::MmapOptions::new().populate().map(file) }?;
+fn map_text(file: &std::fs::File, max_bytes: u64, expect: Expect) -> Mapped {
+    if !file
+        .metadata()
+        .is_ok_and(|m| m.is_file() && m.len() >= MAP_FROM_BYTES)
+    {
+        return Mapped::Not;
+    }
+    // SAFETY: the file is taken not to change while it is read, which
+    // `map_large_files` asks of whoever turns mapping on
+    let Ok(map) = (unsafe { memmap2::MmapOptions::new().populate().map(file) }) else {
+        return Mapped::Not;
+    };
+    let len = map.len() as u64;
+    if len > max_bytes {
+        return Mapped::Refused(ReadError::TooLarge { size: Some(len) });
+    }
+    if len < MAP_FROM_BYTES {
+        // cut short since it was measured: read, as a small file is
+        return Mapped::Not;
+    }
     if expect == Expect::JsonObject
         && map
             .iter()
             .find(|b| !is_json_blank(**b))
             .is_some_and(|&b| b != b'{')
     {
-        return Err(ReadError::NotObject);
+        return Mapped::Refused(ReadError::NotObject);
     }
-    std::str::from_utf8(&map).map_err(|_| ReadError::Io(IoCause::NotUtf8))?;
-    Ok(Text::Mapped(map))
+    if std::str::from_utf8(&map).is_err() {
+        return Mapped::Refused(ReadError::Io(IoCause::NotUtf8));
+    }
+    Mapped::Text(Text::Mapped(map))
 }
 
 /// Runs `work` (an open, a read) on a helper thread, waiting for it in
@@ -378,12 +442,34 @@ mod tests {
         text[0] = b'{';
         text.extend_from_slice("é}".as_bytes());
         std::fs::write(&path, &text).unwrap();
-        let read = |expect| read_text(&path, 1 << 30, expect, &Cancel::never());
         assert!(text.len() as u64 >= MAP_FROM_BYTES);
-        assert!(matches!(read(Expect::JsonObject), Ok(Text::Mapped(_))));
+        let mapped = |expect| read_text_with(&path, 1 << 30, expect, &Cancel::never(), true);
+        assert!(matches!(mapped(Expect::JsonObject), Ok(Text::Mapped(_))));
+        assert_eq!(
+            mapped(Expect::JsonObject).map(|t| t.as_bytes().to_vec()),
+            Ok(text.clone())
+        );
+        // the limit holds for a mapping as for a read
+        assert_eq!(
+            read_text_with(&path, 2 << 20, Expect::JsonObject, &Cancel::never(), true),
+            Err(ReadError::TooLarge {
+                size: Some(text.len() as u64)
+            })
+        );
+        for map in [false, true] {
+            check_utf8_whole(&path, &text, map);
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// The UTF-8 and object checks of [`a_regular_files_text_is_utf8_whole`],
+    /// mapped or read.
+    fn check_utf8_whole(path: &Path, text: &[u8], map: bool) {
+        let read = |expect| read_text_with(path, 1 << 30, expect, &Cancel::never(), map);
+        std::fs::write(path, text).unwrap();
         assert_eq!(
             read(Expect::JsonObject).map(|t| t.as_bytes().to_vec()),
-            Ok(text.clone())
+            Ok(text.to_vec())
         );
         for bad in [
             vec![0xff],
@@ -391,16 +477,16 @@ mod tests {
             vec![0xc3, b'}'],
             vec![0xed, 0xa0, 0x80],
         ] {
-            let mut within = text.clone();
+            let mut within = text.to_vec();
             within.splice(2 << 20..2 << 20, bad.iter().copied());
-            std::fs::write(&path, &within).unwrap();
+            std::fs::write(path, &within).unwrap();
             assert_eq!(
                 read(Expect::JsonObject),
                 Err(ReadError::Io(IoCause::NotUtf8))
             );
             let mut at_end = text[..text.len() - 3].to_vec();
             at_end.extend_from_slice(&bad);
-            std::fs::write(&path, &at_end).unwrap();
+            std::fs::write(path, &at_end).unwrap();
             assert_eq!(read(Expect::Text), Err(ReadError::Io(IoCause::NotUtf8)));
         }
         // mapped or read, a text that cannot begin an object is refused as
@@ -408,13 +494,29 @@ mod tests {
         for size in [100, MAP_FROM_BYTES as usize + 10] {
             let mut array = vec![b' '; size];
             array[size / 2] = b'[';
-            std::fs::write(&path, &array).unwrap();
+            std::fs::write(path, &array).unwrap();
             assert_eq!(read(Expect::JsonObject), Err(ReadError::NotObject));
             assert_eq!(read(Expect::Text).map(|t| t.len()), Ok(size));
-            std::fs::write(&path, vec![b'\n'; size]).unwrap();
+            std::fs::write(path, vec![b'\n'; size]).unwrap();
             assert_eq!(read(Expect::JsonObject).map(|t| t.len()), Ok(size));
         }
-        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// What the path names is measured when it is opened: a device (say a
+    /// path swapped for a link to `/dev/zero` after its size was taken) is
+    /// not mapped, and its bounded read refuses it.
+    #[cfg(unix)]
+    #[test]
+    fn only_regular_files_are_mapped() {
+        let zero = std::fs::File::open("/dev/zero").unwrap();
+        assert!(matches!(
+            map_text(&zero, 1 << 30, Expect::Text),
+            Mapped::Not
+        ));
+        assert_eq!(
+            read_limited(zero, 1 << 20, 0, Expect::Text, Utf8::AsRead),
+            Err(ReadError::TooLarge { size: None })
+        );
     }
 
     #[test]

@@ -82,7 +82,7 @@ impl Input {
     /// network) as a JSON file without routes. Keys in the input override the
     /// config's. Paths in either are relative to the file they are in.
     ///
-    /// Every file is read by bytes actually read, at most its limit
+    /// Every file is read by bytes actually read (or mapped), at most its limit
     /// ([`MAX_JSON_BYTES`] for JSON and a config, a loss map's, a JSON Lines
     /// line's), and a read that blocks (a FIFO with no writer) waits for
     /// ever: [`Input::from_path_cancellable`] can give it up.
@@ -263,7 +263,8 @@ fn read_config(cfg: &Path, cancel: &Cancel) -> Result<(InputSpec, PathBuf)> {
 }
 
 /// A JSON input file's text, at most [`MAX_JSON_BYTES`] by bytes actually
-/// read; refused at its first bytes when they cannot begin a JSON object.
+/// read (or mapped); refused at its first bytes when they cannot begin a
+/// JSON object.
 fn read_text(path: &Path, cancel: &Cancel) -> Result<crate::read::Text> {
     crate::read::read_text(path, MAX_JSON_BYTES, Expect::JsonObject, cancel).map_err(|e| {
         Error::from(e.into_kind(path, |size| match size {
