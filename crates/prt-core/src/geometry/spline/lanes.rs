@@ -667,7 +667,6 @@ mod tests {
     use super::*;
     use crate::arith;
     use crate::error::RouteId;
-    use crate::geometry::Geometry;
     use crate::geometry::spline::walk::Walk;
 
     /// Waypoint sets: synthesized routes (gentle and tight), dense ones a
@@ -675,22 +674,7 @@ mod tests {
     /// the plan speed dips and the short step's check fails), and splines
     /// of long spans (where most points take the parabola's guess).
     fn splines() -> Vec<Spline> {
-        let routes = crate::synth::routes(
-            10,
-            31,
-            &crate::synth::SynthOptions {
-                min_length_m: 20.0,
-                max_length_m: 300.0,
-                waypoint_share: 1.0,
-            },
-        );
-        let mut points: Vec<Vec<[f64; 3]>> = routes
-            .iter()
-            .map(|r| match &r.geometry {
-                Geometry::Waypoints(p) => p.clone(),
-                _ => panic!("waypoints asked for"),
-            })
-            .collect();
+        let mut points = super::super::fixtures::synth_waypoints(10, 31, 20.0, 300.0);
         let mut rng = crate::synth::Rng::new(5);
         for _ in 0..12 {
             // dense: a metre or so apart on a wandering curve
@@ -710,15 +694,7 @@ mod tests {
                     .collect(),
             );
         }
-        for _ in 0..40 {
-            let (a, b) = (rng.uniform(0.5, 30.0), rng.uniform(0.5, 30.0));
-            let turn = rng.uniform(2.6, 3.1);
-            points.push(vec![
-                [0.0, 0.0, 0.0],
-                [a, 0.0, 0.0],
-                [a + b * turn.cos(), b * turn.sin(), 1.0],
-            ]);
-        }
+        points.extend(super::super::fixtures::sharp_turns(&mut rng, 40));
         points.push(vec![
             [0.0, 0.0, 0.0],
             [400.0, 30.0, 2.0],

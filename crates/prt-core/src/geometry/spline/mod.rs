@@ -526,6 +526,55 @@ fn check_coordinates(route: &RouteId, points: &[[f64; 3]]) -> Result<()> {
     Ok(())
 }
 
+/// Waypoint sets the walk's tests share.
+#[cfg(test)]
+mod fixtures {
+    use super::Spline;
+    use crate::error::RouteId;
+    use crate::geometry::Geometry;
+
+    /// The waypoints of `count` synthesized routes (seed `seed`) of the
+    /// given lengths, all waypoints.
+    pub(super) fn synth_waypoints(
+        count: usize,
+        seed: u64,
+        min_length_m: f64,
+        max_length_m: f64,
+    ) -> Vec<Vec<[f64; 3]>> {
+        let options = crate::synth::SynthOptions {
+            min_length_m,
+            max_length_m,
+            waypoint_share: 1.0,
+        };
+        crate::synth::routes(count, seed, &options)
+            .iter()
+            .map(|r| match &r.geometry {
+                Geometry::Waypoints(points) => points.clone(),
+                _ => panic!("waypoints asked for"),
+            })
+            .collect()
+    }
+
+    /// `count` three-point splines that turn back by 150–178°, where the
+    /// plan speed dips (only ones the spline takes, with no cusp).
+    pub(super) fn sharp_turns(rng: &mut crate::synth::Rng, count: usize) -> Vec<Vec<[f64; 3]>> {
+        let mut turns = Vec::with_capacity(count);
+        while turns.len() < count {
+            let (a, b) = (rng.uniform(0.5, 30.0), rng.uniform(0.5, 30.0));
+            let turn = rng.uniform(2.6, 3.1);
+            let points = vec![
+                [0.0, 0.0, 0.0],
+                [a, 0.0, 0.0],
+                [a + b * turn.cos(), b * turn.sin(), 1.0],
+            ];
+            if Spline::new(&RouteId::from("sharp"), &points).is_ok() {
+                turns.push(points);
+            }
+        }
+        turns
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

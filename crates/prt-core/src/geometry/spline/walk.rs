@@ -542,35 +542,9 @@ mod tests {
     /// these, above this test's bound), where one from p' loses 1.6e-15.
     #[test]
     fn walked_slopes_and_headings_are_the_direct_ones() {
-        let routes = crate::synth::routes(
-            12,
-            22,
-            &crate::synth::SynthOptions {
-                min_length_m: 50.0,
-                max_length_m: 400.0,
-                waypoint_share: 1.0,
-            },
-        );
-        let mut splines: Vec<Vec<[f64; 3]>> = routes
-            .iter()
-            .map(|r| match &r.geometry {
-                Geometry::Waypoints(points) => points.clone(),
-                _ => panic!("waypoints asked for"),
-            })
-            .collect();
+        let mut splines = super::super::fixtures::synth_waypoints(12, 22, 50.0, 400.0);
         let mut rng = crate::synth::Rng::new(3);
-        while splines.len() < 12 + 200 {
-            let (a, b) = (rng.uniform(0.5, 30.0), rng.uniform(0.5, 30.0));
-            let turn = rng.uniform(2.6, 3.1);
-            let points = vec![
-                [0.0, 0.0, 0.0],
-                [a, 0.0, 0.0],
-                [a + b * turn.cos(), b * turn.sin(), 1.0],
-            ];
-            if Spline::new(&RouteId::from("sharp"), &points).is_ok() {
-                splines.push(points);
-            }
-        }
+        splines.extend(super::super::fixtures::sharp_turns(&mut rng, 200));
         let (mut worst_inv, mut worst_heading) = (0.0f64, 0.0f64);
         for (points, fused) in splines.iter().flat_map(|p| [(p, false), (p, true)]) {
             let spline = Spline::new(&RouteId::from("w"), points).unwrap();
