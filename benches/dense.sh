@@ -51,18 +51,20 @@ echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -
 echo "input: 1,000 copies of a 151-waypoint 150 m route, $(du -h "$work/dense.json" | cut -f1) of JSON, step_m 0.5"
 bins=("$work/new")
 [[ -n "$other" ]] && bins+=("$other")
-declare -A best
-for ((r = 0; r < runs; r++)); do
-  for b in "${bins[@]}"; do
-    start=$(date +%s%N)
-    "$b" eval "$work/dense.json" --threads 1 -q --csv "$work/out.csv"
-    end=$(date +%s%N)
-    ns=$((end - start))
-    if [[ -z "${best[$b]:-}" || $ns -lt ${best[$b]} ]]; then best[$b]=$ns; fi
-  done
-done
-for b in "${bins[@]}"; do
-  ns=${best[$b]}
-  name=$([[ "$b" == "$work/new" ]] && echo "this build" || echo "$b")
-  python3 -c "import sys; ns=int(sys.argv[1]); print(f'{sys.argv[2]}: best of {sys.argv[3]}: {ns/1e6:.1f} ms, {ns/1e3/1000:.1f} µs a route, {1000/(ns/1e9):,.0f} routes/s, {301000/(ns/1e9)/1e6:.2f} M samples/s')" "$ns" "$name" "$runs"
-done
+# each run timed from the spawn to the reaping of the process itself (a
+# `date` before and after would add its own two spawns, 2-3 ms on this VM)
+python3 - "$runs" "$work/dense.json" "$work/out.csv" "${bins[@]}" <<'PY'
+import subprocess, sys, time
+runs, data, out, bins = int(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4:]
+best = {b: float("inf") for b in bins}
+for _ in range(runs):
+    for b in bins:
+        start = time.perf_counter_ns()
+        subprocess.run([b, "eval", data, "--threads", "1", "-q", "--csv", out], check=True)
+        best[b] = min(best[b], time.perf_counter_ns() - start)
+for i, b in enumerate(bins):
+    ns = best[b]
+    name = "this build" if i == 0 else b
+    print(f"{name}: best of {runs}: {ns/1e6:.1f} ms, {ns/1e3/1000:.1f} µs a route, "
+          f"{1000/(ns/1e9):,.0f} routes/s, {301000/(ns/1e9)/1e6:.2f} M samples/s")
+PY
