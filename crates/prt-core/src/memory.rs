@@ -15,7 +15,8 @@ use crate::geometry::{Route, Track};
 /// trace) wait for each other instead of multiplying with the threads. What
 /// it counts is the sampled columns; the prepared geometry (~150 B a
 /// waypoint), traces kept after their route is done, and each thread's
-/// reused buffers (at most [`RETAINED_SAMPLES`] samples' worth) come on top.
+/// reused buffers (at most [`RETAINED_SAMPLES`] samples' worth, and the
+/// spline lanes' 3.7 MB) come on top.
 pub const WORKING_MEMORY_BYTES: u64 = 2 << 30;
 
 /// Working memory per sample for a summary: five track columns and v².

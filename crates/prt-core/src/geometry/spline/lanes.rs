@@ -33,6 +33,11 @@ use crate::geometry::sampler::{JointSample, PartGrid};
 use crate::geometry::track::Track;
 use crate::numeric::{GL3_X, grow};
 
+/// The most grid points (samples and middles) of a part the lanes take:
+/// their buffers, kept by each thread from part to part, hold 28 bytes a
+/// point (about 3.7 MB at this bound, a 6.5 km part at step 0.1 m).
+pub(super) const MAX_GRID_POINTS: usize = 1 << 17;
+
 /// A thread's buffers for the targets and what the walks give there, kept
 /// from part to part.
 #[derive(Default)]

@@ -285,7 +285,14 @@ impl Spline {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn fill_summary_fused(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
-        lanes::fill_summary(self, at, t, joints)
+        // the lanes keep each grid point's target and solution (28 bytes) for
+        // the part: past `lanes::MAX_GRID_POINTS` the scalar walk, which
+        // keeps nothing, gives the same points
+        if at.ks.len() <= lanes::MAX_GRID_POINTS {
+            lanes::fill_summary(self, at, t, joints)
+        } else {
+            self.fill_summary_with::<Fused>(at, t, joints)
+        }
     }
 
     #[inline(always)]
