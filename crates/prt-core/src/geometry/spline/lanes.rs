@@ -26,12 +26,12 @@ use std::arch::x86_64::{
     _mm256_sqrt_pd, _mm256_storeu_pd, _mm256_storeu_si256, _mm256_sub_pd, _mm256_xor_pd,
 };
 
-use super::walk::{Heading, InSpan, Slope};
-use super::{Span, Spline};
+use super::walk::{Heading, InSpan, Slope, plan_curvature};
+use super::{PartColumns, Span, Spline};
 use crate::arith::Fused;
 use crate::geometry::sampler::{JointSample, PartGrid};
 use crate::geometry::track::Track;
-use crate::numeric::{GL3_X, grow};
+use crate::numeric::GL3_X;
 
 /// The most grid points (samples and middles) of a part the lanes take:
 /// their buffers, kept by each thread from part to part, hold 28 bytes a
@@ -74,14 +74,12 @@ pub(super) fn fill_summary(
         samples,
         middles,
     } = &mut scratch;
-    let (i0, i1) = (at.ks.start.div_ceil(2), at.ks.end.div_ceil(2));
-    let (j0, j1) = (at.ks.start / 2, at.ks.end / 2);
-    let (n, n_mid) = (i1 - i0, j1 - j0);
+    let cols = PartColumns::grow(at, t);
     let [sample_s, middle_s] = targets;
     sample_s.clear();
-    sample_s.extend((0..n).map(|m| at.local_s(2 * (i0 + m))));
+    sample_s.extend((0..cols.z.len()).map(|m| at.local_s(2 * (cols.i0 + m))));
     middle_s.clear();
-    middle_s.extend((0..n_mid).map(|q| at.local_s(2 * (j0 + q) + 1)));
+    middle_s.extend((0..cols.middles.len()).map(|q| at.local_s(2 * (cols.j0 + q) + 1)));
     solve(
         spline,
         [sample_s, middle_s],
@@ -89,46 +87,22 @@ pub(super) fn fill_summary(
         lanes,
         [samples, middles],
     );
-    let from = grow(&mut t.z_m, n);
-    grow(&mut t.heading_rad, n);
-    grow(&mut t.limit_curvature_per_m, n);
-    let from_mid = grow(&mut t.segment_curvature_per_m, n_mid);
-    let (z, h, lim) = (
-        &mut t.z_m[from..][..n],
-        &mut t.heading_rad[from..][..n],
-        &mut t.limit_curvature_per_m[from..][..n],
-    );
-    let mids = &mut t.segment_curvature_per_m[from_mid..][..n_mid];
     let mut heading = Heading::default();
     let solved = samples.span.iter().zip(&samples.u).zip(&samples.inv_speed);
     for (m, ((&j, &u), &inv)) in solved.enumerate() {
         let span = &spline.spans[j as usize];
         let (d1, d2) = span.plan_derivatives::<Fused>(u);
-        z[m] = span.z_at(u);
-        h[m] = heading.next([d1[0], d1[1]], inv) + at.heading_offset;
-        lim[m] = curvature(d1, d2, inv).abs();
+        cols.z[m] = span.z_at(u);
+        cols.heading[m] = heading.next([d1[0], d1[1]], inv) + at.heading_offset;
+        cols.limit[m] = plan_curvature(d1, d2, inv).abs();
     }
     let solved = middles.span.iter().zip(&middles.u).zip(&middles.inv_speed);
-    for (c, ((&j, &u), &inv)) in mids.iter_mut().zip(solved) {
+    for (c, ((&j, &u), &inv)) in cols.middles.iter_mut().zip(solved) {
         let (d1, d2) = spline.spans[j as usize].plan_derivatives::<Fused>(u);
-        *c = curvature(d1, d2, inv);
+        *c = plan_curvature(d1, d2, inv);
     }
-    // a part that starts on a sample at a joint: the only sample the
-    // joint's other side can be, so it is checked here
-    if 2 * i0 == at.ks.start
-        && let (Some(&first), Some(left)) = (lim.first(), at.joint_left.map(f64::abs))
-        && left != first
-    {
-        joints.push((i0, left));
-    }
+    cols.check_joint(at, joints);
     SCRATCH.with_borrow_mut(|kept| *kept = scratch);
-}
-
-/// The signed plan curvature from dp/du, d²p/du² and 1/σ, as
-/// `SplinePoint::curvature` forms it.
-#[inline(always)]
-fn curvature(d1: [f64; 2], d2: [f64; 2], inv: f64) -> f64 {
-    (d1[0] * d2[1] - d1[1] * d2[0]) * (inv * inv * inv)
 }
 
 /// What a walk gives at each of its targets: the span, the parameter in it

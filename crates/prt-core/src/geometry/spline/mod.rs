@@ -307,44 +307,70 @@ impl Spline {
         // them changes nothing but how well they overlap)
         let (mut samples, mut middles) = (Walk::<A>::new(self), Walk::<A>::new(self));
         let mut heading = Heading::default();
-        let (i0, i1) = (at.ks.start.div_ceil(2), at.ks.end.div_ceil(2));
-        let (j0, j1) = (at.ks.start / 2, at.ks.end / 2);
-        let from = grow(&mut t.z_m, i1 - i0);
-        grow(&mut t.heading_rad, i1 - i0);
-        grow(&mut t.limit_curvature_per_m, i1 - i0);
-        let from_mid = grow(&mut t.segment_curvature_per_m, j1 - j0);
-        // each column cut to the part's length, so that the loop's stores
-        // take no bounds checks
-        let n = i1 - i0;
-        let (z, h, lim) = (
-            &mut t.z_m[from..][..n],
-            &mut t.heading_rad[from..][..n],
-            &mut t.limit_curvature_per_m[from..][..n],
-        );
-        let mids = &mut t.segment_curvature_per_m[from_mid..][..j1 - j0];
+        let cols = PartColumns::grow(at, t);
+        let (i0, mids) = (cols.i0, &mut *cols.middles);
         // a part that starts on a middle has it first
-        let lead = usize::from(at.ks.start % 2 == 1 && j1 > j0);
+        let lead = usize::from(at.ks.start % 2 == 1 && !mids.is_empty());
         if lead == 1 {
             mids[0] = middles.to(at.local_s(at.ks.start)).curvature();
         }
-        for m in 0..n {
+        for m in 0..cols.z.len() {
             let k = 2 * (i0 + m);
             let p = samples.to(at.local_s(k));
             let curvature = p.curvature();
-            z[m] = p.span.z_at(p.u);
-            h[m] = heading.next([p.d1[0], p.d1[1]], p.inv_speed) + at.heading_offset;
-            lim[m] = curvature.abs();
+            cols.z[m] = p.span.z_at(p.u);
+            cols.heading[m] = heading.next([p.d1[0], p.d1[1]], p.inv_speed) + at.heading_offset;
+            cols.limit[m] = curvature.abs();
             if let Some(c) = mids.get_mut(m + lead) {
                 *c = middles.to(at.local_s(k + 1)).curvature();
             }
         }
-        // a part that starts on a sample at a joint: the only sample the
-        // joint's other side can be, so it is checked here, not in the loop
-        if 2 * i0 == at.ks.start
-            && let (Some(&first), Some(left)) = (lim.first(), at.joint_left.map(f64::abs))
+        cols.check_joint(at, joints);
+    }
+}
+
+/// A part's summary columns, each grown by the part's samples (even grid
+/// indices from `i0`) or middles (odd ones, the `j`-th at 2 j + 1 from
+/// `j0`) and cut to that length, so that the fill loops' stores take no
+/// bounds checks.
+struct PartColumns<'t> {
+    i0: usize,
+    j0: usize,
+    z: &'t mut [f64],
+    heading: &'t mut [f64],
+    limit: &'t mut [f64],
+    middles: &'t mut [f64],
+}
+
+impl<'t> PartColumns<'t> {
+    #[inline(always)]
+    fn grow(at: &PartGrid, t: &'t mut Track) -> PartColumns<'t> {
+        let (i0, i1) = (at.ks.start.div_ceil(2), at.ks.end.div_ceil(2));
+        let (j0, j1) = (at.ks.start / 2, at.ks.end / 2);
+        let (n, n_mid) = (i1 - i0, j1 - j0);
+        let from = grow(&mut t.z_m, n);
+        grow(&mut t.heading_rad, n);
+        grow(&mut t.limit_curvature_per_m, n);
+        let from_mid = grow(&mut t.segment_curvature_per_m, n_mid);
+        PartColumns {
+            i0,
+            j0,
+            z: &mut t.z_m[from..][..n],
+            heading: &mut t.heading_rad[from..][..n],
+            limit: &mut t.limit_curvature_per_m[from..][..n],
+            middles: &mut t.segment_curvature_per_m[from_mid..][..n_mid],
+        }
+    }
+
+    /// A part that starts on a sample at a joint: the only sample the
+    /// joint's other side can be, so it is checked here, not in the loops.
+    #[inline(always)]
+    fn check_joint(&self, at: &PartGrid, joints: &mut Vec<JointSample>) {
+        if 2 * self.i0 == at.ks.start
+            && let (Some(&first), Some(left)) = (self.limit.first(), at.joint_left.map(f64::abs))
             && left != first
         {
-            joints.push((i0, left));
+            joints.push((self.i0, left));
         }
     }
 }

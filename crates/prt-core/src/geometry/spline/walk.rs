@@ -321,9 +321,14 @@ impl SplinePoint<'_> {
     /// Signed plan curvature (d1 × d2) / |d1|³.
     #[inline(always)]
     pub(super) fn curvature(&self) -> f64 {
-        let inv = self.inv_speed;
-        (self.d1[0] * self.d2[1] - self.d1[1] * self.d2[0]) * (inv * inv * inv)
+        plan_curvature(self.d1, self.d2, self.inv_speed)
     }
+}
+
+/// Signed plan curvature (d1 × d2) / |d1|³ from dp/du, d²p/du² and 1/|dp/du|.
+#[inline(always)]
+pub(super) fn plan_curvature(d1: [f64; 2], d2: [f64; 2], inv: f64) -> f64 {
+    (d1[0] * d2[1] - d1[1] * d2[0]) * (inv * inv * inv)
 }
 
 /// Walks a spline to ascending arc lengths, each from the point before.
