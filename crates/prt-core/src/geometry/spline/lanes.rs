@@ -26,7 +26,7 @@ use std::arch::x86_64::{
     _mm256_sqrt_pd, _mm256_storeu_pd, _mm256_storeu_si256, _mm256_sub_pd, _mm256_xor_pd,
 };
 
-use super::walk::{Heading, InSpan, Slope, plan_curvature};
+use super::walk::{Heading, InSpan, Slope, SpanCursor, plan_curvature};
 use super::{PartColumns, Span, Spline};
 use crate::arith::Fused;
 use crate::geometry::sampler::{JointSample, PartGrid};
@@ -294,19 +294,13 @@ fn solve_group(
 }
 
 /// The spans that hold targets, in order, as the scalar walk moves on to
-/// them (a span's end is the one before it plus its length, and a target
-/// at a span's end is the next span's), and each target's span.
+/// them (by its [`SpanCursor`]), and each target's span.
 fn spans_of(spline: &Spline, targets: &[f64], runs: &mut Vec<Run>, span_of: &mut [u32]) {
-    let spans = &spline.spans;
-    let last = spans.len() - 1;
-    let (mut j, mut start, mut end) = (0, 0.0, spans[0].length_m);
+    let mut cursor = SpanCursor::new(&spline.spans);
     runs.clear();
     for (i, &target) in targets.iter().enumerate() {
-        while j < last && end <= target {
-            j += 1;
-            start = end;
-            end = start + spans[j].length_m;
-        }
+        cursor.advance(&spline.spans, target);
+        let j = cursor.j;
         span_of[i] = j as u32;
         match runs.last_mut() {
             Some(run) if run.j == j => run.end = i + 1,
@@ -314,7 +308,7 @@ fn spans_of(spline: &Spline, targets: &[f64], runs: &mut Vec<Run>, span_of: &mut
                 j,
                 first: i,
                 end: i + 1,
-                start_m: start,
+                start_m: cursor.start_m,
             }),
         }
     }

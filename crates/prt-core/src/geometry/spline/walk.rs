@@ -336,11 +336,47 @@ pub(super) struct Walk<'a, A: Arith> {
     arith: std::marker::PhantomData<A>,
     spline: &'a Spline,
     length_m: f64,
-    /// The span walked on, its index, and where it ends.
+    /// The span walked on, and where it lies.
     span: &'a Span,
-    j: usize,
-    span_end: f64,
+    cursor: SpanCursor,
     at: InSpan,
+}
+
+/// Which span a walk is on, where that span starts and where it ends along
+/// the spline: each end the one before it plus the span's length, as the
+/// spline's length adds them up, so that the last span ends at it exactly.
+#[derive(Clone, Copy)]
+pub(super) struct SpanCursor {
+    pub(super) j: usize,
+    pub(super) start_m: f64,
+    end_m: f64,
+}
+
+impl SpanCursor {
+    /// On the spline's first span.
+    #[inline(always)]
+    pub(super) fn new(spans: &[Span]) -> SpanCursor {
+        SpanCursor {
+            j: 0,
+            start_m: 0.0,
+            end_m: spans[0].length_m,
+        }
+    }
+
+    /// On to the span that holds `target` (a target at a span's end is the
+    /// next one's), or the last; whether it moved. Inlined, as on dense
+    /// waypoints a walk moves on every point or two.
+    #[inline(always)]
+    pub(super) fn advance(&mut self, spans: &[Span], target: f64) -> bool {
+        let last = spans.len() - 1;
+        let moves = self.j < last && self.end_m <= target;
+        while self.j < last && self.end_m <= target {
+            self.j += 1;
+            self.start_m = self.end_m;
+            self.end_m = self.start_m + spans[self.j].length_m;
+        }
+        moves
+    }
 }
 
 /// Where a walk stands in its span: the last point solved there (or the
@@ -410,8 +446,7 @@ impl<'a, A: Arith> Walk<'a, A> {
             spline,
             length_m: spline.length_m,
             span,
-            j: 0,
-            span_end: span.length_m,
+            cursor: SpanCursor::new(&spline.spans),
             at: InSpan::start(span, 0.0),
         }
     }
@@ -419,8 +454,9 @@ impl<'a, A: Arith> Walk<'a, A> {
     /// The point at arc length `target`, at or after the last one's.
     #[inline(always)]
     pub(super) fn to(&mut self, target: f64) -> SplinePoint<'a> {
-        if self.span_end <= target {
-            self.advance(target);
+        if self.cursor.advance(&self.spline.spans, target) {
+            self.span = &self.spline.spans[self.cursor.j];
+            self.at = InSpan::start(self.span, self.cursor.start_m);
         }
         let span = self.span;
         let (u, known) = if target >= self.length_m {
@@ -437,30 +473,12 @@ impl<'a, A: Arith> Walk<'a, A> {
         SplinePoint {
             span,
             #[cfg(test)]
-            j: self.j,
+            j: self.cursor.j,
             u,
             d1,
             d2,
             inv_speed: slope.inv_speed,
         }
-    }
-
-    /// On to the span that holds `target` (or the last): inlined, as on
-    /// dense waypoints a walk moves on every point or two.
-    #[inline(always)]
-    fn advance(&mut self, target: f64) {
-        let last = self.spline.spans.len() - 1;
-        if self.j == last {
-            return;
-        }
-        let mut start = self.span_end;
-        while self.j < last && self.span_end <= target {
-            self.j += 1;
-            start = self.span_end;
-            self.span_end = start + self.spline.spans[self.j].length_m;
-        }
-        self.span = &self.spline.spans[self.j];
-        self.at = InSpan::start(self.span, start);
     }
 }
 
