@@ -283,7 +283,7 @@ fn solve_group(
         span,
         mut walks,
         longest,
-    } = Group::new(spans, targets, group);
+    } = Group::new(spans, group);
     for t in 0..longest {
         for (w, chain) in walks.iter_mut().enumerate() {
             if !targets[w].is_empty() {
@@ -369,7 +369,7 @@ struct Group {
 
 impl Group {
     #[target_feature(enable = "avx2,fma")]
-    fn new(spans: &[Span], targets: [&[f64]; 2], group: &[Lane]) -> Group {
+    fn new(spans: &[Span], group: &[Lane]) -> Group {
         let lanes = group.len();
         // a lane with no span repeats the last one, and its results are not kept
         let lane = |r: usize| group[r.min(lanes - 1)];
@@ -399,12 +399,12 @@ impl Group {
             starts.set(r, &InSpan::start(&spans[lane.j], lane.start_m));
         }
         let start = starts.load();
-        let live = |w: usize, r: usize| r < lanes && !targets[w].is_empty();
+        // a walk with no targets is not stepped at all (`solve_group`)
         let walks: [Chain; 2] = std::array::from_fn(|w| Chain {
             state: start,
             first: load_i(&std::array::from_fn(|r| lane(r).ranges[w].0 as i64)),
             end: load_i(&std::array::from_fn(|r| {
-                if live(w, r) {
+                if r < lanes {
                     lane(r).ranges[w].1 as i64
                 } else {
                     0
