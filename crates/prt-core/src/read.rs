@@ -221,10 +221,8 @@ fn read_text_with(
         if map && meta.len() >= MAP_FROM_BYTES {
             // the file opened, which the path may no longer name: its own
             // kind and length, and the mapping's, are what count
-            match map_text(&file, max_bytes, expect) {
-                Mapped::Text(text) => return Ok(text),
-                Mapped::Refused(e) => return Err(e),
-                Mapped::Not => {}
+            if let Some(text) = map_text(&file, max_bytes, expect)? {
+                return Ok(text);
             }
         }
         read_limited(file, max_bytes, meta.len(), expect, Utf8::Whole)?
@@ -242,50 +240,42 @@ fn read_text_with(
         .map_err(|_| ReadError::Io(IoCause::NotUtf8))
 }
 
-/// What mapping a file gave: its text, a refusal, or nothing (the file is
-/// not a regular file of [`MAP_FROM_BYTES`] or more, or cannot be mapped),
-/// for the caller to read it instead.
-enum Mapped {
-    Text(Text),
-    Refused(ReadError),
-    Not,
-}
-
 /// An open regular file's text, mapped: its length (the mapping's, as made)
 /// held to `max_bytes`, and checked whole to be UTF-8 and, for
-/// [`Expect::JsonObject`], to begin (past white space) with `{`.
-fn map_text(file: &std::fs::File, max_bytes: u64, expect: Expect) -> Mapped {
+/// [`Expect::JsonObject`], to begin (past white space) with `{`. `None`
+/// where the file is not a regular file of [`MAP_FROM_BYTES`] or more, or
+/// cannot be mapped, for the caller to read it instead.
+fn map_text(
+    file: &std::fs::File,
+    max_bytes: u64,
+    expect: Expect,
+) -> Result<Option<Text>, ReadError> {
     if !file
         .metadata()
         .is_ok_and(|m| m.is_file() && m.len() >= MAP_FROM_BYTES)
     {
-        return Mapped::Not;
+        return Ok(None);
     }
     // SAFETY: the file is taken not to change while it is read, which
     // `map_large_files` asks of whoever turns mapping on
     let Ok(map) = (unsafe { memmap2::MmapOptions::new().populate().map(file) }) else {
-        return Mapped::Not;
+        return Ok(None);
     };
     let len = map.len() as u64;
     if len > max_bytes {
-        return Mapped::Refused(ReadError::TooLarge { size: Some(len) });
+        return Err(ReadError::TooLarge { size: Some(len) });
     }
     if len < MAP_FROM_BYTES {
         // cut short since it was measured: read, as a small file is
-        return Mapped::Not;
+        return Ok(None);
     }
-    if expect == Expect::JsonObject
-        && map
-            .iter()
-            .find(|b| !is_json_blank(**b))
-            .is_some_and(|&b| b != b'{')
-    {
-        return Mapped::Refused(ReadError::NotObject);
+    if expect == Expect::JsonObject && first_non_blank(&map).is_some_and(|b| b != b'{') {
+        return Err(ReadError::NotObject);
     }
     if std::str::from_utf8(&map).is_err() {
-        return Mapped::Refused(ReadError::Io(IoCause::NotUtf8));
+        return Err(ReadError::Io(IoCause::NotUtf8));
     }
-    Mapped::Text(Text::Mapped(map))
+    Ok(Some(Text::Mapped(map)))
 }
 
 /// Runs `work` (an open, a read) on a helper thread, waiting for it in
@@ -357,7 +347,7 @@ fn read_limited(
         if data.len() as u64 > max_bytes {
             return Err(ReadError::TooLarge { size: None });
         }
-        if !started && let Some(&b) = data[before..].iter().find(|b| !is_json_blank(**b)) {
+        if !started && let Some(b) = first_non_blank(&data[before..]) {
             if b != b'{' {
                 return Err(ReadError::NotObject);
             }
@@ -378,9 +368,12 @@ fn read_limited(
     }
 }
 
-/// JSON's white space.
-fn is_json_blank(b: u8) -> bool {
-    matches!(b, b' ' | b'\t' | b'\n' | b'\r')
+/// The first byte of `bytes` that is not JSON's white space.
+fn first_non_blank(bytes: &[u8]) -> Option<u8> {
+    bytes
+        .iter()
+        .copied()
+        .find(|b| !matches!(b, b' ' | b'\t' | b'\n' | b'\r'))
 }
 
 #[cfg(test)]
@@ -509,10 +502,7 @@ mod tests {
     #[test]
     fn only_regular_files_are_mapped() {
         let zero = std::fs::File::open("/dev/zero").unwrap();
-        assert!(matches!(
-            map_text(&zero, 1 << 30, Expect::Text),
-            Mapped::Not
-        ));
+        assert!(matches!(map_text(&zero, 1 << 30, Expect::Text), Ok(None)));
         assert_eq!(
             read_limited(zero, 1 << 20, 0, Expect::Text, Utf8::AsRead),
             Err(ReadError::TooLarge { size: None })
