@@ -78,19 +78,37 @@ pub fn evaluate_all_with_progress(
             result,
         }
     };
-    let mut out: Vec<Outcome> = runs
+    // an indexed collect, each run's outcomes into its own slot, then one
+    // pass into a vector of the batch's length: a flat map's collect would
+    // gather pieces in a list and copy them all once more
+    let by_run: Vec<RunOutcomes> = runs
         .par_iter()
-        .flat_map_iter(|run| match run.as_slice() {
-            [index] => vec![evaluate(*index, None)],
-            run => sweep::with_sweep(|sweep| {
+        .map(|run| match run.as_slice() {
+            [index] => RunOutcomes::One(evaluate(*index, None)),
+            run => RunOutcomes::Many(sweep::with_sweep(|sweep| {
                 run.iter()
                     .map(|&index| evaluate(index, Some(&mut *sweep)))
                     .collect()
-            }),
+            })),
         })
         .collect();
+    let mut out = Vec::with_capacity(routes.len());
+    for run in by_run {
+        match run {
+            RunOutcomes::One(outcome) => out.push(outcome),
+            RunOutcomes::Many(outcomes) => out.extend(outcomes),
+        }
+    }
     out.sort_unstable_by_key(|o| o.index);
     out
+}
+
+/// A run's outcomes: most runs are one route, which needs no vector (and a
+/// box would be the allocation a route this avoids).
+#[allow(clippy::large_enum_variant)]
+enum RunOutcomes {
+    One(Outcome),
+    Many(Vec<Outcome>),
 }
 
 /// A route of a run evaluated by `sweep`, with a panic turned into its

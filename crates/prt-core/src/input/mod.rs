@@ -208,6 +208,10 @@ impl Input {
         use rayon::prelude::*;
         let stopped = std::sync::atomic::AtomicBool::new(false);
         let count = typed.len();
+        // an indexed collect writes each route into its slot of one vector,
+        // which the two passes below reuse (a route and its `Option` and
+        // `Result` are the same size): no route is moved through a list of
+        // pieces or a second allocation
         let routes: Vec<Option<Route>> = typed
             .into_par_iter()
             .enumerate()
@@ -219,10 +223,13 @@ impl Input {
                     stopped.store(true, std::sync::atomic::Ordering::Relaxed);
                     return None;
                 }
-                Some(fields.into_route(index, network.as_ref(), routes_dir))
+                fields.into_route(index, network.as_ref(), routes_dir)
             })
-            .collect::<Option<_>>()
-            .ok_or(ErrorKind::Cancelled)?;
+            .collect();
+        // a route missing for the cancel is not one the typed reader refused
+        if stopped.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(ErrorKind::Cancelled.into());
+        }
         let Some(routes) = routes.into_iter().collect::<Option<Vec<Route>>>() else {
             return Ok(None);
         };

@@ -264,6 +264,8 @@ impl RouteSource {
         let max = max.max(1);
         loop {
             let chunk = match &mut self.routes {
+                // the rest whole where it fits, collected in place
+                Routes::Whole(routes) if routes.len() <= max => std::mem::take(routes).collect(),
                 Routes::Whole(routes) => routes.by_ref().take(max).collect(),
                 Routes::Lines(lines) => lines.next_chunk(max)?,
                 Routes::Done => {
