@@ -108,6 +108,7 @@ impl Spline {
         // term share; the system takes each inner waypoint's row as its second
         // chord comes
         let mut h = Vec::with_capacity(n);
+        let mut inv_h = Vec::with_capacity(n);
         let mut slopes: Vec<[f64; 3]> = Vec::with_capacity(n);
         let mut system = tridiagonal::NaturalSystem::with_chords(n);
         for j in 0..n {
@@ -128,7 +129,8 @@ impl Spline {
                 }
                 .into());
             }
-            let slope = [dx / d, dy / d, (b[2] - a[2]) / d];
+            let inv_d = 1.0 / d;
+            let slope = [dx * inv_d, dy * inv_d, (b[2] - a[2]) * inv_d];
             // the rise over the distance in plan, held to the bound
             let grade_permille = slope[2] * 1000.0;
             if grade_permille.abs() > MAX_GRADE_PERMILLE {
@@ -144,6 +146,7 @@ impl Spline {
                 system.push_row([h0, d], [s0, slope]);
             }
             h.push(d);
+            inv_h.push(inv_d);
             slopes.push(slope);
         }
         // the spans last first, each as soon as the back substitution gives
@@ -155,7 +158,7 @@ impl Spline {
         let mut first_cusp = None;
         let mut m1 = [0.0; 3];
         for j in (0..n).rev() {
-            let (width, slope) = (h[j], slopes[j]);
+            let (width, inv_width, slope) = (h[j], inv_h[j], slopes[j]);
             let m0 = if j > 0 {
                 system.substitute(j, width, m1)
             } else {
@@ -164,9 +167,9 @@ impl Spline {
             // the linear term is the chord's slope less the curvature's share
             let coef = [
                 points[j],
-                std::array::from_fn(|c| slope[c] - width * (2.0 * m0[c] + m1[c]) / 6.0),
-                std::array::from_fn(|c| m0[c] / 2.0),
-                std::array::from_fn(|c| (m1[c] - m0[c]) / (6.0 * width)),
+                std::array::from_fn(|c| slope[c] - width * (2.0 * m0[c] + m1[c]) * (1.0 / 6.0)),
+                std::array::from_fn(|c| m0[c] * 0.5),
+                std::array::from_fn(|c| (m1[c] - m0[c]) * (inv_width * (1.0 / 6.0))),
             ];
             m1 = m0;
             let speed2 = speed_squared_quartic(&coef);

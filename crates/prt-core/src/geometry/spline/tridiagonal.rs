@@ -23,8 +23,9 @@
 
 /// The natural spline's system, forward-swept as far as its rows have come.
 pub(super) struct NaturalSystem {
-    /// Each row's diagonal after elimination.
-    diag: Vec<f64>,
+    /// The reciprocal of each row's diagonal after elimination: both sweeps
+    /// multiply by it, so a row takes one division, not four.
+    inv_diag: Vec<f64>,
     /// Each row's right-hand sides after elimination, at its waypoint's
     /// index (index 0, for m_0, holds zeros).
     rhs: Vec<[f64; 3]>,
@@ -37,7 +38,7 @@ impl NaturalSystem {
         let mut rhs = Vec::with_capacity(chords);
         rhs.push([0.0; 3]);
         NaturalSystem {
-            diag: Vec::with_capacity(chords.saturating_sub(1)),
+            inv_diag: Vec::with_capacity(chords.saturating_sub(1)),
             rhs,
         }
     }
@@ -49,14 +50,14 @@ impl NaturalSystem {
     pub(super) fn push_row(&mut self, h: [f64; 2], s: [[f64; 3]; 2]) {
         let mut diag = 2.0 * (h[0] + h[1]);
         let mut rhs: [f64; 3] = std::array::from_fn(|c| 6.0 * (s[1][c] - s[0][c]));
-        if let Some(&prev_diag) = self.diag.last() {
+        if let Some(&prev_inv_diag) = self.inv_diag.last() {
             // the row before's right-hand sides are the last pushed
             let prev = self.rhs[self.rhs.len() - 1];
-            let w = h[0] / prev_diag;
+            let w = h[0] * prev_inv_diag;
             diag -= w * h[0];
             rhs = std::array::from_fn(|c| rhs[c] - w * prev[c]);
         }
-        self.diag.push(diag);
+        self.inv_diag.push(1.0 / diag);
         self.rhs.push(rhs);
     }
 
@@ -65,8 +66,8 @@ impl NaturalSystem {
     /// the row's upper diagonal.
     #[inline(always)]
     pub(super) fn substitute(&self, j: usize, h: f64, next: [f64; 3]) -> [f64; 3] {
-        let (rhs, diag) = (self.rhs[j], self.diag[j - 1]);
-        std::array::from_fn(|c| (rhs[c] - h * next[c]) / diag)
+        let (rhs, inv_diag) = (self.rhs[j], self.inv_diag[j - 1]);
+        std::array::from_fn(|c| (rhs[c] - h * next[c]) * inv_diag)
     }
 }
 
