@@ -1,30 +1,27 @@
-//! The walk four spans at a time, in the lanes of AVX2 registers.
+//! The walk four or eight spans at a time, in the lanes of AVX2 or AVX-512
+//! registers.
 //!
 //! A walk's points wait on each other only within a span: each is solved
 //! from the one before it there, or from the span's start. On dense
 //! waypoints (a metre apart, as GIS and CAD exports give them) a span holds
 //! two or three of a walk's points, so the scalar walk is not one long
 //! chain but many short ones, and its cost is the instructions of each
-//! point's Newton step. Here the spans that hold points are taken four at
-//! a time, one a lane, and their first points are solved together, then
-//! their second, and so on: the same operations in the same order as the
-//! scalar walk's short Newton step, four at once. Fused multiply-adds,
-//! square roots and divisions round the same in a lane as alone, so every
-//! point is the scalar walk's bit for bit.
+//! point's Newton step. Here the spans that hold points are taken a lane
+//! each, as many at a time as the width has lanes ([`width`]), and their
+//! first points are solved together, then their second, and so on: the
+//! same operations in the same order as the scalar walk's short Newton
+//! step, in every lane at once. Fused multiply-adds, square roots and
+//! divisions round the same in a lane as alone, so every point is the
+//! scalar walk's bit for bit, in either width.
 //!
 //! A lane whose step is not taken (no guess within reach, the step's check
 //! failed, or the spline's end) is solved by the scalar walk's own code
 //! ([`InSpan::solve`]) from the same state, so that what the lanes give is
 //! what [`super::walk::Walk::to`] gives, point for point, in every case.
 
-use std::arch::x86_64::{
-    __m256d, __m256i, _CMP_EQ_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _mm256_add_epi64,
-    _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_blendv_epi8, _mm256_blendv_pd,
-    _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_cmpgt_epi64, _mm256_div_pd, _mm256_fmadd_pd,
-    _mm256_i64gather_pd, _mm256_loadu_pd, _mm256_loadu_si256, _mm256_min_pd, _mm256_movemask_pd,
-    _mm256_mul_pd, _mm256_or_pd, _mm256_set1_epi64x, _mm256_set1_pd, _mm256_setzero_pd,
-    _mm256_sqrt_pd, _mm256_storeu_pd, _mm256_storeu_si256, _mm256_sub_pd, _mm256_xor_pd,
-};
+mod width;
+
+pub(super) use width::{Avx2, Avx512, Width};
 
 use super::walk::{Heading, InSpan, Slope, SpanCursor, plan_curvature};
 use super::{PartColumns, Span, Spline};
@@ -58,9 +55,11 @@ thread_local! {
 }
 
 /// [`Spline::fill_summary`] with the samples' and the middles' walks each
-/// solved in lanes, then the columns formed from their points in order.
-#[target_feature(enable = "avx2,fma")]
-pub(super) fn fill_summary(
+/// solved in lanes of width `w`, then the columns formed from their points
+/// in order. Inlined into a function compiled for the width's features.
+#[inline(always)]
+pub(super) fn fill_summary<W: Width>(
+    w: W,
     spline: &Spline,
     at: &PartGrid,
     t: &mut Track,
@@ -81,6 +80,7 @@ pub(super) fn fill_summary(
     middle_s.clear();
     middle_s.extend((0..cols.middles.len()).map(|q| at.local_s(2 * (cols.j0 + q) + 1)));
     solve(
+        w,
         spline,
         [sample_s, middle_s],
         runs,
@@ -124,127 +124,127 @@ pub(super) struct Run {
     start_m: f64,
 }
 
-/// Four f64s, a lane each, as they stand in memory.
-type Lanes = [f64; 4];
-
 /// The spans' fields the short Newton step reads, a lane each.
-struct SpanLanes {
-    width: __m256d,
+struct SpanLanes<W: Width> {
+    width: W::F,
     /// |dp/du|² in plan, lowest power first.
-    q: [__m256d; 5],
+    q: [W::F; 5],
     /// dp/du's coefficients in plan: b, 2c, 3d, each x and y.
-    d1: [[__m256d; 2]; 3],
+    d1: [[W::F; 2]; 3],
     /// d²p/du²'s: 2c, 6d.
-    d2: [[__m256d; 2]; 2],
+    d2: [[W::F; 2]; 2],
 }
 
 /// The walk's state in each lane, as [`InSpan`] holds it.
-#[derive(Clone, Copy)]
-struct StateLanes {
-    u: __m256d,
-    s_at_u: __m256d,
-    inv_speed: __m256d,
-    accel: __m256d,
-    before: [__m256d; 2],
+struct StateLanes<W: Width> {
+    u: W::F,
+    s_at_u: W::F,
+    inv_speed: W::F,
+    accel: W::F,
+    before: [W::F; 2],
     /// The span's points held, as f64.
-    count: __m256d,
+    count: W::F,
 }
+
+impl<W: Width> Clone for StateLanes<W> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<W: Width> Copy for StateLanes<W> {}
 
 /// The same as the lanes stand in memory, for the scalar walk to read and
 /// write a lane at a time.
-#[derive(Clone, Copy, Default)]
-struct StateArrays {
-    u: Lanes,
-    s_at_u: Lanes,
-    inv_speed: Lanes,
-    accel: Lanes,
-    before: [Lanes; 2],
-    count: Lanes,
+struct StateArrays<W: Width> {
+    u: W::Floats,
+    s_at_u: W::Floats,
+    inv_speed: W::Floats,
+    accel: W::Floats,
+    before: [W::Floats; 2],
+    count: W::Floats,
 }
 
-impl StateArrays {
+impl<W: Width> Default for StateArrays<W> {
+    fn default() -> Self {
+        let zeros = W::Floats::default();
+        StateArrays {
+            u: zeros,
+            s_at_u: zeros,
+            inv_speed: zeros,
+            accel: zeros,
+            before: [zeros; 2],
+            count: zeros,
+        }
+    }
+}
+
+impl<W: Width> StateArrays<W> {
     fn set(&mut self, r: usize, at: &InSpan) {
-        self.u[r] = at.u;
-        self.s_at_u[r] = at.s_at_u;
-        self.inv_speed[r] = at.slope.inv_speed;
-        self.accel[r] = at.slope.accel;
-        self.before[0][r] = at.before[0];
-        self.before[1][r] = at.before[1];
-        self.count[r] = at.count as f64;
+        self.u.as_mut()[r] = at.u;
+        self.s_at_u.as_mut()[r] = at.s_at_u;
+        self.inv_speed.as_mut()[r] = at.slope.inv_speed;
+        self.accel.as_mut()[r] = at.slope.accel;
+        self.before[0].as_mut()[r] = at.before[0];
+        self.before[1].as_mut()[r] = at.before[1];
+        self.count.as_mut()[r] = at.count as f64;
     }
 
     fn get(&self, r: usize) -> InSpan {
         InSpan {
-            u: self.u[r],
-            s_at_u: self.s_at_u[r],
+            u: self.u.as_ref()[r],
+            s_at_u: self.s_at_u.as_ref()[r],
             slope: Slope {
-                inv_speed: self.inv_speed[r],
-                accel: self.accel[r],
+                inv_speed: self.inv_speed.as_ref()[r],
+                accel: self.accel.as_ref()[r],
             },
-            before: [self.before[0][r], self.before[1][r]],
-            count: self.count[r] as usize,
+            before: [self.before[0].as_ref()[r], self.before[1].as_ref()[r]],
+            count: self.count.as_ref()[r] as usize,
         }
     }
 
-    #[target_feature(enable = "avx2,fma")]
-    fn load(&self) -> StateLanes {
+    #[inline(always)]
+    fn load(&self, w: W) -> StateLanes<W> {
         StateLanes {
-            u: load(&self.u),
-            s_at_u: load(&self.s_at_u),
-            inv_speed: load(&self.inv_speed),
-            accel: load(&self.accel),
-            before: [load(&self.before[0]), load(&self.before[1])],
-            count: load(&self.count),
+            u: w.load(&self.u),
+            s_at_u: w.load(&self.s_at_u),
+            inv_speed: w.load(&self.inv_speed),
+            accel: w.load(&self.accel),
+            before: [w.load(&self.before[0]), w.load(&self.before[1])],
+            count: w.load(&self.count),
         }
     }
 
-    #[target_feature(enable = "avx2,fma")]
-    fn of(state: &StateLanes) -> StateArrays {
+    #[inline(always)]
+    fn of(w: W, state: &StateLanes<W>) -> StateArrays<W> {
         StateArrays {
-            u: store(state.u),
-            s_at_u: store(state.s_at_u),
-            inv_speed: store(state.inv_speed),
-            accel: store(state.accel),
-            before: [store(state.before[0]), store(state.before[1])],
-            count: store(state.count),
+            u: w.store(state.u),
+            s_at_u: w.store(state.s_at_u),
+            inv_speed: w.store(state.inv_speed),
+            accel: w.store(state.accel),
+            before: [w.store(state.before[0]), w.store(state.before[1])],
+            count: w.store(state.count),
         }
     }
 }
 
-#[target_feature(enable = "avx2,fma")]
-fn load(v: &Lanes) -> __m256d {
-    // SAFETY: four f64s
-    unsafe { _mm256_loadu_pd(v.as_ptr()) }
-}
-
-#[target_feature(enable = "avx2,fma")]
-fn store(v: __m256d) -> Lanes {
-    let mut out = [0.0; 4];
-    // SAFETY: four f64s
-    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
-    out
-}
-
-#[target_feature(enable = "avx2,fma")]
-fn load_i(v: &[i64; 4]) -> __m256i {
-    // SAFETY: four i64s
-    unsafe { _mm256_loadu_si256(v.as_ptr().cast()) }
-}
-
-#[target_feature(enable = "avx2,fma")]
-fn store_i(v: __m256i) -> [i64; 4] {
-    let mut out = [0; 4];
-    // SAFETY: four i64s
-    unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), v) };
-    out
+/// An i64 a lane, lane r's `f(r)`.
+#[inline(always)]
+fn ints<W: Width>(w: W, f: impl Fn(usize) -> i64) -> W::I {
+    let mut v = W::Ints::default();
+    for (r, x) in v.as_mut().iter_mut().enumerate() {
+        *x = f(r);
+    }
+    w.load_i(&v)
 }
 
 /// The two walks to each of their targets (each ascending, along the
 /// spline from its start), as [`super::walk::Walk::to`] gives them one by
 /// one, into `out`; `runs` and `lanes` are room for the spans that hold
 /// them.
-#[target_feature(enable = "avx2,fma")]
-fn solve(
+#[inline(always)]
+fn solve<W: Width>(
+    w: W,
     spline: &Spline,
     targets: [&[f64]; 2],
     runs: &mut [Vec<Run>; 2],
@@ -252,27 +252,28 @@ fn solve(
     out: [&mut Solved; 2],
 ) {
     let [samples, middles] = out;
-    for (w, out) in [(0, &mut *samples), (1, &mut *middles)] {
-        let n = targets[w].len();
+    for (k, out) in [(0, &mut *samples), (1, &mut *middles)] {
+        let n = targets[k].len();
         out.span.clear();
         out.span.resize(n, 0);
         out.u.clear();
         out.u.resize(n, 0.0);
         out.inv_speed.clear();
         out.inv_speed.resize(n, 0.0);
-        spans_of(spline, targets[w], &mut runs[w], &mut out.span);
+        spans_of(spline, targets[k], &mut runs[k], &mut out.span);
     }
     merge(&runs[0], &runs[1], lanes);
     let mut out = [samples, middles];
-    for group in lanes.chunks(4) {
-        solve_group(&spline.spans, spline.length_m, targets, group, &mut out);
+    for group in lanes.chunks(W::LANES) {
+        solve_group(w, &spline.spans, spline.length_m, targets, group, &mut out);
     }
 }
 
-/// Up to four spans' points of both walks, solved a point of each walk in
-/// every lane at a time.
-#[target_feature(enable = "avx2,fma")]
-fn solve_group(
+/// A group's spans' points of both walks (a span a lane), solved a point
+/// of each walk in every lane at a time.
+#[inline(always)]
+fn solve_group<W: Width>(
+    w: W,
     spans: &[Span],
     length_m: f64,
     targets: [&[f64]; 2],
@@ -283,16 +284,15 @@ fn solve_group(
         span,
         mut walks,
         longest,
-    } = Group::new(spans, group);
+    } = Group::new(w, spans, group);
     for t in 0..longest {
-        for (w, chain) in walks.iter_mut().enumerate() {
-            if !targets[w].is_empty() {
-                chain.next(t, spans, group, &span, length_m, targets[w], out[w]);
+        for (k, chain) in walks.iter_mut().enumerate() {
+            if !targets[k].is_empty() {
+                chain.next(w, t, spans, group, &span, length_m, targets[k], out[k]);
             }
         }
     }
 }
-
 /// The spans that hold targets, in order, as the scalar walk moves on to
 /// them (by its [`SpanCursor`]), and each target's span.
 fn spans_of(spline: &Spline, targets: &[f64], runs: &mut Vec<Run>, span_of: &mut [u32]) {
@@ -358,29 +358,27 @@ fn merge(samples: &[Run], middles: &[Run], lanes: &mut Vec<Lane>) {
     }
 }
 
-/// Up to four spans, a lane each, for both walks: the samples' walk and
-/// the middles' walk are two chains the processor runs side by side.
-struct Group {
-    span: SpanLanes,
-    walks: [Chain; 2],
+/// A group's spans, a lane each, for both walks: the samples' walk and the
+/// middles' walk are two chains the processor runs side by side.
+struct Group<W: Width> {
+    span: SpanLanes<W>,
+    walks: [Chain<W>; 2],
     /// The most points a walk has in one of the lanes.
     longest: usize,
 }
 
-impl Group {
-    #[target_feature(enable = "avx2,fma")]
-    fn new(spans: &[Span], group: &[Lane]) -> Group {
+impl<W: Width> Group<W> {
+    #[inline(always)]
+    fn new(w: W, spans: &[Span], group: &[Lane]) -> Group<W> {
         let lanes = group.len();
         // a lane with no span repeats the last one, and its results are not kept
         let lane = |r: usize| group[r.min(lanes - 1)];
-        let offsets = load_i(&std::array::from_fn(|r| {
-            (lane(r).j * size_of::<Span>()) as i64
-        }));
+        let offsets = ints(w, |r| (lane(r).j * size_of::<Span>()) as i64);
         let base = spans.as_ptr().cast::<u8>();
         let field = |offset: usize| {
             // SAFETY: each lane's offset is that of a span of `spans`, and
             // `offset` is that of one of a span's f64s
-            unsafe { _mm256_i64gather_pd::<1>(base.add(offset).cast(), offsets) }
+            unsafe { w.gather_bytes(base.add(offset), offsets) }
         };
         let f64s = size_of::<f64>();
         let span = SpanLanes {
@@ -393,27 +391,25 @@ impl Group {
                 std::array::from_fn(|c| field(std::mem::offset_of!(Span, d2) + (3 * p + c) * f64s))
             }),
         };
-        let mut starts = StateArrays::default();
-        for r in 0..4 {
+        let mut starts = StateArrays::<W>::default();
+        for r in 0..W::LANES {
             let lane = lane(r);
             starts.set(r, &InSpan::start(&spans[lane.j], lane.start_m));
         }
-        let start = starts.load();
+        let start = starts.load(w);
         // a walk with no targets is not stepped at all (`solve_group`)
-        let walks: [Chain; 2] = std::array::from_fn(|w| Chain {
+        let walks: [Chain<W>; 2] = std::array::from_fn(|k| Chain {
             state: start,
-            first: load_i(&std::array::from_fn(|r| lane(r).ranges[w].0 as i64)),
-            end: load_i(&std::array::from_fn(|r| {
+            first: ints(w, |r| lane(r).ranges[k].0 as i64),
+            end: ints(w, |r| {
                 if r < lanes {
-                    lane(r).ranges[w].1 as i64
+                    lane(r).ranges[k].1 as i64
                 } else {
                     0
                 }
-            })),
+            }),
             // an empty range reads the walk's first target, and keeps nothing
-            last: load_i(&std::array::from_fn(|r| {
-                (lane(r).ranges[w].1 as i64 - 1).max(0)
-            })),
+            last: ints(w, |r| (lane(r).ranges[k].1 as i64 - 1).max(0)),
         });
         let longest = group
             .iter()
@@ -431,23 +427,24 @@ impl Group {
 /// One walk's chain through a group's lanes: its state, and in each lane
 /// its range of targets (`last` the range's last, or the walk's first
 /// target where the range is empty).
-struct Chain {
-    state: StateLanes,
-    first: __m256i,
-    end: __m256i,
-    last: __m256i,
+struct Chain<W: Width> {
+    state: StateLanes<W>,
+    first: W::I,
+    end: W::I,
+    last: W::I,
 }
 
-impl Chain {
+impl<W: Width> Chain<W> {
     /// Each lane's `t`-th point of its range, where it has one.
-    #[target_feature(enable = "avx2,fma")]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn next(
         &mut self,
+        w: W,
         t: usize,
         spans: &[Span],
         group: &[Lane],
-        span: &SpanLanes,
+        span: &SpanLanes<W>,
         length_m: f64,
         targets: &[f64],
         out: &mut Solved,
@@ -455,17 +452,21 @@ impl Chain {
         let state = self.state;
         // a lane past its range's end repeats its last target, and its
         // result is not kept
-        let at = _mm256_add_epi64(self.first, _mm256_set1_epi64x(t as i64));
-        let active = _mm256_castsi256_pd(_mm256_cmpgt_epi64(self.end, at));
-        let index = _mm256_blendv_epi8(at, self.last, _mm256_cmpgt_epi64(at, self.last));
+        let at = w.add_i(self.first, t as i64);
+        let active = w.gt_i(self.end, at);
+        let index = w.blend_i(w.gt_i(at, self.last), at, self.last);
         // SAFETY: every lane's index is one of `targets`
-        let target = unsafe { _mm256_i64gather_pd::<8>(targets.as_ptr(), index) };
-        let (taken, u, (inv_speed, accel)) = step(span, &state, target, length_m);
-        let kept = _mm256_and_pd(taken, active);
+        let target = unsafe { w.gather(targets.as_ptr(), index) };
+        let Stepped {
+            taken,
+            u,
+            inv_speed,
+            accel,
+        } = step(w, span, &state, target, length_m);
+        let kept = w.and(taken, active);
         // the state moves on in the lanes whose step was taken, as
         // `InSpan::moved` moves it
-        let moved = |old, new| _mm256_blendv_pd(old, new, kept);
-        let one = _mm256_set1_pd(1.0);
+        let moved = |old, new| w.blend(kept, old, new);
         self.state = StateLanes {
             u: moved(state.u, u),
             s_at_u: moved(state.s_at_u, target),
@@ -477,44 +478,44 @@ impl Chain {
             ],
             count: moved(
                 state.count,
-                _mm256_min_pd(_mm256_add_pd(state.count, one), _mm256_set1_pd(3.0)),
+                w.min(w.add(state.count, w.splat(1.0)), w.splat(3.0)),
             ),
         };
-        let (index, u, inv_speed) = (store_i(index), store(u), store(inv_speed));
-        let (kept, left) = (
-            _mm256_movemask_pd(kept),
-            _mm256_movemask_pd(_mm256_andnot_pd(taken, active)),
-        );
-        for r in 0..4 {
+        let (index, u, inv_speed) = (w.store_i(index), w.store(u), w.store(inv_speed));
+        let (kept, left) = (w.bits(kept), w.bits(w.and_not(taken, active)));
+        for r in 0..W::LANES {
             if kept & (1 << r) != 0 {
-                let i = index[r] as usize;
-                out.u[i] = u[r];
-                out.inv_speed[i] = inv_speed[r];
+                let i = index.as_ref()[r] as usize;
+                out.u[i] = u.as_ref()[r];
+                out.inv_speed[i] = inv_speed.as_ref()[r];
             }
         }
         if left != 0 {
             // the lanes the step left, by the scalar walk from their state
-            let mut arrays = StateArrays::of(&self.state);
-            let target = store(target);
-            for r in (0..4).filter(|r| left & (1 << r) != 0) {
+            let mut arrays = StateArrays::of(w, &self.state);
+            let target = w.store(target);
+            for r in (0..W::LANES).filter(|r| left & (1 << r) != 0) {
                 #[cfg(test)]
                 LEFT.set(LEFT.get() + 1);
+                let target = target.as_ref()[r];
                 let mut at = arrays.get(r);
-                let (u, slope) = scalar(&spans[group[r].j], &at, target[r], length_m);
-                at.moved(u, target[r], slope);
+                // SAFETY: either width's token stands for AVX2 and FMA
+                let (u, slope) = unsafe { scalar(&spans[group[r].j], &at, target, length_m) };
+                at.moved(u, target, slope);
                 arrays.set(r, &at);
-                let i = index[r] as usize;
+                let i = index.as_ref()[r] as usize;
                 out.u[i] = u;
                 out.inv_speed[i] = slope.inv_speed;
             }
-            self.state = arrays.load();
+            self.state = arrays.load(w);
         }
     }
 }
 
 /// A point as the scalar walk solves it: the span's end at the spline's
 /// end, else [`InSpan::solve`], and the slope from the derivatives where
-/// the Newton step did not give it.
+/// the Newton step did not give it. Out of line and compiled for AVX2 and
+/// FMA, which both widths have, so that it rounds as the fused walk does.
 #[target_feature(enable = "avx2,fma")]
 #[cold]
 fn scalar(span: &Span, at: &InSpan, target: f64, length_m: f64) -> (f64, Slope) {
@@ -536,28 +537,23 @@ fn scalar(span: &Span, at: &InSpan, target: f64, length_m: f64) -> (f64, Slope) 
 /// `Span::newton_step`: the mask of lanes where it is taken (the guess
 /// within reach, the check passed, the target before the spline's end),
 /// and the parameter, 1/σ and σ' in each lane.
-#[target_feature(enable = "avx2,fma")]
-fn step(
-    span: &SpanLanes,
-    state: &StateLanes,
-    target: __m256d,
+#[inline(always)]
+fn step<W: Width>(
+    w: W,
+    span: &SpanLanes<W>,
+    state: &StateLanes<W>,
+    target: W::F,
     length_m: f64,
-) -> (__m256d, __m256d, (__m256d, __m256d)) {
-    let splat = |x: f64| _mm256_set1_pd(x);
-    let fma = |a, b, c| _mm256_fmadd_pd(a, b, c);
-    let (add, sub, mul) = (
-        |a, b| _mm256_add_pd(a, b),
-        |a, b| _mm256_sub_pd(a, b),
-        |a, b| _mm256_mul_pd(a, b),
-    );
-    let abs = |a| _mm256_and_pd(a, _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX)));
-    let neg = |a| _mm256_xor_pd(a, splat(-0.0));
-    let le = |a, b| _mm256_cmp_pd::<_CMP_LE_OQ>(a, b);
+) -> Stepped<W> {
+    let splat = |x: f64| w.splat(x);
+    let fma = |a, b, c| w.fma(a, b, c);
+    let (add, sub, mul) = (|a, b| w.add(a, b), |a, b| w.sub(a, b), |a, b| w.mul(a, b));
+    let le = |a, b| w.le(a, b);
+    let zero = splat(0.0);
     // `numeric::within`: below 0 is 0, above hi is hi, NaN stays
     let within = |x, hi| {
-        let below = _mm256_cmp_pd::<_CMP_LT_OQ>(x, _mm256_setzero_pd());
-        let x = _mm256_blendv_pd(x, _mm256_setzero_pd(), below);
-        _mm256_blendv_pd(x, hi, _mm256_cmp_pd::<_CMP_GT_OQ>(x, hi))
+        let x = w.blend(w.lt(x, zero), x, zero);
+        w.blend(w.gt(x, hi), x, hi)
     };
     let width = span.width;
     let (u_ref, s_ref) = (state.u, state.s_at_u);
@@ -566,10 +562,7 @@ fn step(
     // and the hop is short
     let [b, c] = state.before;
     let parabola = within(fma(splat(3.0), u_ref, sub(c, mul(splat(3.0), b))), width);
-    let by_parabola = _mm256_and_pd(
-        _mm256_cmp_pd::<_CMP_EQ_OQ>(state.count, splat(3.0)),
-        le(hop, splat(0.5)),
-    );
+    let by_parabola = w.and(w.eq(state.count, splat(3.0)), le(hop, splat(0.5)));
     // `Span::solve_arc_length`: the Taylor guess s ≈ s_ref + σ du + σ' du² / 2
     let (inv_speed, accel) = (state.inv_speed, state.accel);
     let first = mul(hop, inv_speed);
@@ -581,13 +574,13 @@ fn step(
         ),
         width,
     );
-    let reach = _mm256_or_pd(by_parabola, le(abs(hop), splat(0.5)));
-    let uu = _mm256_blendv_pd(taylor, parabola, by_parabola);
+    let reach = w.or(by_parabola, le(w.abs(hop), splat(0.5)));
+    let uu = w.blend(by_parabola, taylor, parabola);
     // `Span::newton_step`
     let speed = |u| {
         let q = &span.q;
         let u2 = mul(u, u);
-        _mm256_sqrt_pd(fma(
+        w.sqrt(fma(
             u2,
             fma(u2, q[4], fma(q[3], u, q[2])),
             fma(q[1], u, q[0]),
@@ -595,10 +588,10 @@ fn step(
     };
     let [b, c2, d3] = &span.d1;
     let [e2, d6] = &span.d2;
-    let g1: [__m256d; 2] = std::array::from_fn(|k| fma(uu, fma(uu, d3[k], c2[k]), b[k]));
-    let g2: [__m256d; 2] = std::array::from_fn(|k| fma(uu, d6[k], e2[k]));
-    let dot = |a: [__m256d; 2], b: [__m256d; 2]| fma(a[0], b[0], mul(a[1], b[1]));
-    let inv_slope = _mm256_div_pd(splat(1.0), _mm256_sqrt_pd(dot(g1, g1)));
+    let g1: [W::F; 2] = std::array::from_fn(|k| fma(uu, fma(uu, d3[k], c2[k]), b[k]));
+    let g2: [W::F; 2] = std::array::from_fn(|k| fma(uu, d6[k], e2[k]));
+    let dot = |a: [W::F; 2], b: [W::F; 2]| fma(a[0], b[0], mul(a[1], b[1]));
+    let inv_slope = w.div(splat(1.0), w.sqrt(dot(g1, g1)));
     let (d, behind) = (sub(uu, u_ref), sub(s_ref, target));
     let (side, middle) = (0.5 * (1.0 - GL3_X), 0.5);
     let ends = add(
@@ -615,30 +608,43 @@ fn step(
     );
     let step = mul(add(behind, arc), inv_slope);
     let sigma1 = mul(dot(g1, g2), inv_slope);
-    let bound = add(abs(sigma1), splat(5e-4));
+    let bound = add(w.abs(sigma1), splat(5e-4));
     let u = sub(uu, step);
-    let checked = _mm256_and_pd(
+    let checked = w.and(
         le(mul(mul(bound, step), step), splat(1e-12)),
-        _mm256_and_pd(le(_mm256_setzero_pd(), u), le(u, width)),
+        w.and(le(zero, u), le(u, width)),
     );
-    let before_end = _mm256_cmp_pd::<_CMP_LT_OQ>(target, splat(length_m));
-    let taken = _mm256_and_pd(_mm256_and_pd(checked, reach), before_end);
+    let before_end = w.lt(target, splat(length_m));
+    let taken = w.and(w.and(checked, reach), before_end);
     // d6 is p''' = 6 d
     let sigma2 = mul(
-        fma(neg(sigma1), sigma1, add(dot(g2, g2), dot(g1, *d6))),
+        fma(w.neg(sigma1), sigma1, add(dot(g2, g2), dot(g1, *d6))),
         inv_slope,
     );
     let a1 = mul(sigma1, inv_slope);
     let b1 = fma(a1, a1, mul(mul(splat(-0.5), sigma2), inv_slope));
     let inv_speed = mul(inv_slope, fma(step, fma(step, b1, a1), splat(1.0)));
-    let accel = fma(neg(step), sigma2, sigma1);
-    (taken, u, (inv_speed, accel))
+    let accel = fma(w.neg(step), sigma2, sigma1);
+    Stepped {
+        taken,
+        u,
+        inv_speed,
+        accel,
+    }
+}
+
+/// What the short Newton step gives in each lane: whether it was taken,
+/// and the parameter, 1/σ and σ' it gives.
+struct Stepped<W: Width> {
+    taken: W::M,
+    u: W::F,
+    inv_speed: W::F,
+    accel: W::F,
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::arith;
     use crate::error::RouteId;
     use crate::geometry::spline::walk::Walk;
 
@@ -695,11 +701,47 @@ mod tests {
     /// and on ones it leaves to the scalar walk (0.7 m, and where the plan
     /// speed dips), with targets at the spans' own ends, at the spline's
     /// end, and with no middles.
+    type Runs = [Vec<Run>; 2];
+
+    #[target_feature(enable = "avx2,fma")]
+    fn solve_avx2(
+        s: &Spline,
+        t: [&[f64]; 2],
+        r: &mut Runs,
+        l: &mut Vec<Lane>,
+        o: [&mut Solved; 2],
+    ) {
+        solve(Avx2::detect().unwrap(), s, t, r, l, o)
+    }
+
+    #[target_feature(enable = "avx2,fma,avx512f")]
+    fn solve_avx512(
+        s: &Spline,
+        t: [&[f64]; 2],
+        r: &mut Runs,
+        l: &mut Vec<Lane>,
+        o: [&mut Solved; 2],
+    ) {
+        solve(Avx512::detect().unwrap(), s, t, r, l, o)
+    }
+
+    /// Both widths, where the processor has them (CI's and this project's
+    /// machines have AVX-512).
     #[test]
     fn lanes_are_the_scalar_walk_bit_for_bit() {
-        if !arith::fused_available() {
-            return;
+        if Avx2::detect().is_some() {
+            // SAFETY: the processor has AVX2 and FMA
+            same_as_scalar(|s, t, r, l, o| unsafe { solve_avx2(s, t, r, l, o) });
         }
+        if Avx512::detect().is_some() {
+            // SAFETY: the processor has AVX-512F, AVX2 and FMA
+            same_as_scalar(|s, t, r, l, o| unsafe { solve_avx512(s, t, r, l, o) });
+        }
+    }
+
+    fn same_as_scalar(
+        solve: impl Fn(&Spline, [&[f64]; 2], &mut Runs, &mut Vec<Lane>, [&mut Solved; 2]),
+    ) {
         let mut points = 0usize;
         LEFT.set(0);
         for spline in splines() {
@@ -732,16 +774,13 @@ mod tests {
             for (samples, middles) in cases {
                 let (mut runs, mut lanes) = ([vec![], vec![]], vec![]);
                 let (mut a, mut b) = (Solved::default(), Solved::default());
-                // SAFETY: the processor has AVX2 and FMA
-                unsafe {
-                    solve(
-                        &spline,
-                        [&samples, &middles],
-                        &mut runs,
-                        &mut lanes,
-                        [&mut a, &mut b],
-                    )
-                };
+                solve(
+                    &spline,
+                    [&samples, &middles],
+                    &mut runs,
+                    &mut lanes,
+                    [&mut a, &mut b],
+                );
                 for (targets, solved) in [(&samples, &a), (&middles, &b)] {
                     let mut walk = Walk::<Fused>::new(&spline);
                     for (i, &target) in targets.iter().enumerate() {

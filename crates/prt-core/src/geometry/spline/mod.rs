@@ -5,8 +5,8 @@
 //! The spans and their evaluation are here; the natural-spline system is
 //! solved in [`tridiagonal`], and the walk to given arc lengths, with its
 //! mathematics, is in [`walk`]. Where the processor has AVX2 and FMA, the
-//! summary's walks run four spans at a time in [`lanes`], to the same
-//! points bit for bit.
+//! summary's walks run four spans at a time in [`lanes`] (eight with
+//! AVX-512), to the same points bit for bit.
 
 #[cfg(target_arch = "x86_64")]
 mod lanes;
@@ -276,26 +276,61 @@ impl Spline {
     /// them), appended to `t`.
     pub(super) fn fill_summary(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
         #[cfg(target_arch = "x86_64")]
-        if arith::fused_available() {
-            // SAFETY: the processor has the features `fill_summary_fused` is compiled for
-            return unsafe { self.fill_summary_fused(at, t, joints) };
+        {
+            use lanes::{Avx2, Avx512, Width};
+            // the lanes keep each grid point's target and solution (28 bytes)
+            // for the part: past `lanes::MAX_GRID_POINTS` the scalar walk,
+            // which keeps nothing, gives the same points
+            if at.ks.len() <= lanes::MAX_GRID_POINTS {
+                if let Some(w) = Avx512::detect() {
+                    // SAFETY: the token stands for the features it is compiled for
+                    return unsafe { self.fill_summary_avx512(w, at, t, joints) };
+                }
+                if let Some(w) = Avx2::detect() {
+                    // SAFETY: as above
+                    return unsafe { self.fill_summary_avx2(w, at, t, joints) };
+                }
+            }
+            if arith::fused_available() {
+                // SAFETY: the processor has the features `fill_summary_fused` is compiled for
+                return unsafe { self.fill_summary_fused(at, t, joints) };
+            }
         }
         self.fill_summary_with::<Plain>(at, t, joints)
     }
 
     /// [`Spline::fill_summary`] compiled for AVX2 and FMA, with fused
-    /// multiply-adds and the walks in lanes.
+    /// multiply-adds, by the scalar walk.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn fill_summary_fused(&self, at: &PartGrid, t: &mut Track, joints: &mut Vec<JointSample>) {
-        // the lanes keep each grid point's target and solution (28 bytes) for
-        // the part: past `lanes::MAX_GRID_POINTS` the scalar walk, which
-        // keeps nothing, gives the same points
-        if at.ks.len() <= lanes::MAX_GRID_POINTS {
-            lanes::fill_summary(self, at, t, joints)
-        } else {
-            self.fill_summary_with::<Fused>(at, t, joints)
-        }
+        self.fill_summary_with::<Fused>(at, t, joints)
+    }
+
+    /// [`Spline::fill_summary`] with the walks four spans at a time.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn fill_summary_avx2(
+        &self,
+        w: lanes::Avx2,
+        at: &PartGrid,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
+        lanes::fill_summary(w, self, at, t, joints)
+    }
+
+    /// [`Spline::fill_summary`] with the walks eight spans at a time.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,avx512f")]
+    fn fill_summary_avx512(
+        &self,
+        w: lanes::Avx512,
+        at: &PartGrid,
+        t: &mut Track,
+        joints: &mut Vec<JointSample>,
+    ) {
+        lanes::fill_summary(w, self, at, t, joints)
     }
 
     #[inline(always)]
