@@ -248,7 +248,8 @@ impl<'a> Physics<'a> {
             let i = a.j;
             (
                 rows.row(i).segment_curvature_per_m,
-                (z_m - pod.z_m) / track.segment_length_m(i),
+                // by the reciprocal, as the evaluation's blocks form the grade
+                (z_m - pod.z_m) * (1.0 / track.segment_length_m(i)),
                 0.5 * (track.s_at(i) + track.s_at(i + 1)),
             )
         } else {

@@ -309,6 +309,8 @@ pub(crate) struct YawWindow<'a> {
     /// The segments a step long: all of them, or all but a last one of
     /// another length, which the interior formula must not reach into.
     even_segments: usize,
+    /// 1 / the window's width, which the interior formula multiplies by.
+    inv_width: f64,
 }
 
 impl<'a> YawWindow<'a> {
@@ -323,6 +325,7 @@ impl<'a> YawWindow<'a> {
             whole: whole as usize,
             frac: offset - whole,
             even_segments: if track.last_step_differs() { n - 1 } else { n },
+            inv_width: 1.0 / (2.0 * half_m),
         }
     }
 
@@ -380,7 +383,7 @@ impl<'a> YawWindow<'a> {
         let f = self.frac;
         let hi = (1.0 - f) * ahead[0] + f * ahead[1];
         let lo = f * behind[0] + (1.0 - f) * behind[1];
-        (hi - lo) / (2.0 * self.half_m)
+        (hi - lo) * self.inv_width
     }
 }
 

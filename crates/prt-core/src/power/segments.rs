@@ -184,6 +184,11 @@ pub(super) struct Constants {
     ds: f64,
     last_ds: f64,
     last: usize,
+    /// 1 / (2 ds) and 1 / ds: the loops multiply by them, as a division a
+    /// segment would wait on the divider the speeds' roots and the times
+    /// need.
+    inv_two_ds: f64,
+    inv_ds: f64,
 }
 
 impl Constants {
@@ -197,6 +202,8 @@ impl Constants {
             ds: track.step_m,
             last_ds: track.last_step_m,
             last: track.segment_count() - 1,
+            inv_two_ds: 1.0 / (2.0 * track.step_m),
+            inv_ds: 1.0 / track.step_m,
         }
     }
 
@@ -307,7 +314,6 @@ impl Block {
         let dt = &mut self.dt[..len];
         driven.times_into(from, v, dt);
         let z = &track.z_m[from..from + len + 1];
-        let (two_ds, ds) = (2.0 * k.ds, k.ds);
         let segments = v
             .windows(2)
             .zip(z.windows(2))
@@ -319,10 +325,10 @@ impl Block {
             let (v0, v1) = (w[0], w[1]);
             let m = 0.5 * (v0 + v1);
             *vm = m;
-            *accel = (v1 * v1 - v0 * v0) / two_ds;
+            *accel = (v1 * v1 - v0 * v0) * k.inv_two_ds;
             let air = m + k.headwind_mps;
             *p_aero = k.drag * air * air.abs() * m;
-            let grade = (zw[1] - zw[0]) / ds;
+            let grade = (zw[1] - zw[0]) * k.inv_ds;
             *p_grade = k.weight_n * grade * m;
         }
         // the last segment, where it is of another length than the others
@@ -331,8 +337,8 @@ impl Block {
             && j < len
         {
             let (v0, v1) = (v[j], v[j + 1]);
-            self.accel[j] = (v1 * v1 - v0 * v0) / (2.0 * k.last_ds);
-            let grade = (z[j + 1] - z[j]) / k.last_ds;
+            self.accel[j] = (v1 * v1 - v0 * v0) * (1.0 / (2.0 * k.last_ds));
+            let grade = (z[j + 1] - z[j]) * (1.0 / k.last_ds);
             self.p_grade[j] = k.weight_n * grade * self.vm[j];
         }
         let kin = &mut self.kin[..len];
@@ -418,7 +424,8 @@ mod tests {
                 .map_err(|e| e.to_string())?;
             max_lat = fmax(max_lat, v0 * v0 * track.limit_curvature_per_m[i]);
             let vm = 0.5 * (v0 + v1);
-            let accel = (v1 * v1 - v0 * v0) / (2.0 * ds);
+            // by the reciprocals the blocks multiply by, formed as they form them
+            let accel = (v1 * v1 - v0 * v0) * (1.0 / (2.0 * ds));
             max_acc = fmax(max_acc, accel);
             max_dec = fmax(max_dec, -accel);
             let e_kin1 = kinetic(i + 1, v1);
@@ -440,7 +447,7 @@ mod tests {
             if !loss_map.covers_curvature(sharpest) {
                 return Err(outside(Axis::Curvature));
             }
-            let grade = (track.z_m[i + 1] - track.z_m[i]) / ds;
+            let grade = (track.z_m[i + 1] - track.z_m[i]) * (1.0 / ds);
             let p_grade = super::super::grade_power_w(vehicle, grade, vm);
             let p_total = p_kin + p_aero + p_loss + p_grade;
             peak = fmax(peak, p_total);
