@@ -202,6 +202,9 @@ pub(crate) fn minimum_time_squared_into(
 /// hundred samples; at worst the correction walks the whole run again.
 pub(crate) fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
     const CHAINS: usize = 4;
+    // a dense route's 301 samples (150 m at 0.5 m) already gain from the
+    // chains; on a handful of samples the corrections would be most of it
+    const CHAINED_FROM: usize = 16 * CHAINS;
     let len = u.len();
     // position k along the pass is index at(k)
     let at = |k: usize| if BACKWARD { len - 1 - k } else { k };
@@ -209,7 +212,7 @@ pub(crate) fn limit_pass<const BACKWARD: bool>(u: &mut [f64], step: f64) {
         let (i, j) = (at(k), at(k + 1));
         u[j] = fmin(u[j], u[i] + step);
     };
-    if len < 256 * CHAINS {
+    if len < CHAINED_FROM {
         for k in 0..len - 1 {
             next(u, k);
         }
@@ -373,7 +376,7 @@ mod tests {
     fn chained_passes_are_the_plain_loop() {
         let mut rng = crate::synth::Rng::new(11);
         let mut cases: Vec<Vec<f64>> = Vec::new();
-        for len in [2, 3, 1023, 1024, 1025, 1027, 4096, 4099, 100_003] {
+        for len in [2, 3, 63, 64, 65, 67, 301, 1023, 1024, 4096, 4099, 100_003] {
             cases.push((0..len).map(|_| rng.uniform(0.0, 100.0)).collect());
             cases.push((0..len).map(|i| i as f64 * 0.37).collect());
             cases.push((0..len).map(|i| (len - i) as f64 * 0.37).collect());
