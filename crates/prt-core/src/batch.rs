@@ -78,9 +78,8 @@ pub fn evaluate_all_with_progress(
             result,
         }
     };
-    // an indexed collect, each run's outcomes into its own slot, then one
-    // pass into a vector of the batch's length: a flat map's collect would
-    // gather pieces in a list and copy them all once more
+    // each run's outcomes into its own slot (an indexed collect, written in
+    // place), then one pass into a vector of the batch's length
     let by_run: Vec<RunOutcomes> = runs
         .par_iter()
         .map(|run| match run.as_slice() {

@@ -209,9 +209,12 @@ impl Input {
         let stopped = std::sync::atomic::AtomicBool::new(false);
         let count = typed.len();
         // an indexed collect writes each route into its slot of one vector,
-        // which the two passes below reuse (a route and its `Option` and
-        // `Result` are the same size): no route is moved through a list of
-        // pieces or a second allocation
+        // which the two passes below reuse in place: a route, its `Option`
+        // and its `ParsedRoute` are the same size
+        const _: () = assert!(
+            size_of::<Route>() == size_of::<Option<Route>>()
+                && size_of::<Route>() == size_of::<crate::network::ParsedRoute>()
+        );
         let routes: Vec<Option<Route>> = typed
             .into_par_iter()
             .enumerate()

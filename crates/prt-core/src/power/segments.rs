@@ -3,10 +3,11 @@
 //! each segment's time, mean speed, acceleration, change of kinetic energy
 //! and kinetic, aerodynamic and grade powers.
 //!
-//! A segment driven with squared speeds takes a root and five divisions
-//! (its speed, time, acceleration, grade, yaw factor and kinetic power;
-//! with the times given, four divisions), the slowest operations of the
-//! loop. Here each is a loop of its own over a block, with no branch and no
+//! A segment driven with squared speeds takes a root and two divisions
+//! (its speed, time and kinetic power; with the times given, one division),
+//! the slowest operations of the loop: its acceleration, grade and yaw
+//! factor multiply by reciprocals of the step and the window's width,
+//! formed once. Here each is a loop of its own over a block, with no branch and no
 //! running state, which the compiler turns into vector instructions (eight
 //! at a time with AVX-512, two with the baseline SSE2). IEEE division and
 //! square root are exactly rounded however many go at once, and every

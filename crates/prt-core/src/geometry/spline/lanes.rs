@@ -696,11 +696,6 @@ mod tests {
         t
     }
 
-    /// Both walks in lanes give what the scalar walk gives at every point,
-    /// bit for bit: span, parameter and 1/σ, on hops the short step takes
-    /// and on ones it leaves to the scalar walk (0.7 m, and where the plan
-    /// speed dips), with targets at the spans' own ends, at the spline's
-    /// end, and with no middles.
     type Runs = [Vec<Run>; 2];
 
     #[target_feature(enable = "avx2,fma")]
@@ -725,18 +720,30 @@ mod tests {
         solve(Avx512::detect().unwrap(), s, t, r, l, o)
     }
 
-    /// Both widths, where the processor has them (CI's and this project's
-    /// machines have AVX-512).
+    /// Both walks in lanes give what the scalar walk gives at every point,
+    /// bit for bit: span, parameter and 1/σ, on hops the short step takes
+    /// and on ones it leaves to the scalar walk (0.7 m, and where the plan
+    /// speed dips), with targets at the spans' own ends, at the spline's
+    /// end, and with no middles. Each width the processor has (this
+    /// project's machines have both) is checked; on one with AVX2 and FMA
+    /// at least the four lanes are.
     #[test]
     fn lanes_are_the_scalar_walk_bit_for_bit() {
+        let mut widths = vec![];
         if Avx2::detect().is_some() {
             // SAFETY: the processor has AVX2 and FMA
             same_as_scalar(|s, t, r, l, o| unsafe { solve_avx2(s, t, r, l, o) });
+            widths.push(Avx2::LANES);
         }
         if Avx512::detect().is_some() {
             // SAFETY: the processor has AVX-512F, AVX2 and FMA
             same_as_scalar(|s, t, r, l, o| unsafe { solve_avx512(s, t, r, l, o) });
+            widths.push(Avx512::LANES);
         }
+        eprintln!("lanes checked at widths {widths:?}");
+        let has_avx2 =
+            std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+        assert!(!has_avx2 || !widths.is_empty());
     }
 
     fn same_as_scalar(

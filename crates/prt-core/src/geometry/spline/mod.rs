@@ -151,7 +151,7 @@ impl Spline {
         }
         // the spans last first, each as soon as the back substitution gives
         // the second derivative m_j at its start (natural ends: m_0 = m_n = 0),
-        // so that each span's work runs alongside the substitution's divisions;
+        // so that each span's work runs alongside the substitution's chain;
         // each is written to its own slot
         let mut spans: Vec<Span> = Vec::with_capacity(n);
         let slots = &mut spans.spare_capacity_mut()[..n];

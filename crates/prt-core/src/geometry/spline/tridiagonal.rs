@@ -17,14 +17,15 @@
 //! The system takes its rows one at a time, as the caller measures the
 //! chords, and eliminates each as it comes (the forward sweep); the caller
 //! then takes the m_j one at a time, last first (the back substitution).
-//! Each sweep is a chain of divisions, each waiting on the one before;
-//! taken a row at a time, they run alongside the caller's own work on each
-//! chord and span, where sweeps of their own would only wait.
+//! Each sweep is a chain, each row waiting on the one before (the forward
+//! sweep on a division a row, for the reciprocal of its diagonal); taken a
+//! row at a time, they run alongside the caller's own work on each chord
+//! and span, where sweeps of their own would only wait.
 
 /// The natural spline's system, forward-swept as far as its rows have come.
 pub(super) struct NaturalSystem {
-    /// The reciprocal of each row's diagonal after elimination: both sweeps
-    /// multiply by it, so a row takes one division, not four.
+    /// The reciprocal of each row's diagonal after elimination, which both
+    /// sweeps multiply by: one division a row.
     inv_diag: Vec<f64>,
     /// Each row's right-hand sides after elimination, at its waypoint's
     /// index (index 0, for m_0, holds zeros).

@@ -6,8 +6,9 @@
 //! for bit in either width. A width is a token that only
 //! [`Width::detect`] gives, on a processor with its features: the walk is
 //! written once, generic over the width, and compiled for each width's
-//! features in its own function (see `super::fill_summary`), into which
-//! these `inline(always)` methods and their intrinsics are inlined.
+//! features in its own function (`Spline::fill_summary_avx2` and
+//! `Spline::fill_summary_avx512`), into which these `inline(always)`
+//! methods and their intrinsics are inlined.
 
 use std::arch::x86_64::{
     __m256d, __m256i, __m512d, __m512i, __mmask8, _CMP_EQ_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ,
@@ -26,7 +27,13 @@ use std::arch::x86_64::{
 /// A width of f64 lanes and its operations. `F` holds a value a lane, `M`
 /// a lane mask, `I` an i64 a lane; `Floats` and `Ints` are the same as
 /// they stand in memory.
-pub(in crate::geometry::spline) trait Width: Copy {
+///
+/// # Safety
+/// A value of the type exists only where the processor has the features
+/// its methods' intrinsics need (its `detect` gives one only then).
+pub(in crate::geometry::spline) unsafe trait Width:
+    Copy
+{
     const LANES: usize;
     type F: Copy;
     type M: Copy;
@@ -94,7 +101,8 @@ pub(in crate::geometry::spline) struct Avx512(());
 // only where `detect` found the width's features on this processor, and
 // each intrinsic needs no more than those (the loads and stores read and
 // write whole arrays of the width's length).
-impl Width for Avx2 {
+// SAFETY: `Avx2::detect` checks AVX2 and FMA, all its intrinsics need
+unsafe impl Width for Avx2 {
     const LANES: usize = 4;
     type F = __m256d;
     type M = __m256d;
@@ -224,7 +232,9 @@ impl Width for Avx2 {
     }
 }
 
-impl Width for Avx512 {
+// SAFETY: `Avx512::detect` checks AVX-512F, AVX2 and FMA, all its
+// intrinsics need
+unsafe impl Width for Avx512 {
     const LANES: usize = 8;
     type F = __m512d;
     type M = __mmask8;
