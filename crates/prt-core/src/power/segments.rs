@@ -185,11 +185,13 @@ pub(super) struct Constants {
     ds: f64,
     last_ds: f64,
     last: usize,
-    /// 1 / (2 ds) and 1 / ds: the loops multiply by them, as a division a
-    /// segment would wait on the divider the speeds' roots and the times
-    /// need.
+    /// 1 / (2 ds) and 1 / ds, and the same for the last segment's length:
+    /// the loops multiply by them, as a division a segment would wait on the
+    /// divider the speeds' roots and the times need.
     inv_two_ds: f64,
     inv_ds: f64,
+    inv_two_last_ds: f64,
+    inv_last_ds: f64,
 }
 
 impl Constants {
@@ -205,6 +207,8 @@ impl Constants {
             last: track.segment_count() - 1,
             inv_two_ds: 1.0 / (2.0 * track.step_m),
             inv_ds: 1.0 / track.step_m,
+            inv_two_last_ds: 1.0 / (2.0 * track.last_step_m),
+            inv_last_ds: 1.0 / track.last_step_m,
         }
     }
 
@@ -338,8 +342,8 @@ impl Block {
             && j < len
         {
             let (v0, v1) = (v[j], v[j + 1]);
-            self.accel[j] = (v1 * v1 - v0 * v0) * (1.0 / (2.0 * k.last_ds));
-            let grade = (z[j + 1] - z[j]) * (1.0 / k.last_ds);
+            self.accel[j] = (v1 * v1 - v0 * v0) * k.inv_two_last_ds;
+            let grade = (z[j + 1] - z[j]) * k.inv_last_ds;
             self.p_grade[j] = k.weight_n * grade * self.vm[j];
         }
         let kin = &mut self.kin[..len];
