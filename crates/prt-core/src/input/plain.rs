@@ -28,7 +28,7 @@ pub(super) struct PlainInput<'a> {
 
 /// `text` in the plain form, or `None`.
 pub(super) fn input(text: &str) -> Option<PlainInput<'_>> {
-    let mut r = Reader::new(text);
+    let mut r = Reader::new(text)?;
     r.ws();
     r.eat(b'{')?;
     let mut routes = None;

@@ -25,12 +25,16 @@ pub(super) struct Reader<'a> {
 }
 
 impl<'a> Reader<'a> {
-    pub(super) fn new(text: &'a str) -> Reader<'a> {
-        Reader {
+    /// A reader from the start of `text`; `None` where `text` ends in a
+    /// digit (no JSON object or array does), which lets a number's digits
+    /// be read without a bounds check each: a run of them ends before the
+    /// text does.
+    pub(super) fn new(text: &'a str) -> Option<Reader<'a>> {
+        (!text.as_bytes().last().is_some_and(u8::is_ascii_digit)).then_some(Reader {
             text,
             b: text.as_bytes(),
             i: 0,
-        }
+        })
     }
 
     pub(super) fn at_end(&self) -> bool {
@@ -173,8 +177,11 @@ impl<'a> Reader<'a> {
         let start = self.i;
         let negative = b.get(start) == Some(&b'-');
         let int_start = start + usize::from(negative);
+        if int_start >= b.len() {
+            return None;
+        }
         let (mut m, mut i) = (0u64, int_start);
-        (i, m) = digits(b, i, m);
+        (i, m) = digits_within(b, i, m);
         let int_len = i - int_start;
         if int_len == 0 || (int_len > 1 && b[int_start] == b'0') {
             return None;
@@ -182,8 +189,11 @@ impl<'a> Reader<'a> {
         let (mut count, mut power) = (int_len, 0i64);
         if b.get(i) == Some(&b'.') {
             i += 1;
+            if i >= b.len() {
+                return None;
+            }
             let from = i;
-            (i, m) = digits(b, i, m);
+            (i, m) = digits_within(b, i, m);
             let frac_len = i - from;
             if frac_len == 0 {
                 return None;
@@ -237,6 +247,23 @@ impl<'a> Reader<'a> {
     }
 }
 
+/// [`digits`] from `i` < `b.len()` in a text whose last byte is not a
+/// digit ([`Reader::new`]'s), with no bounds check a digit.
+#[inline(always)]
+fn digits_within(b: &[u8], mut i: usize, mut m: u64) -> (usize, u64) {
+    debug_assert!(i < b.len() && !b[b.len() - 1].is_ascii_digit());
+    loop {
+        // SAFETY: i < b.len() on entry, and after each digit, as the last
+        // byte is not one
+        let d = unsafe { *b.get_unchecked(i) }.wrapping_sub(b'0');
+        if d > 9 {
+            return (i, m);
+        }
+        m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+}
+
 /// From `i`, the digits' end and `m` with them appended (wrapping).
 #[inline(always)]
 fn digits(b: &[u8], mut i: usize, mut m: u64) -> (usize, u64) {
@@ -265,7 +292,7 @@ mod tests {
     /// whitespace) and their dimension (2 or 3; 0 for an empty array), or `None`
     /// where the text is not of the plain forms.
     fn points(text: &str) -> Option<(Vec<[f64; 3]>, usize)> {
-        let mut r = Reader::new(text);
+        let mut r = Reader::new(text)?;
         r.ws();
         let points = r.points(0)?;
         r.ws();
@@ -407,6 +434,13 @@ mod tests {
             "[[0, 1] [2, 3]]",
             "[[0, 1]]]",
             "[[0,\u{a0}1]]",
+            // cut off inside a number: at its sign, its point, its digits
+            "[[0, -",
+            "[[-",
+            "[[0, 1.",
+            "[[0, 1",
+            "[[0, 1e",
+            "[[0, 1e-",
         ] {
             assert!(points(text).is_none(), "{text}");
         }
