@@ -89,12 +89,17 @@ pub(super) fn fill_summary<W: Width>(
     );
     let mut heading = Heading::default();
     let solved = samples.span.iter().zip(&samples.u).zip(&samples.inv_speed);
-    for (m, ((&j, &u), &inv)) in solved.enumerate() {
+    let columns = cols
+        .z
+        .iter_mut()
+        .zip(cols.heading.iter_mut())
+        .zip(cols.limit.iter_mut());
+    for (((&j, &u), &inv), ((z, h), limit)) in solved.zip(columns) {
         let span = &spline.spans[j as usize];
         let (d1, d2) = span.plan_derivatives::<Fused>(u);
-        cols.z[m] = span.z_at(u);
-        cols.heading[m] = heading.next([d1[0], d1[1]], inv) + at.heading_offset;
-        cols.limit[m] = plan_curvature(d1, d2, inv).abs();
+        *z = span.z_at(u);
+        *h = heading.next([d1[0], d1[1]], inv) + at.heading_offset;
+        *limit = plan_curvature(d1, d2, inv).abs();
     }
     let solved = middles.span.iter().zip(&middles.u).zip(&middles.inv_speed);
     for (c, ((&j, &u), &inv)) in cols.middles.iter_mut().zip(solved) {
