@@ -58,28 +58,34 @@ impl<'a> Reader<'a> {
         let mut points = Vec::with_capacity(expected);
         let mut dim = 0;
         loop {
+            // a point's two or three numbers by name, not into an array by
+            // index: so they stay in registers up to the push, which would
+            // otherwise copy the array back from the stores just made
             r.eat(b'[')?;
-            let mut p = [0.0; 3];
-            let mut n = 0;
-            loop {
-                r.ws();
-                if n == 3 {
-                    return None;
-                }
-                p[n] = r.number()?;
-                n += 1;
-                r.ws();
-                match r.next()? {
-                    b',' => {}
-                    b']' => break,
-                    _ => return None,
-                }
+            r.ws();
+            let x = r.number()?;
+            if r.separator()? != b',' {
+                return None;
             }
-            if n < 2 || (dim != 0 && n != dim) {
+            r.ws();
+            let y = r.number()?;
+            let (z, n) = match r.separator()? {
+                b']' => (0.0, 2),
+                b',' => {
+                    r.ws();
+                    let z = r.number()?;
+                    if r.separator()? != b']' {
+                        return None;
+                    }
+                    (z, 3)
+                }
+                _ => return None,
+            };
+            if dim != 0 && n != dim {
                 return None;
             }
             dim = n;
-            points.push(p);
+            points.push([x, y, z]);
             r.ws();
             match r.next()? {
                 b',' => r.ws(),
@@ -87,6 +93,13 @@ impl<'a> Reader<'a> {
                 _ => return None,
             }
         }
+    }
+
+    /// The next byte after any whitespace.
+    #[inline(always)]
+    fn separator(&mut self) -> Option<u8> {
+        self.ws();
+        self.next()
     }
 
     /// A string from here with no escape and no control character, as it
