@@ -193,26 +193,32 @@ impl<'a> Reader<'a> {
         if int_start >= b.len() {
             return None;
         }
-        let (mut m, mut i) = (0u64, int_start);
-        (i, m) = digits_within(b, i, m);
+        let (mut i, mut m, mut stop) = digits_within(b, int_start, 0);
         let int_len = i - int_start;
         if int_len == 0 || (int_len > 1 && b[int_start] == b'0') {
             return None;
         }
         let (mut count, mut power) = (int_len, 0i64);
-        if b.get(i) == Some(&b'.') {
+        if stop == b'.' {
             i += 1;
             if i >= b.len() {
                 return None;
             }
             let from = i;
-            (i, m) = digits_within(b, i, m);
+            (i, m, stop) = digits_within(b, i, m);
             let frac_len = i - from;
             if frac_len == 0 {
                 return None;
             }
             count += frac_len;
             power = -(frac_len as i64);
+        }
+        if !matches!(stop, b'e' | b'E') && count <= 19 && m <= 1 << 53 {
+            // no exponent: the power is minus the fraction's digits, at
+            // least -19, and Clinger's fast path below takes the number
+            self.i = i;
+            let v = m as f64 / POW10[(-power) as usize];
+            return Some(if negative { -v } else { v });
         }
         let mut long_exponent = false;
         if let Some(b'e' | b'E') = b.get(i) {
@@ -261,16 +267,18 @@ impl<'a> Reader<'a> {
 }
 
 /// [`digits`] from `i` < `b.len()` in a text whose last byte is not a
-/// digit ([`Reader::new`]'s), with no bounds check a digit.
+/// digit ([`Reader::new`]'s), with no bounds check a digit; and the byte
+/// that ended the digits, which is in the text.
 #[inline(always)]
-fn digits_within(b: &[u8], mut i: usize, mut m: u64) -> (usize, u64) {
+fn digits_within(b: &[u8], mut i: usize, mut m: u64) -> (usize, u64, u8) {
     debug_assert!(i < b.len() && !b[b.len() - 1].is_ascii_digit());
     loop {
         // SAFETY: i < b.len() on entry, and after each digit, as the last
         // byte is not one
-        let d = unsafe { *b.get_unchecked(i) }.wrapping_sub(b'0');
+        let c = unsafe { *b.get_unchecked(i) };
+        let d = c.wrapping_sub(b'0');
         if d > 9 {
-            return (i, m);
+            return (i, m, c);
         }
         m = m.wrapping_mul(10).wrapping_add(u64::from(d));
         i += 1;
