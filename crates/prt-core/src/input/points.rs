@@ -214,8 +214,8 @@ impl<'a> Reader<'a> {
             power = -(frac_len as i64);
         }
         if !matches!(stop, b'e' | b'E') && count <= 19 && m <= 1 << 53 {
-            // no exponent: the power is minus the fraction's digits, at
-            // least -19, and Clinger's fast path below takes the number
+            // no exponent: the power is minus the fraction's digits (at
+            // least -18), and the number is Clinger's quotient, here
             self.i = i;
             let v = m as f64 / POW10[(-power) as usize];
             return Some(if negative { -v } else { v });
@@ -455,13 +455,16 @@ mod tests {
             "[[0, 1] [2, 3]]",
             "[[0, 1]]]",
             "[[0,\u{a0}1]]",
-            // cut off inside a number: at its sign, its point, its digits
+            // cut off inside a number: at its sign, its point, its
+            // exponent (a text that ends in a digit `Reader::new` refuses)
             "[[0, -",
             "[[-",
             "[[0, 1.",
             "[[0, 1",
             "[[0, 1e",
             "[[0, 1e-",
+            "[[0, 1.5e",
+            "[[0, 1.5e+",
         ] {
             assert!(points(text).is_none(), "{text}");
         }
