@@ -86,8 +86,7 @@ impl<'a> Reader<'a> {
             }
             dim = n;
             points.push([x, y, z]);
-            r.ws();
-            match r.next()? {
+            match r.separator()? {
                 b',' => r.ws(),
                 b']' => return Some((points, dim)),
                 _ => return None,
@@ -227,9 +226,12 @@ impl<'a> Reader<'a> {
             if let Some(b'+' | b'-') = b.get(i) {
                 i += 1;
             }
+            if i >= b.len() {
+                return None;
+            }
             let from = i;
             let e;
-            (i, e) = digits(b, i, 0);
+            (i, e, _) = digits_within(b, i, 0);
             let len = i - from;
             if len == 0 {
                 return None;
@@ -266,9 +268,10 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// [`digits`] from `i` < `b.len()` in a text whose last byte is not a
-/// digit ([`Reader::new`]'s), with no bounds check a digit; and the byte
-/// that ended the digits, which is in the text.
+/// From `i` < `b.len()` in a text whose last byte is not a digit
+/// ([`Reader::new`]'s), the digits' end, `m` with them appended (wrapping),
+/// and the byte that ended them, which is in the text: no bounds check a
+/// digit, as a run of them ends before the text does.
 #[inline(always)]
 fn digits_within(b: &[u8], mut i: usize, mut m: u64) -> (usize, u64, u8) {
     debug_assert!(i < b.len() && !b[b.len() - 1].is_ascii_digit());
@@ -283,20 +286,6 @@ fn digits_within(b: &[u8], mut i: usize, mut m: u64) -> (usize, u64, u8) {
         m = m.wrapping_mul(10).wrapping_add(u64::from(d));
         i += 1;
     }
-}
-
-/// From `i`, the digits' end and `m` with them appended (wrapping).
-#[inline(always)]
-fn digits(b: &[u8], mut i: usize, mut m: u64) -> (usize, u64) {
-    while let Some(&c) = b.get(i) {
-        let d = c.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        m = m.wrapping_mul(10).wrapping_add(u64::from(d));
-        i += 1;
-    }
-    (i, m)
 }
 
 /// 10⁰ … 10²², every one an exact f64.
