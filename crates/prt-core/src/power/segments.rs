@@ -7,9 +7,10 @@
 //! (its speed, time and kinetic power; with the times given, one division),
 //! the slowest operations of the loop: its acceleration, grade and yaw
 //! factor multiply by reciprocals of the step and the window's width,
-//! formed once. Here each is a loop of its own over a block, with no branch and no
-//! running state, which the compiler turns into vector instructions (eight
-//! at a time with AVX-512, two with the baseline SSE2). IEEE division and
+//! formed once. Here each is a loop of its own over a block, with no
+//! branch and no running state, which the compiler turns into vector
+//! instructions (eight at a time with AVX-512, two with the baseline
+//! SSE2). IEEE division and
 //! square root are exactly rounded however many go at once, and every
 //! value is formed by the same operations in the same order as one segment
 //! at a time would form it, so the results are the same bit for bit (a
