@@ -675,6 +675,36 @@ impl PartGrid {
     pub(super) fn local_s(&self, k: usize) -> f64 {
         within(self.grid.s(k) - self.start_m, self.length_m)
     }
+
+    /// [`PartGrid::local_s`] at `count` grid indices two apart from
+    /// `first`, appended to `out`: the same values, in a loop the compiler
+    /// runs a register's width at a time (the lanes' targets, where one
+    /// `local_s` a target cost a dense route 0.4–0.7 µs more). Below the
+    /// grid's first special index, s is k ds / 2 with k formed as `first`
+    /// plus an i32 (both exact in f64, so their sum is k itself), which
+    /// converts in lanes where a usize does not.
+    #[inline(always)]
+    pub(super) fn extend_local_s(&self, first: usize, count: usize, out: &mut Vec<f64>) {
+        let grid = self.grid;
+        let regular = count.min(grid.first_special.saturating_sub(first).div_ceil(2));
+        let (half, start, length) = (grid.half, self.start_m, self.length_m);
+        let base = first as i64 as f64;
+        let from = out.len();
+        out.resize(from + count, 0.0);
+        let (head, tail) = out[from..].split_at_mut(regular);
+        if i32::try_from(2 * regular).is_ok() {
+            for (m, s) in head.iter_mut().enumerate() {
+                *s = within((base + f64::from(2 * m as i32)) * half - start, length);
+            }
+        } else {
+            for (m, s) in head.iter_mut().enumerate() {
+                *s = self.local_s(first + 2 * m);
+            }
+        }
+        for (m, s) in tail.iter_mut().enumerate() {
+            *s = self.local_s(first + 2 * (regular + m));
+        }
+    }
 }
 
 #[cfg(test)]
@@ -1062,5 +1092,53 @@ mod tests {
             a.summary.energy_motoring_j,
             b.summary.energy_motoring_j
         );
+    }
+
+    /// The lanes' targets, a run at a time, are `local_s` at each index,
+    /// bit for bit: both parities, runs that cross the grid's first special
+    /// index (the last sample, and a last middle of a shorter last step),
+    /// and parts whose start and end clip the grid.
+    #[test]
+    fn extended_targets_are_local_s_bit_for_bit() {
+        for (half, n, length_m, differs) in [
+            // half a step, segments, length (a last step longer or not)
+            (0.25, 301, 150.3, true),
+            (0.25, 300, 150.0, false),
+            (0.025, 3002, 150.07, true),
+            (0.0925, 23, 4.1, true),
+        ] {
+            let last_middle_m = if differs {
+                0.5 * ((2 * (n - 1)) as i64 as f64 * half + length_m)
+            } else {
+                (2 * n - 1) as i64 as f64 * half
+            };
+            let grid = Grid {
+                half,
+                n,
+                length_m,
+                last_middle_m,
+                first_special: if differs { 2 * n - 1 } else { 2 * n },
+            };
+            for (start_m, part_m) in [(0.0, length_m), (3.3, 40.0), (length_m - 1.7, 1.7)] {
+                let at = PartGrid {
+                    grid,
+                    ks: 0..2 * n + 1,
+                    start_m,
+                    length_m: part_m,
+                    heading_offset: 0.0,
+                    joint_left: None,
+                };
+                for first in [0, 1, 6, 7, 2 * n - 5, 2 * n - 4, 2 * n - 1, 2 * n] {
+                    let count = (2 * n + 2 - first) / 2;
+                    let mut got = vec![-1.0];
+                    at.extend_local_s(first, count, &mut got);
+                    assert_eq!(got.len(), count + 1);
+                    for (m, s) in got[1..].iter().enumerate() {
+                        let k = first + 2 * m;
+                        assert_eq!(s.to_bits(), at.local_s(k).to_bits(), "k = {k}");
+                    }
+                }
+            }
+        }
     }
 }

@@ -76,9 +76,9 @@ pub(super) fn fill_summary<W: Width>(
     let cols = PartColumns::grow(at, t);
     let [sample_s, middle_s] = targets;
     sample_s.clear();
-    sample_s.extend((0..cols.z.len()).map(|m| at.local_s(2 * (cols.i0 + m))));
+    at.extend_local_s(2 * cols.i0, cols.z.len(), sample_s);
     middle_s.clear();
-    middle_s.extend((0..cols.middles.len()).map(|q| at.local_s(2 * (cols.j0 + q) + 1)));
+    at.extend_local_s(2 * cols.j0 + 1, cols.middles.len(), middle_s);
     solve(
         w,
         spline,
