@@ -727,6 +727,66 @@ fn bracket_near(axis: &[f64], x: f64, policy: OutOfRange, hint: &mut usize) -> O
 }
 
 impl Cursor<'_> {
+    /// [`Cursor::power_loss_w`] at each pair of `speeds_mps` and
+    /// `curvatures_per_m` in turn, into `out`, up to the first pair outside
+    /// the map: how many it gave.
+    ///
+    /// Along a route, speed and curvature stay in one cell of the map for
+    /// many segments at a time. Eight pairs that all fall in the cursor's
+    /// cell take its weights and corners in one straight run, with no
+    /// branch, which the compiler turns into vector instructions; any other
+    /// eight go one lookup at a time. Either way each value is the one
+    /// lookup's (the same operations in the same order), bit for bit.
+    #[inline(always)]
+    pub(crate) fn losses_into(
+        &mut self,
+        speeds_mps: &[f64],
+        curvatures_per_m: &[f64],
+        out: &mut [f64],
+    ) -> usize {
+        const RUN: usize = 8;
+        let n = out.len().min(speeds_mps.len()).min(curvatures_per_m.len());
+        let m = self.map;
+        let width = m.curvatures_per_m.len();
+        let mut done = 0;
+        while done < n {
+            let end = (done + RUN).min(n);
+            let (v, k) = (&speeds_mps[done..end], &curvatures_per_m[done..end]);
+            let (i, j) = (self.speed_index, self.curvature_index);
+            let (s0, s1) = (m.speeds_mps[i], m.speeds_mps[i + 1]);
+            let (c0, c1) = (m.curvatures_per_m[j], m.curvatures_per_m[j + 1]);
+            let inside = v.iter().zip(k).fold(true, |all, (&v, &k)| {
+                all & (s0 <= v) & (v < s1) & (c0 <= k.abs()) & (k.abs() < c1)
+            });
+            if end - done == RUN && inside {
+                let row = i * width + j;
+                let (p00, p01) = (m.power_w[row], m.power_w[row + 1]);
+                let (p10, p11) = (m.power_w[row + width], m.power_w[row + width + 1]);
+                // `bracket_near` in the cursor's cells, then `interpolate`
+                let lerp = |a: f64, b: f64, t: f64| (1.0 - t) * a + t * b;
+                for ((p, &v), &k) in out[done..end].iter_mut().zip(v).zip(k) {
+                    let ws = (v - s0) / (s1 - s0);
+                    let wc = (k.abs() - c0) / (c1 - c0);
+                    *p = lerp(lerp(p00, p01, wc), lerp(p10, p11, wc), ws);
+                }
+                if let (Some(&v), Some(&k), Some(&p)) = (v.last(), k.last(), out[..end].last()) {
+                    self.last = Some((v.to_bits(), k.abs().to_bits(), p));
+                }
+            } else {
+                for ((p, &v), &k) in out[done..end].iter_mut().zip(v).zip(k) {
+                    match self.power_loss_w(v, k) {
+                        Ok(x) => *p = x,
+                        Err(_) => return done,
+                    }
+                    done += 1;
+                }
+                continue;
+            }
+            done = end;
+        }
+        n
+    }
+
     /// As [`LossMap::power_loss_w`].
     #[inline(always)]
     pub fn power_loss_w(&mut self, speed_mps: f64, curvature_per_m: f64) -> Result<f64, Axis> {
@@ -1217,5 +1277,58 @@ mod tests {
         assert_eq!(map.power_loss_w(5.0, 0.1).unwrap(), 300.0); // extrapolated in the row
         assert_eq!(map.power_loss_w(10.0, 0.1).unwrap(), 800.0);
         assert_eq!(map.power_loss_w(10.0, 0.2).unwrap_err(), Axis::Curvature);
+    }
+
+    /// A block's losses are the cursor's lookups, one by one, bit for bit:
+    /// runs of pairs in one cell (the straight run of eight), runs that
+    /// cross cells, negative curvatures, points on grid values, past the
+    /// last speed within the edge tolerance, extrapolated (with that
+    /// policy), and the first pair outside the map ending the block there.
+    #[test]
+    fn block_losses_are_the_cursors_lookups() {
+        let mut rng = crate::synth::Rng::new(11);
+        let eco = LossMap::eco_mobility();
+        for map in [eco.clone(), eco.with_out_of_range(OutOfRange::Extrapolate)] {
+            let (v_max, k_max) = (map.max_speed_mps(), map.max_curvature_per_m());
+            for case in 0..200 {
+                let n = 1 + (rng.next_u64() % 140) as usize;
+                let (mut v, mut k) = (rng.uniform(0.0, v_max), rng.uniform(-k_max, k_max));
+                let mut speeds = vec![];
+                let mut curvatures = vec![];
+                for _ in 0..n {
+                    // mostly small steps (runs in one cell), now and then a jump
+                    if rng.uniform(0.0, 1.0) < 0.05 {
+                        (v, k) = (rng.uniform(0.0, v_max), rng.uniform(-k_max, k_max));
+                    } else {
+                        v = (v + rng.uniform(-0.05, 0.1)).clamp(0.0, v_max);
+                        k = (k + rng.uniform(-1e-3, 1e-3)).clamp(-k_max, k_max);
+                    }
+                    speeds.push(v);
+                    curvatures.push(k);
+                }
+                if case % 4 == 1 {
+                    speeds[n / 2] = map.speeds_mps()[1];
+                    curvatures[n / 3] = -map.curvatures_per_m()[2];
+                }
+                if case % 4 == 2 {
+                    // past the map: at the edge's tolerance, beyond it, NaN
+                    let out = [v_max * (1.0 + 0.5 * EDGE_TOLERANCE), v_max * 1.5, f64::NAN];
+                    speeds[n * 2 / 3] = out[case / 4 % 3];
+                }
+                let mut one = map.cursor();
+                let expected: Vec<_> = speeds
+                    .iter()
+                    .zip(&curvatures)
+                    .map_while(|(&v, &k)| one.power_loss_w(v, k).ok())
+                    .collect();
+                let mut block = map.cursor();
+                let mut got = vec![f64::NAN; n];
+                let count = block.losses_into(&speeds, &curvatures, &mut got);
+                assert_eq!(count, expected.len(), "case {case}");
+                for (i, (a, b)) in got.iter().zip(&expected).enumerate() {
+                    assert_eq!(a.to_bits(), b.to_bits(), "case {case}, pair {i}");
+                }
+            }
+        }
     }
 }

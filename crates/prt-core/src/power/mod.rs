@@ -637,6 +637,7 @@ impl<'a> Loop<'a> {
                 track,
                 driven,
                 &self.yaw,
+                &mut lookup,
                 from,
                 len,
                 r.e_kin0,
@@ -674,7 +675,13 @@ impl<'a> Loop<'a> {
                         .outside(axis, vm, sharpest)
                         .into_error(Some((self.route(), s_mid())))
                 };
-                let p_loss = lookup.power_loss_w(vm, curvature).map_err(outside)?;
+                // past the block's losses, the first segment outside the map:
+                // the lookup gives its error
+                let p_loss = if j < block.losses {
+                    block.p_loss[j]
+                } else {
+                    lookup.power_loss_w(vm, curvature).map_err(outside)?
+                };
                 if !loss_map.covers_curvature(sharpest) {
                     return Err(outside(Axis::Curvature));
                 }

@@ -21,6 +21,7 @@
 use super::YawWindow;
 use crate::error::{ErrorKind, Result, RouteId};
 use crate::geometry::Track;
+use crate::loss_map::Cursor;
 use crate::vehicle::{GRAVITY_MPS2, Vehicle};
 
 /// Segments per block: the block's columns (some 9 kB) stay in the first
@@ -241,6 +242,11 @@ pub(super) struct Block {
     /// Whether every speed and time of the block is valid; where not, the
     /// scalar loop finds the first bad one and its error.
     pub(super) valid: bool,
+    /// The loss map's power at each segment's mean speed and middle
+    /// curvature, for the first `losses` segments: up to the first one
+    /// outside the map, whose error the scalar loop's own lookup gives.
+    pub(super) p_loss: [f64; BLOCK],
+    pub(super) losses: usize,
 }
 
 impl Block {
@@ -258,6 +264,8 @@ impl Block {
             p_grade: [0.0; BLOCK],
             kin: [0.0; BLOCK],
             valid: true,
+            p_loss: [0.0; BLOCK],
+            losses: 0,
         }
     }
 
@@ -270,6 +278,7 @@ impl Block {
         track: &Track,
         driven: &impl Driven,
         yaw: &YawWindow,
+        lookup: &mut Cursor,
         from: usize,
         len: usize,
         e_kin0: f64,
@@ -277,9 +286,9 @@ impl Block {
         #[cfg(target_arch = "x86_64")]
         if crate::arith::wide_vectors_available() {
             // SAFETY: the processor has the features `fill_wide` is compiled for
-            return unsafe { self.fill_wide(k, track, driven, yaw, from, len, e_kin0) };
+            return unsafe { self.fill_wide(k, track, driven, yaw, lookup, from, len, e_kin0) };
         }
-        self.fill_with(k, track, driven, yaw, from, len, e_kin0)
+        self.fill_with(k, track, driven, yaw, lookup, from, len, e_kin0)
     }
 
     /// [`Block::fill`] compiled for AVX-512: the same operations, eight at a time.
@@ -292,11 +301,12 @@ impl Block {
         track: &Track,
         driven: &impl Driven,
         yaw: &YawWindow,
+        lookup: &mut Cursor,
         from: usize,
         len: usize,
         e_kin0: f64,
     ) -> f64 {
-        self.fill_with(k, track, driven, yaw, from, len, e_kin0)
+        self.fill_with(k, track, driven, yaw, lookup, from, len, e_kin0)
     }
 
     #[inline(always)]
@@ -307,6 +317,7 @@ impl Block {
         track: &Track,
         driven: &impl Driven,
         yaw: &YawWindow,
+        lookup: &mut Cursor,
         from: usize,
         len: usize,
         e_kin0: f64,
@@ -360,6 +371,11 @@ impl Block {
         for ((p, &d), &t) in self.p_kin[..len].iter_mut().zip(&self.d_kin).zip(&*dt) {
             *p = d / t;
         }
+        self.losses = lookup.losses_into(
+            &self.vm[..len],
+            &track.segment_curvature_per_m[from..from + len],
+            &mut self.p_loss[..len],
+        );
         let speeds_ok = v[1..]
             .iter()
             .fold(true, |ok, &x| ok & (x.is_finite() & (x >= 0.0)));
