@@ -18,6 +18,12 @@
 //! failed, or the spline's end) is solved by the scalar walk's own code
 //! ([`InSpan::solve`]) from the same state, so that what the lanes give is
 //! what [`super::walk::Walk::to`] gives, point for point, in every case.
+//!
+//! The summary's columns at each point (curvature, z, and the tangent the
+//! headings turn by) are formed in the lanes as well, from the span's
+//! coefficients already there, and written to the columns by the point's
+//! index: only the headings, each the one before it turned, are left to
+//! a loop in order.
 
 mod width;
 
@@ -42,8 +48,9 @@ struct Scratch {
     targets: [Vec<f64>; 2],
     runs: [Vec<Run>; 2],
     lanes: Vec<Lane>,
-    samples: Solved,
-    middles: Solved,
+    /// The samples' tangents (x, y) and 1/σ, for their headings.
+    tangent: [Vec<f64>; 2],
+    inv_speed: Vec<f64>,
 }
 
 thread_local! {
@@ -55,8 +62,9 @@ thread_local! {
 }
 
 /// [`Spline::fill_summary`] with the samples' and the middles' walks each
-/// solved in lanes of width `w`, then the columns formed from their points
-/// in order. Inlined into a function compiled for the width's features.
+/// solved in lanes of width `w`, their points' columns with them, then the
+/// headings in order. Inlined into a function compiled for the width's
+/// features.
 #[inline(always)]
 pub(super) fn fill_summary<W: Width>(
     w: W,
@@ -70,8 +78,8 @@ pub(super) fn fill_summary<W: Width>(
         targets,
         runs,
         lanes,
-        samples,
-        middles,
+        tangent,
+        inv_speed,
     } = &mut scratch;
     let cols = PartColumns::grow(at, t);
     let [sample_s, middle_s] = targets;
@@ -79,44 +87,65 @@ pub(super) fn fill_summary<W: Width>(
     at.extend_local_s(2 * cols.i0, cols.z.len(), sample_s);
     middle_s.clear();
     at.extend_local_s(2 * cols.j0 + 1, cols.middles.len(), middle_s);
-    solve(
-        w,
-        spline,
-        [sample_s, middle_s],
-        runs,
-        lanes,
-        [samples, middles],
-    );
-    let mut heading = Heading::default();
-    let solved = samples.span.iter().zip(&samples.u).zip(&samples.inv_speed);
-    let columns = cols
-        .z
-        .iter_mut()
-        .zip(cols.heading.iter_mut())
-        .zip(cols.limit.iter_mut());
-    for (((&j, &u), &inv), ((z, h), limit)) in solved.zip(columns) {
-        let span = &spline.spans[j as usize];
-        let (d1, d2) = span.plan_derivatives::<Fused>(u);
-        *z = span.z_at(u);
-        *h = heading.next([d1[0], d1[1]], inv) + at.heading_offset;
-        *limit = plan_curvature(d1, d2, inv).abs();
+    let n = cols.z.len();
+    for column in tangent.iter_mut().chain([&mut *inv_speed]) {
+        column.clear();
+        column.resize(n, 0.0);
     }
-    let solved = middles.span.iter().zip(&middles.u).zip(&middles.inv_speed);
-    for (c, ((&j, &u), &inv)) in cols.middles.iter_mut().zip(solved) {
-        let (d1, d2) = spline.spans[j as usize].plan_derivatives::<Fused>(u);
-        *c = plan_curvature(d1, d2, inv);
+    let [tangent_x, tangent_y] = tangent;
+    let points = [
+        Points {
+            curvature: &mut *cols.limit,
+            z: &mut *cols.z,
+            tangent: [tangent_x, tangent_y],
+            inv_speed,
+        },
+        Points {
+            curvature: &mut *cols.middles,
+            z: &mut [],
+            tangent: [&mut [], &mut []],
+            inv_speed: &mut [],
+        },
+    ];
+    solve(w, spline, [sample_s, middle_s], runs, lanes, points);
+    // the headings in order, each the last one turned by the angle between
+    // their tangents
+    let mut heading = Heading::default();
+    let tangents = tangent_x.iter().zip(&*tangent_y).zip(&*inv_speed);
+    for (h, ((&x, &y), &inv)) in cols.heading.iter_mut().zip(tangents) {
+        *h = heading.next([x, y], inv) + at.heading_offset;
     }
     cols.check_joint(at, joints);
     SCRATCH.with_borrow_mut(|kept| *kept = scratch);
 }
 
-/// What a walk gives at each of its targets: the span, the parameter in it
-/// and 1/σ there.
-#[derive(Default)]
-pub(super) struct Solved {
-    pub(super) span: Vec<u32>,
-    pub(super) u: Vec<f64>,
-    pub(super) inv_speed: Vec<f64>,
+/// Where a walk's points go, each at its target's index: the samples' |κ|
+/// (the speed limit's), z, tangent and 1/σ (for the headings); the
+/// middles' κ, and nothing else (the other columns empty).
+pub(super) struct Points<'a> {
+    pub(super) curvature: &'a mut [f64],
+    pub(super) z: &'a mut [f64],
+    pub(super) tangent: [&'a mut [f64]; 2],
+    pub(super) inv_speed: &'a mut [f64],
+}
+
+impl Points<'_> {
+    /// Point `i`, at `u` in `span` with 1/σ `inv_speed` there: its columns
+    /// as the scalar fill forms them, for a lane the scalar walk solved.
+    #[inline(always)]
+    fn put_scalar(&mut self, i: usize, span: &Span, u: f64, inv_speed: f64) {
+        let (d1, d2) = span.plan_derivatives::<Fused>(u);
+        let curvature = plan_curvature(d1, d2, inv_speed);
+        if self.z.is_empty() {
+            self.curvature[i] = curvature;
+        } else {
+            self.curvature[i] = curvature.abs();
+            self.z[i] = span.z_at(u);
+            self.tangent[0][i] = d1[0];
+            self.tangent[1][i] = d1[1];
+            self.inv_speed[i] = inv_speed;
+        }
+    }
 }
 
 /// A span that holds targets: its index, its targets' range and where it
@@ -138,6 +167,8 @@ struct SpanLanes<W: Width> {
     d1: [[W::F; 2]; 3],
     /// d²p/du²'s: 2c, 6d.
     d2: [[W::F; 2]; 2],
+    /// z's cubic: a, b, c, d.
+    z: [W::F; 4],
 }
 
 /// The walk's state in each lane, as [`InSpan`] holds it.
@@ -254,21 +285,12 @@ fn solve<W: Width>(
     targets: [&[f64]; 2],
     runs: &mut [Vec<Run>; 2],
     lanes: &mut Vec<Lane>,
-    out: [&mut Solved; 2],
+    mut out: [Points; 2],
 ) {
-    let [samples, middles] = out;
-    for (k, out) in [(0, &mut *samples), (1, &mut *middles)] {
-        let n = targets[k].len();
-        out.span.clear();
-        out.span.resize(n, 0);
-        out.u.clear();
-        out.u.resize(n, 0.0);
-        out.inv_speed.clear();
-        out.inv_speed.resize(n, 0.0);
-        spans_of(spline, targets[k], &mut runs[k], &mut out.span);
+    for (k, runs) in runs.iter_mut().enumerate() {
+        spans_of(spline, targets[k], runs);
     }
     merge(&runs[0], &runs[1], lanes);
-    let mut out = [samples, middles];
     for group in lanes.chunks(W::LANES) {
         solve_group(w, &spline.spans, spline.length_m, targets, group, &mut out);
     }
@@ -283,7 +305,7 @@ fn solve_group<W: Width>(
     length_m: f64,
     targets: [&[f64]; 2],
     group: &[Lane],
-    out: &mut [&mut Solved; 2],
+    out: &mut [Points; 2],
 ) {
     let Group {
         span,
@@ -297,22 +319,21 @@ fn solve_group<W: Width>(
     let (has_samples, has_middles) = (!targets[0].is_empty(), !targets[1].is_empty());
     for t in 0..longest {
         if has_samples {
-            samples.next(w, t, spans, group, &span, length_m, targets[0], sample_out);
+            samples.next::<true>(w, t, spans, group, &span, length_m, targets[0], sample_out);
         }
         if has_middles {
-            middles.next(w, t, spans, group, &span, length_m, targets[1], middle_out);
+            middles.next::<false>(w, t, spans, group, &span, length_m, targets[1], middle_out);
         }
     }
 }
 /// The spans that hold targets, in order, as the scalar walk moves on to
-/// them (by its [`SpanCursor`]), and each target's span.
-fn spans_of(spline: &Spline, targets: &[f64], runs: &mut Vec<Run>, span_of: &mut [u32]) {
+/// them (by its [`SpanCursor`]).
+fn spans_of(spline: &Spline, targets: &[f64], runs: &mut Vec<Run>) {
     let mut cursor = SpanCursor::new(&spline.spans);
     runs.clear();
     for (i, &target) in targets.iter().enumerate() {
         cursor.advance(&spline.spans, target);
         let j = cursor.j;
-        span_of[i] = j as u32;
         match runs.last_mut() {
             Some(run) if run.j == j => run.end = i + 1,
             _ => runs.push(Run {
@@ -401,6 +422,9 @@ impl<W: Width> Group<W> {
             d2: std::array::from_fn(|p| {
                 std::array::from_fn(|c| field(std::mem::offset_of!(Span, d2) + (3 * p + c) * f64s))
             }),
+            z: std::array::from_fn(|p| {
+                field(std::mem::offset_of!(Span, coef) + (3 * p + 2) * f64s)
+            }),
         };
         let mut starts = StateArrays::<W>::default();
         for r in 0..W::LANES {
@@ -446,10 +470,11 @@ struct Chain<W: Width> {
 }
 
 impl<W: Width> Chain<W> {
-    /// Each lane's `t`-th point of its range, where it has one.
+    /// Each lane's `t`-th point of its range, where it has one, into `out`
+    /// (the samples' columns where `SAMPLES`, else the middles').
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn next(
+    fn next<const SAMPLES: bool>(
         &mut self,
         w: W,
         t: usize,
@@ -458,7 +483,7 @@ impl<W: Width> Chain<W> {
         span: &SpanLanes<W>,
         length_m: f64,
         targets: &[f64],
-        out: &mut Solved,
+        out: &mut Points,
     ) {
         let state = self.state;
         // a lane past its range's end repeats its last target, and its
@@ -492,13 +517,40 @@ impl<W: Width> Chain<W> {
                 w.min(w.add(state.count, w.splat(1.0)), w.splat(3.0)),
             ),
         };
-        let (index, u, inv_speed) = (w.store_i(index), w.store(u), w.store(inv_speed));
+        // the columns at the points, as `Points::put_scalar` forms them:
+        // `plan_derivatives` with fused multiply-adds, `plan_curvature` and
+        // `z_at` without
+        let (mul, add, sub) = (|a, b| w.mul(a, b), |a, b| w.add(a, b), |a, b| w.sub(a, b));
+        let [b, c2, d3] = &span.d1;
+        let [e2, d6] = &span.d2;
+        let d1_at = |k: usize| w.fma(u, w.fma(u, d3[k], c2[k]), b[k]);
+        let d2_at = |k: usize| w.fma(u, d6[k], e2[k]);
+        let (d1, d2) = ([d1_at(0), d1_at(1)], [d2_at(0), d2_at(1)]);
+        let cross = sub(mul(d1[0], d2[1]), mul(d1[1], d2[0]));
+        let curvature = mul(cross, mul(mul(inv_speed, inv_speed), inv_speed));
+        let index = w.store_i(index);
         let (kept, left) = (w.bits(kept), w.bits(w.and_not(taken, active)));
-        for r in 0..W::LANES {
-            if kept & (1 << r) != 0 {
-                let i = index.as_ref()[r] as usize;
-                out.u[i] = u.as_ref()[r];
-                out.inv_speed[i] = inv_speed.as_ref()[r];
+        if SAMPLES {
+            let [za, zb, zc, zd] = span.z;
+            let z = add(za, mul(u, add(zb, mul(u, add(zc, mul(u, zd))))));
+            let (limit, z) = (w.store(w.abs(curvature)), w.store(z));
+            let (tx, ty, inv) = (w.store(d1[0]), w.store(d1[1]), w.store(inv_speed));
+            for r in 0..W::LANES {
+                if kept & (1 << r) != 0 {
+                    let i = index.as_ref()[r] as usize;
+                    out.curvature[i] = limit.as_ref()[r];
+                    out.z[i] = z.as_ref()[r];
+                    out.tangent[0][i] = tx.as_ref()[r];
+                    out.tangent[1][i] = ty.as_ref()[r];
+                    out.inv_speed[i] = inv.as_ref()[r];
+                }
+            }
+        } else {
+            let curvature = w.store(curvature);
+            for r in 0..W::LANES {
+                if kept & (1 << r) != 0 {
+                    out.curvature[index.as_ref()[r] as usize] = curvature.as_ref()[r];
+                }
             }
         }
         if left != 0 {
@@ -511,12 +563,11 @@ impl<W: Width> Chain<W> {
                 let target = target.as_ref()[r];
                 let mut at = arrays.get(r);
                 // SAFETY: either width's token stands for AVX2 and FMA
-                let (u, slope) = unsafe { scalar(&spans[group[r].j], &at, target, length_m) };
+                let span = &spans[group[r].j];
+                let (u, slope) = unsafe { scalar(span, &at, target, length_m) };
                 at.moved(u, target, slope);
                 arrays.set(r, &at);
-                let i = index.as_ref()[r] as usize;
-                out.u[i] = u;
-                out.inv_speed[i] = slope.inv_speed;
+                out.put_scalar(index.as_ref()[r] as usize, span, u, slope.inv_speed);
             }
             self.state = arrays.load(w);
         }
@@ -710,29 +761,18 @@ mod tests {
     type Runs = [Vec<Run>; 2];
 
     #[target_feature(enable = "avx2,fma")]
-    fn solve_avx2(
-        s: &Spline,
-        t: [&[f64]; 2],
-        r: &mut Runs,
-        l: &mut Vec<Lane>,
-        o: [&mut Solved; 2],
-    ) {
+    fn solve_avx2(s: &Spline, t: [&[f64]; 2], r: &mut Runs, l: &mut Vec<Lane>, o: [Points; 2]) {
         solve(Avx2::detect().unwrap(), s, t, r, l, o)
     }
 
     #[target_feature(enable = "avx2,fma,avx512f")]
-    fn solve_avx512(
-        s: &Spline,
-        t: [&[f64]; 2],
-        r: &mut Runs,
-        l: &mut Vec<Lane>,
-        o: [&mut Solved; 2],
-    ) {
+    fn solve_avx512(s: &Spline, t: [&[f64]; 2], r: &mut Runs, l: &mut Vec<Lane>, o: [Points; 2]) {
         solve(Avx512::detect().unwrap(), s, t, r, l, o)
     }
 
-    /// Both walks in lanes give what the scalar walk gives at every point,
-    /// bit for bit: span, parameter and 1/σ, on hops the short step takes
+    /// Both walks in lanes give the columns the scalar walk's points give,
+    /// bit for bit (the samples' |κ|, z, tangent and 1/σ, the middles' κ),
+    /// on hops the short step takes
     /// and on ones it leaves to the scalar walk (0.7 m, and where the plan
     /// speed dips), with targets at the spans' own ends, at the spline's
     /// end, and with no middles. Each width the processor has (this
@@ -758,7 +798,7 @@ mod tests {
     }
 
     fn same_as_scalar(
-        solve: impl Fn(&Spline, [&[f64]; 2], &mut Runs, &mut Vec<Lane>, [&mut Solved; 2]),
+        solve: impl Fn(&Spline, [&[f64]; 2], &mut Runs, &mut Vec<Lane>, [Points; 2]),
     ) {
         let mut points = 0usize;
         LEFT.set(0);
@@ -791,34 +831,43 @@ mod tests {
             cases.push((vec![], ends));
             for (samples, middles) in cases {
                 let (mut runs, mut lanes) = ([vec![], vec![]], vec![]);
-                let (mut a, mut b) = (Solved::default(), Solved::default());
-                solve(
-                    &spline,
-                    [&samples, &middles],
-                    &mut runs,
-                    &mut lanes,
-                    [&mut a, &mut b],
-                );
-                for (targets, solved) in [(&samples, &a), (&middles, &b)] {
-                    let mut walk = Walk::<Fused>::new(&spline);
-                    for (i, &target) in targets.iter().enumerate() {
-                        let p = walk.to(target);
-                        assert_eq!(solved.span[i] as usize, p.j, "span at {target}");
-                        assert_eq!(
-                            solved.u[i].to_bits(),
-                            p.u.to_bits(),
-                            "u at {target}: {} vs {}",
-                            solved.u[i],
-                            p.u
-                        );
-                        assert_eq!(
-                            solved.inv_speed[i].to_bits(),
-                            p.inv_speed.to_bits(),
-                            "1/σ at {target}"
-                        );
-                    }
-                    points += targets.len();
+                let column = |n: usize| vec![f64::NAN; n];
+                let (n, m) = (samples.len(), middles.len());
+                let (mut limit, mut z, mut tx, mut ty, mut inv) =
+                    (column(n), column(n), column(n), column(n), column(n));
+                let mut curvature = column(m);
+                let out = [
+                    Points {
+                        curvature: &mut limit,
+                        z: &mut z,
+                        tangent: [&mut tx, &mut ty],
+                        inv_speed: &mut inv,
+                    },
+                    Points {
+                        curvature: &mut curvature,
+                        z: &mut [],
+                        tangent: [&mut [], &mut []],
+                        inv_speed: &mut [],
+                    },
+                ];
+                solve(&spline, [&samples, &middles], &mut runs, &mut lanes, out);
+                let same = |a: f64, b: f64, what: &str, at: f64| {
+                    assert_eq!(a.to_bits(), b.to_bits(), "{what} at {at}: {a} vs {b}");
+                };
+                let mut walk = Walk::<Fused>::new(&spline);
+                for (i, &target) in samples.iter().enumerate() {
+                    let p = walk.to(target);
+                    same(limit[i], p.curvature().abs(), "|κ|", target);
+                    same(z[i], p.span.z_at(p.u), "z", target);
+                    same(tx[i], p.d1[0], "tangent x", target);
+                    same(ty[i], p.d1[1], "tangent y", target);
+                    same(inv[i], p.inv_speed, "1/σ", target);
                 }
+                let mut walk = Walk::<Fused>::new(&spline);
+                for (i, &target) in middles.iter().enumerate() {
+                    same(curvature[i], walk.to(target).curvature(), "κ", target);
+                }
+                points += n + m;
             }
         }
         // most by the lanes, and thousands left to the scalar walk (the
