@@ -103,95 +103,86 @@ impl Spline {
             check_coordinates(route, points)?;
         }
         let n = points.len() - 1;
-        // each chord's width h_j in plan and slope (P_{j+1} − P_j) / h_j, which
-        // the grade check, the system's right-hand side and the cubic's linear
-        // term share; the system takes each inner waypoint's row as its second
-        // chord comes
-        let mut h = Vec::with_capacity(n);
-        let mut inv_h = Vec::with_capacity(n);
-        let mut slopes: Vec<[f64; 3]> = Vec::with_capacity(n);
+        // each chord's width h_j in plan, its reciprocal and its slope
+        // (P_{j+1} − P_j) / h_j, which the system's right-hand side and the
+        // cubic's linear term share. The chords are measured from both ends
+        // at once, and each inner waypoint's row goes into the system as its
+        // second chord comes: the rows above the middle one from the first
+        // chord on, those below it from the last back, so that the system's
+        // two eliminations run beside each other and beside the chords' own
+        // work (see `tridiagonal`)
+        let mut h = vec![0.0; n];
+        let mut inv_h = vec![0.0; n];
+        let mut slopes = vec![[0.0; 3]; n];
         let mut system = tridiagonal::NaturalSystem::with_chords(n);
-        for j in 0..n {
-            let (a, b) = (points[j], points[j + 1]);
-            // a root of the sum of squares, not hypot: with coordinates held to
-            // MAX_COORDINATE_M the squares neither overflow nor matter below 1e-9
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let d = (dx * dx + dy * dy).sqrt();
-            let scale = a[0].abs().max(a[1].abs()).max(1.0);
-            if !(d > 1e-9 * scale) {
-                return Err(ErrorKind::DuplicateWaypoint {
-                    route: rid(),
-                    index: j + 1,
-                    prev: j,
-                    x: b[0],
-                    y: b[1],
-                    distance_m: d,
+        let k = system.twist();
+        for t in 0..n.div_ceil(2) {
+            let (top, bottom) = (t, n - 1 - t);
+            for j in [top, bottom] {
+                match chord(route, points, j) {
+                    Ok((d, inv_d, slope)) => (h[j], inv_h[j], slopes[j]) = (d, inv_d, slope),
+                    // the first bad chord along the route, which this one
+                    // measured from the far end may not be
+                    Err(e) => return Err(first_bad_chord(route, points, e)),
                 }
-                .into());
             }
-            let inv_d = 1.0 / d;
-            let slope = [dx * inv_d, dy * inv_d, (b[2] - a[2]) * inv_d];
-            // the rise over the distance in plan, held to the bound
-            let grade_permille = slope[2] * 1000.0;
-            if grade_permille.abs() > MAX_GRADE_PERMILLE {
-                return Err(ErrorKind::GradeTooSteep {
-                    route: rid(),
-                    at: GradeAt::Waypoints { from: j },
-                    grade_permille,
-                    max_permille: MAX_GRADE_PERMILLE,
-                }
-                .into());
+            if (1..k).contains(&top) {
+                system.push_above(top, [h[top - 1], h[top]], [slopes[top - 1], slopes[top]]);
             }
-            if let (Some(&h0), Some(&s0)) = (h.last(), slopes.last()) {
-                system.push_row([h0, d], [s0, slope]);
+            let below = bottom + 1;
+            if below > k && below < n {
+                system.push_below(
+                    below,
+                    [h[bottom], h[below]],
+                    [slopes[bottom], slopes[below]],
+                );
             }
-            h.push(d);
-            inv_h.push(inv_d);
-            slopes.push(slope);
         }
-        // the spans last first, each as soon as the back substitution gives
-        // the second derivative m_j at its start (natural ends: m_0 = m_n = 0),
-        // so that each span's work runs alongside the substitution's chain;
-        // each is written to its own slot
+        // the spans outwards from the middle row, each as soon as the
+        // substitution gives the second derivative at its far end (natural
+        // ends: m_0 = m_n = 0), so that each span's work runs beside the
+        // substitution's two chains; each is written to its own slot
         let mut spans: Vec<Span> = Vec::with_capacity(n);
         let slots = &mut spans.spare_capacity_mut()[..n];
-        let mut first_cusp = None;
-        let mut m1 = [0.0; 3];
-        for j in (0..n).rev() {
-            let (width, inv_width, slope) = (h[j], inv_h[j], slopes[j]);
-            let m0 = if j > 0 {
-                system.substitute(j, width, m1)
-            } else {
-                [0.0; 3]
-            };
-            // the linear term is the chord's slope less the curvature's share
-            let coef = [
-                points[j],
-                std::array::from_fn(|c| slope[c] - width * (2.0 * m0[c] + m1[c]) * (1.0 / 6.0)),
-                std::array::from_fn(|c| m0[c] * 0.5),
-                std::array::from_fn(|c| (m1[c] - m0[c]) * (inv_width * (1.0 / 6.0))),
-            ];
-            m1 = m0;
-            let speed2 = speed_squared_quartic(&coef);
-            // a chord-length spline runs at about unit plan speed; where it nearly stops,
-            // the waypoints double back (a cusp) and arc length, heading and curvature
-            // break down (the error names the first such span)
-            if !steady_speed_clears_cusp(&speed2, width) && !plan_speed_clears_cusp(&coef, width) {
-                let ratio = sampled_plan_speed_min(&coef, width);
-                if !(ratio >= MIN_PLAN_SPEED_RATIO) {
+        let mut first_cusp: Option<(usize, f64)> = None;
+        let mut build = |j: usize, m0: [f64; 3], m1: [f64; 3]| match span_at(
+            points[j], slopes[j], h[j], inv_h[j], m0, m1,
+        ) {
+            Ok(span) => {
+                slots[j].write(span);
+            }
+            Err(ratio) => {
+                if first_cusp.is_none_or(|(first, _)| j < first) {
                     first_cusp = Some((j, ratio));
-                    continue;
                 }
             }
-            let [_, b, c, d] = coef;
-            slots[j].write(Span {
-                coef,
-                speed2,
-                d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
-                d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
-                width,
-                length_m: arc_length(&speed2, width),
-            });
+        };
+        if k == 0 {
+            build(0, [0.0; 3], [0.0; 3]);
+        } else {
+            let mk = system.solve_twist([h[k - 1], h[k]], [slopes[k - 1], slopes[k]]);
+            // m_{j+1} of the next span above the middle, m_j of the next below
+            let (mut above, mut below) = (mk, mk);
+            for t in 0..n - k {
+                if t < k {
+                    let j = k - 1 - t;
+                    let m0 = if j > 0 {
+                        system.substitute_above(j, h[j], above)
+                    } else {
+                        [0.0; 3]
+                    };
+                    build(j, m0, above);
+                    above = m0;
+                }
+                let j = k + t;
+                let m1 = if j + 1 < n {
+                    system.substitute_below(j + 1, h[j], below)
+                } else {
+                    [0.0; 3]
+                };
+                build(j, below, m1);
+                below = m1;
+            }
         }
         if let Some((index, ratio)) = first_cusp {
             return Err(ErrorKind::WaypointCusp {
@@ -463,6 +454,93 @@ impl Span {
     }
 }
 
+/// Chord `j` of the waypoints: its width in plan, the width's reciprocal
+/// and its slope (P_{j+1} − P_j) / h_j, or the error of a waypoint that
+/// repeats the one before it or of a grade beyond the bound.
+#[inline(always)]
+fn chord(route: &RouteId, points: &[[f64; 3]], j: usize) -> Result<(f64, f64, [f64; 3])> {
+    let (a, b) = (points[j], points[j + 1]);
+    // a root of the sum of squares, not hypot: with coordinates held to
+    // MAX_COORDINATE_M the squares neither overflow nor matter below 1e-9
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let d = (dx * dx + dy * dy).sqrt();
+    let scale = a[0].abs().max(a[1].abs()).max(1.0);
+    if !(d > 1e-9 * scale) {
+        return Err(ErrorKind::DuplicateWaypoint {
+            route: route.clone(),
+            index: j + 1,
+            prev: j,
+            x: b[0],
+            y: b[1],
+            distance_m: d,
+        }
+        .into());
+    }
+    let inv_d = 1.0 / d;
+    let slope = [dx * inv_d, dy * inv_d, (b[2] - a[2]) * inv_d];
+    // the rise over the distance in plan, held to the bound
+    let grade_permille = slope[2] * 1000.0;
+    if grade_permille.abs() > MAX_GRADE_PERMILLE {
+        return Err(ErrorKind::GradeTooSteep {
+            route: route.clone(),
+            at: GradeAt::Waypoints { from: j },
+            grade_permille,
+            max_permille: MAX_GRADE_PERMILLE,
+        }
+        .into());
+    }
+    Ok((d, inv_d, slope))
+}
+
+/// The error of the first bad chord along the route, `found` being the
+/// error of one of them.
+#[cold]
+fn first_bad_chord(route: &RouteId, points: &[[f64; 3]], found: crate::Error) -> crate::Error {
+    (0..points.len() - 1)
+        .find_map(|j| chord(route, points, j).err())
+        .unwrap_or(found)
+}
+
+/// The span of a chord from `point` of `slope`, width `width` (and its
+/// reciprocal), and the second derivatives `m0`, `m1` at its ends; or the
+/// least ratio of its plan speed where it nearly stops (a cusp).
+#[inline(always)]
+fn span_at(
+    point: [f64; 3],
+    slope: [f64; 3],
+    width: f64,
+    inv_width: f64,
+    m0: [f64; 3],
+    m1: [f64; 3],
+) -> std::result::Result<Span, f64> {
+    // the linear term is the chord's slope less the curvature's share
+    let coef = [
+        point,
+        std::array::from_fn(|c| slope[c] - width * (2.0 * m0[c] + m1[c]) * (1.0 / 6.0)),
+        std::array::from_fn(|c| m0[c] * 0.5),
+        std::array::from_fn(|c| (m1[c] - m0[c]) * (inv_width * (1.0 / 6.0))),
+    ];
+    let speed2 = speed_squared_quartic(&coef);
+    // a chord-length spline runs at about unit plan speed; where it nearly stops,
+    // the waypoints double back (a cusp) and arc length, heading and curvature
+    // break down (the error names the first such span)
+    if !steady_speed_clears_cusp(&speed2, width) && !plan_speed_clears_cusp(&coef, width) {
+        let ratio = sampled_plan_speed_min(&coef, width);
+        if !(ratio >= MIN_PLAN_SPEED_RATIO) {
+            return Err(ratio);
+        }
+    }
+    let [_, b, c, d] = coef;
+    Ok(Span {
+        coef,
+        speed2,
+        d1: [b, c.map(|c| 2.0 * c), d.map(|d| 3.0 * d)],
+        d2: [c.map(|c| 2.0 * c), d.map(|d| 6.0 * d)],
+        width,
+        length_m: arc_length(&speed2, width),
+    })
+}
+
 /// |p'(u)|² in plan for p(u) = a + b u + c u² + d u³: the quartic
 /// Σ (b + 2 c u + 3 d u²)² over x and y, lowest power first.
 fn speed_squared_quartic(coef: &[[f64; 3]; 4]) -> [f64; 5] {
@@ -652,6 +730,50 @@ mod tests {
     use crate::geometry::{MAX_WAYPOINTS, Route};
     use approx::assert_relative_eq;
     use std::f64::consts::PI;
+
+    /// The chords are measured from both ends at once; an error still
+    /// names the first bad chord along the route, wherever the other is.
+    #[test]
+    fn the_first_bad_chord_is_named() {
+        let route = RouteId::from("r");
+        let straight =
+            |n: usize| -> Vec<[f64; 3]> { (0..n).map(|k| [k as f64, 0.0, 0.0]).collect() };
+        for n in [3, 4, 9, 40, 41] {
+            for (first, second) in [(1, n - 2), (n - 2, 1), (0, n - 2), (n / 2, n / 2 + 1)] {
+                if first + 1 >= n || second + 1 >= n || first == second {
+                    continue;
+                }
+                // chord `first` rises too steeply, chord `second` ends on its own start
+                let mut p = straight(n);
+                for q in p.iter_mut().skip(first + 1) {
+                    q[2] += 5.0;
+                }
+                for (k, q) in p.iter_mut().enumerate().skip(second + 1) {
+                    q[0] = (k - 1) as f64;
+                }
+                let lowest = first.min(second);
+                let err = match Spline::new(&route, &p) {
+                    Err(e) => e.into_kind(),
+                    Ok(_) => panic!("{n} waypoints, chords {first} and {second} are bad"),
+                };
+                match (err, lowest == first) {
+                    (
+                        ErrorKind::GradeTooSteep {
+                            at: GradeAt::Waypoints { from },
+                            ..
+                        },
+                        true,
+                    ) => {
+                        assert_eq!(from, first, "{n} waypoints")
+                    }
+                    (ErrorKind::DuplicateWaypoint { prev, .. }, false) => {
+                        assert_eq!(prev, second, "{n} waypoints")
+                    }
+                    (other, _) => panic!("{n} waypoints, chords {first}, {second}: {other:?}"),
+                }
+            }
+        }
+    }
 
     #[test]
     fn spline_through_two_points_is_a_straight() {

@@ -1,5 +1,5 @@
 //! The natural cubic spline's second derivatives: a tridiagonal system,
-//! solved by the Thomas algorithm.
+//! solved by elimination from both ends (a twisted factorisation).
 //!
 //! With chord lengths h_j = |P_{j+1} − P_j| (in plan), the chords' slopes
 //! s_j = (y_{j+1} − y_j) / h_j and second derivatives m_j at the waypoints,
@@ -12,63 +12,133 @@
 //! for each coordinate y of x, y and z; natural ends set m_0 = m_n = 0. The
 //! matrix is strictly diagonally dominant (2 (h_{j−1} + h_j) against
 //! h_{j−1} + h_j off the diagonal), so elimination without pivoting is
-//! stable.
+//! stable, from either end.
 //!
-//! The system takes its rows one at a time, as the caller measures the
-//! chords, and eliminates each as it comes (the forward sweep); the caller
-//! then takes the m_j one at a time, last first (the back substitution).
-//! Each sweep is a chain, each row waiting on the one before (the forward
-//! sweep on a division a row, for the reciprocal of its diagonal); taken a
-//! row at a time, they run alongside the caller's own work on each chord
-//! and span, where sweeps of their own would only wait.
+//! Each elimination is a chain, each row waiting on the division of the row
+//! before for the reciprocal of its diagonal, and on dense waypoints that
+//! chain sets the setup's pace. So the rows above the middle row k are
+//! eliminated downwards from the first (the Thomas algorithm's forward
+//! sweep), the rows below it upwards from the last, the two chains side by
+//! side, each half as long; row k then takes both its neighbours:
+//!
+//! ```text
+//! from above:  b′_j = b_j − w h_{j−1},  r′_j = r_j − w r′_{j−1},   w = h_{j−1} / b′_{j−1}
+//! from below:  b″_j = b_j − w h_j,      r″_j = r_j − w r″_{j+1},   w = h_j / b″_{j+1}
+//! row k:       m_k = (r_k − w↑ r′_{k−1} − w↓ r″_{k+1}) / (b_k − w↑ h_{k−1} − w↓ h_k)
+//! ```
+//!
+//! and the substitution runs outwards from m_k: m_j = (r′_j − h_j m_{j+1}) / b′_j
+//! above it, m_j = (r″_j − h_{j−1} m_{j−1}) / b″_j below it, again two chains.
+//! The caller takes the rows and the m_j as it measures the chords and
+//! builds the spans, so that its own work runs alongside the chains.
 
-/// The natural spline's system, forward-swept as far as its rows have come.
+/// The natural spline's system, eliminated from both ends as far as its
+/// rows have come.
 pub(super) struct NaturalSystem {
-    /// The reciprocal of each row's diagonal after elimination, which both
-    /// sweeps multiply by: one division a row.
+    /// The middle row, where the two eliminations meet (0 for a single
+    /// chord, which has no inner row).
+    twist: usize,
+    /// The chords.
+    n: usize,
+    /// Each row's reciprocal diagonal and right-hand sides after its
+    /// elimination (from above for rows before the middle one, from below
+    /// for rows after it), at its waypoint's index.
     inv_diag: Vec<f64>,
-    /// Each row's right-hand sides after elimination, at its waypoint's
-    /// index (index 0, for m_0, holds zeros).
     rhs: Vec<[f64; 3]>,
 }
 
 impl NaturalSystem {
-    /// An empty system for a spline of `chords` chords.
+    /// The system of a spline of `chords` chords, no row yet taken.
     #[inline(always)]
     pub(super) fn with_chords(chords: usize) -> NaturalSystem {
-        let mut rhs = Vec::with_capacity(chords);
-        rhs.push([0.0; 3]);
         NaturalSystem {
-            inv_diag: Vec::with_capacity(chords.saturating_sub(1)),
-            rhs,
+            twist: if chords >= 2 { chords / 2 } else { 0 },
+            n: chords,
+            inv_diag: vec![0.0; chords + 1],
+            rhs: vec![[0.0; 3]; chords + 1],
         }
     }
 
-    /// The row of the next inner waypoint j, between chords j − 1 and j of
-    /// widths `h` and slopes `s`, eliminated against the row before (whose
+    /// The middle row k (1 ≤ k < n), or 0 where there is no inner row.
+    #[inline(always)]
+    pub(super) fn twist(&self) -> usize {
+        self.twist
+    }
+
+    /// Row j's diagonal and right-hand sides before elimination, between
+    /// chords j − 1 and j of widths `h` and slopes `s`.
+    #[inline(always)]
+    fn row(h: [f64; 2], s: [[f64; 3]; 2]) -> (f64, [f64; 3]) {
+        (
+            2.0 * (h[0] + h[1]),
+            std::array::from_fn(|c| 6.0 * (s[1][c] - s[0][c])),
+        )
+    }
+
+    /// Row j (1 ≤ j < k), eliminated against row j − 1 above it (whose
     /// upper diagonal, like this row's lower, is h_{j−1}).
     #[inline(always)]
-    pub(super) fn push_row(&mut self, h: [f64; 2], s: [[f64; 3]; 2]) {
-        let mut diag = 2.0 * (h[0] + h[1]);
-        let mut rhs: [f64; 3] = std::array::from_fn(|c| 6.0 * (s[1][c] - s[0][c]));
-        if let Some(&prev_inv_diag) = self.inv_diag.last() {
-            // the row before's right-hand sides are the last pushed
-            let prev = self.rhs[self.rhs.len() - 1];
-            let w = h[0] * prev_inv_diag;
+    pub(super) fn push_above(&mut self, j: usize, h: [f64; 2], s: [[f64; 3]; 2]) {
+        let (mut diag, mut rhs) = Self::row(h, s);
+        if j > 1 {
+            let prev = self.rhs[j - 1];
+            let w = h[0] * self.inv_diag[j - 1];
             diag -= w * h[0];
             rhs = std::array::from_fn(|c| rhs[c] - w * prev[c]);
         }
-        self.inv_diag.push(1.0 / diag);
-        self.rhs.push(rhs);
+        self.inv_diag[j] = 1.0 / diag;
+        self.rhs[j] = rhs;
     }
 
-    /// m_j of inner waypoint j (1 ≤ j < n, its row pushed) by back
-    /// substitution from m_{j+1} (m_n = 0): `h` is the width of chord j,
-    /// the row's upper diagonal.
+    /// Row j (k < j < n), eliminated against row j + 1 below it (whose
+    /// lower diagonal, like this row's upper, is h_j).
     #[inline(always)]
-    pub(super) fn substitute(&self, j: usize, h: f64, next: [f64; 3]) -> [f64; 3] {
-        let (rhs, inv_diag) = (self.rhs[j], self.inv_diag[j - 1]);
+    pub(super) fn push_below(&mut self, j: usize, h: [f64; 2], s: [[f64; 3]; 2]) {
+        let (mut diag, mut rhs) = Self::row(h, s);
+        if j + 1 < self.n {
+            let next = self.rhs[j + 1];
+            let w = h[1] * self.inv_diag[j + 1];
+            diag -= w * h[1];
+            rhs = std::array::from_fn(|c| rhs[c] - w * next[c]);
+        }
+        self.inv_diag[j] = 1.0 / diag;
+        self.rhs[j] = rhs;
+    }
+
+    /// m_k of the middle row, between chords k − 1 and k of widths `h` and
+    /// slopes `s`, once every other row is in.
+    #[inline(always)]
+    pub(super) fn solve_twist(&self, h: [f64; 2], s: [[f64; 3]; 2]) -> [f64; 3] {
+        let k = self.twist;
+        let (mut diag, mut rhs) = Self::row(h, s);
+        if k > 1 {
+            let (prev, w) = (self.rhs[k - 1], h[0] * self.inv_diag[k - 1]);
+            diag -= w * h[0];
+            rhs = std::array::from_fn(|c| rhs[c] - w * prev[c]);
+        }
+        if k + 1 < self.n {
+            let (next, w) = (self.rhs[k + 1], h[1] * self.inv_diag[k + 1]);
+            diag -= w * h[1];
+            rhs = std::array::from_fn(|c| rhs[c] - w * next[c]);
+        }
+        let inv_diag = 1.0 / diag;
+        rhs.map(|r| r * inv_diag)
+    }
+
+    /// m_j above the middle row (1 ≤ j < k) from m_{j+1}: `h` is the width
+    /// of chord j, the row's upper diagonal.
+    #[inline(always)]
+    pub(super) fn substitute_above(&self, j: usize, h: f64, next: [f64; 3]) -> [f64; 3] {
+        let (rhs, inv_diag) = (self.rhs[j], self.inv_diag[j]);
         std::array::from_fn(|c| (rhs[c] - h * next[c]) * inv_diag)
+    }
+
+    /// m_j below the middle row (k < j < n) from m_{j−1}: `h` is the width
+    /// of chord j − 1, the row's lower diagonal.
+    #[inline(always)]
+    pub(super) fn substitute_below(&self, j: usize, h: f64, prev: [f64; 3]) -> [f64; 3] {
+        let (rhs, inv_diag) = (self.rhs[j], self.inv_diag[j]);
+        std::array::from_fn(|c| (rhs[c] - h * prev[c]) * inv_diag)
     }
 }
 
@@ -80,14 +150,29 @@ mod tests {
 
     /// m_0 … m_n of the natural spline of chord widths `h` and slopes `s`.
     fn second_derivatives(h: &[f64], s: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        let mut system = NaturalSystem::with_chords(h.len());
-        for j in 1..h.len() {
-            system.push_row([h[j - 1], h[j]], [s[j - 1], s[j]]);
-        }
         let n = h.len();
+        let mut system = NaturalSystem::with_chords(n);
         let mut m = vec![[0.0; 3]; n + 1];
-        for j in (1..n).rev() {
-            m[j] = system.substitute(j, h[j], m[j + 1]);
+        let k = system.twist();
+        if k == 0 {
+            return m;
+        }
+        let row = |j: usize| ([h[j - 1], h[j]], [s[j - 1], s[j]]);
+        for j in 1..k {
+            let (h, s) = row(j);
+            system.push_above(j, h, s);
+        }
+        for j in (k + 1..n).rev() {
+            let (h, s) = row(j);
+            system.push_below(j, h, s);
+        }
+        let (hk, sk) = row(k);
+        m[k] = system.solve_twist(hk, sk);
+        for j in (1..k).rev() {
+            m[j] = system.substitute_above(j, h[j], m[j + 1]);
+        }
+        for j in k + 1..n {
+            m[j] = system.substitute_below(j, h[j - 1], m[j - 1]);
         }
         m
     }
