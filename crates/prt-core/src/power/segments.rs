@@ -534,9 +534,9 @@ mod tests {
     /// elements and of waypoints, with speeds given squared (the summary's
     /// path) and as a profile (the trace's), with wind and odd wheelbases,
     /// on the plain and the wide variants; and with a bad speed, a
-    /// standstill, a time that does not increase or a speed beyond the loss
-    /// map at places around the block boundaries, where the same error
-    /// must come first.
+    /// standstill, a time that does not increase, or a speed or a segment
+    /// curvature beyond the loss map at places around the block boundaries,
+    /// where the same error must come first.
     #[test]
     fn blocks_give_the_loop_one_segment_at_a_time_bit_for_bit() {
         let map = LossMap::eco_mobility();
@@ -575,6 +575,11 @@ mod tests {
             .flat_map(|(route, step)| [Spacing::Even, Spacing::FromStart].map(|s| (route, step, s)))
             .collect();
         let (mut compared, mut errors) = (0usize, 0usize);
+        // the map's errors met, by axis: the blocks' lookups stop at the
+        // first pair outside, and the loop's own lookup names it
+        let (mut too_fast, mut too_sharp) = (0usize, 0usize);
+        let beyond_speed = (1.2 * map.max_speed_mps()).powi(2);
+        let beyond_curvature = 1.5 * map.max_curvature_per_m();
         let mut run = || {
             for &(route, step, spacing) in &tracks {
                 let track = route.sample_spaced(step, spacing).unwrap();
@@ -602,6 +607,10 @@ mod tests {
                                 (c[k], c[k + 1]) = (0.0, 0.0);
                                 cases.push(c);
                             }
+                            // a speed the profile allows, but the map does not hold
+                            let mut c = v2.clone();
+                            c[k] = beyond_speed;
+                            cases.push(c);
                         }
                         for c in &cases {
                             let squared = Squared::new(&track, c);
@@ -616,6 +625,34 @@ mod tests {
                             );
                             let reference =
                                 one_at_a_time(&track, &squared, &vehicle, &map, headwind_mps);
+                            too_fast += usize::from(
+                                matches!(&reference, Err(e) if e.contains("loss map's largest speed")),
+                            );
+                            compared += 1;
+                            errors += usize::from(!same(&what, blocked, reference));
+                        }
+                        // a segment's middle curvature beyond the map
+                        for k in [1, 127, 128, 129, n / 2, n - 1] {
+                            if k >= n {
+                                continue;
+                            }
+                            let mut bent = track.clone();
+                            bent.segment_curvature_per_m[k] = beyond_curvature;
+                            let squared = Squared::new(&bent, &v2);
+                            let what = format!("{} step {step} bent at {k}", route.id);
+                            let blocked = evaluate_driven(
+                                &bent,
+                                &squared,
+                                &vehicle,
+                                &map,
+                                headwind_mps,
+                                None::<&mut Trace>,
+                            );
+                            let reference =
+                                one_at_a_time(&bent, &squared, &vehicle, &map, headwind_mps);
+                            too_sharp += usize::from(
+                                matches!(&reference, Err(e) if e.contains("loss map's smallest radius")),
+                            );
                             compared += 1;
                             errors += usize::from(!same(&what, blocked, reference));
                         }
@@ -649,8 +686,8 @@ mod tests {
         run();
         crate::arith::with_plain(&mut run);
         assert!(
-            compared > 10_000 && errors > compared / 3,
-            "{compared} {errors}"
+            compared > 10_000 && errors > compared / 3 && too_fast > 100 && too_sharp > 100,
+            "{compared} compared, {errors} errors, {too_fast} too fast, {too_sharp} too sharp"
         );
     }
 

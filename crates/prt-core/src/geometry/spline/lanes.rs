@@ -37,8 +37,9 @@ use crate::geometry::track::Track;
 use crate::numeric::GL3_X;
 
 /// The most grid points (samples and middles) of a part the lanes take:
-/// their buffers, kept by each thread from part to part, hold 28 bytes a
-/// point (about 3.7 MB at this bound, a 6.5 km part at step 0.1 m).
+/// their buffers, kept by each thread from part to part, hold a sample's
+/// target, tangent and 1/σ (32 bytes) and a middle's target (8 bytes),
+/// about 2.6 MB at this bound (a 6.5 km part at step 0.1 m).
 pub(super) const MAX_GRID_POINTS: usize = 1 << 17;
 
 /// A thread's buffers for the targets and what the walks give there, kept

@@ -269,9 +269,9 @@ impl Spline {
         #[cfg(target_arch = "x86_64")]
         {
             use lanes::{Avx2, Avx512, Width};
-            // the lanes keep each grid point's target and solution (28 bytes)
-            // for the part: past `lanes::MAX_GRID_POINTS` the scalar walk,
-            // which keeps nothing, gives the same points
+            // the lanes keep each grid point's target (and a sample's tangent
+            // and 1/σ) for the part: past `lanes::MAX_GRID_POINTS` the scalar
+            // walk, which keeps nothing, gives the same points
             if at.ks.len() <= lanes::MAX_GRID_POINTS {
                 if let Some(w) = Avx512::detect() {
                     // SAFETY: the token stands for the features it is compiled for
@@ -868,6 +868,50 @@ mod tests {
                 "{err}"
             );
             assert!(err.to_string().contains("turns back on itself"), "{err}");
+        }
+    }
+
+    /// The spans are built outwards from the middle row; of two cusps, one
+    /// either side of it, the error still names the first along the route.
+    #[test]
+    fn the_first_of_two_cusps_is_named() {
+        let cusp_at = |pts: &[[f64; 2]]| match Route::from_waypoints_2d("cusps", pts).sample(0.1) {
+            Err(e) => match e.into_kind() {
+                ErrorKind::WaypointCusp { index, .. } => index,
+                other => panic!("{other:?}"),
+            },
+            Ok(_) => panic!("{} waypoints double back", pts.len()),
+        };
+        for n in [12, 13, 30, 31] {
+            // along x, 10 m apart, doubling back by a millimetre at the given
+            // waypoints; the spans are built from the middle one outwards, so
+            // the pairs put the later-built cusp first along the route, then
+            // second
+            let line = |back: &[usize]| -> Vec<[f64; 2]> {
+                (0..n)
+                    .map(|k| {
+                        let x = if back.contains(&k) {
+                            10.0 * (k - 1) as f64 - 0.001
+                        } else {
+                            10.0 * k as f64
+                        };
+                        [x, 0.0]
+                    })
+                    .collect()
+            };
+            let middle = n / 2;
+            for (a, b) in [(2, middle + 2), (middle - 1, n - 2)] {
+                let (first, second, both) = (
+                    cusp_at(&line(&[a])),
+                    cusp_at(&line(&[b])),
+                    cusp_at(&line(&[a, b])),
+                );
+                assert!(
+                    first < second,
+                    "{n} waypoints: cusps at {first} and {second}"
+                );
+                assert_eq!(both, first, "{n} waypoints, doubling back at {a} and {b}");
+            }
         }
     }
 
