@@ -612,11 +612,12 @@ mod tests {
                             c[k] = beyond_speed;
                             cases.push(c);
                         }
-                        for c in &cases {
-                            let squared = Squared::new(&track, c);
-                            let what = format!("{} step {step} squared", route.id);
+                        // the blocked loop against the one at a time on `track`
+                        // driven with `v2`: the reference's error, if any
+                        let compare = |track: &Track, v2: &[f64], what: &str| {
+                            let squared = Squared::new(track, v2);
                             let blocked = evaluate_driven(
-                                &track,
+                                track,
                                 &squared,
                                 &vehicle,
                                 &map,
@@ -624,12 +625,24 @@ mod tests {
                                 None::<&mut Trace>,
                             );
                             let reference =
-                                one_at_a_time(&track, &squared, &vehicle, &map, headwind_mps);
-                            too_fast += usize::from(
-                                matches!(&reference, Err(e) if e.contains("loss map's largest speed")),
-                            );
+                                one_at_a_time(track, &squared, &vehicle, &map, headwind_mps);
+                            let error = reference.as_ref().err().cloned();
+                            same(what, blocked, reference);
+                            error
+                        };
+                        let mut count = |error: Option<String>| {
                             compared += 1;
-                            errors += usize::from(!same(&what, blocked, reference));
+                            let Some(e) = error else { return };
+                            errors += 1;
+                            too_fast += usize::from(e.contains("loss map's largest speed"));
+                            too_sharp += usize::from(e.contains("loss map's smallest radius"));
+                        };
+                        for c in &cases {
+                            count(compare(
+                                &track,
+                                c,
+                                &format!("{} step {step} squared", route.id),
+                            ));
                         }
                         // a segment's middle curvature beyond the map
                         for k in [1, 127, 128, 129, n / 2, n - 1] {
@@ -638,23 +651,11 @@ mod tests {
                             }
                             let mut bent = track.clone();
                             bent.segment_curvature_per_m[k] = beyond_curvature;
-                            let squared = Squared::new(&bent, &v2);
-                            let what = format!("{} step {step} bent at {k}", route.id);
-                            let blocked = evaluate_driven(
+                            count(compare(
                                 &bent,
-                                &squared,
-                                &vehicle,
-                                &map,
-                                headwind_mps,
-                                None::<&mut Trace>,
-                            );
-                            let reference =
-                                one_at_a_time(&bent, &squared, &vehicle, &map, headwind_mps);
-                            too_sharp += usize::from(
-                                matches!(&reference, Err(e) if e.contains("loss map's smallest radius")),
-                            );
-                            compared += 1;
-                            errors += usize::from(!same(&what, blocked, reference));
+                                &v2,
+                                &format!("{} step {step} bent at {k}", route.id),
+                            ));
                         }
                         let p = profile::minimum_time(&track, &limits).unwrap();
                         let mut profiles = vec![p.clone()];
