@@ -763,15 +763,19 @@ impl Cursor<'_> {
                 let (p00, p01) = (m.power_w[row], m.power_w[row + 1]);
                 let (p10, p11) = (m.power_w[row + width], m.power_w[row + width + 1]);
                 // `bracket_near` in the cursor's cells, then `interpolate`
+                // written out: through `interpolate` itself the run is not
+                // vectorised (0.4 µs more a dense route)
                 let lerp = |a: f64, b: f64, t: f64| (1.0 - t) * a + t * b;
                 for ((p, &v), &k) in out[done..end].iter_mut().zip(v).zip(k) {
                     let ws = (v - s0) / (s1 - s0);
                     let wc = (k.abs() - c0) / (c1 - c0);
                     *p = lerp(lerp(p00, p01, wc), lerp(p10, p11, wc), ws);
                 }
-                if let (Some(&v), Some(&k), Some(&p)) = (v.last(), k.last(), out[..end].last()) {
-                    self.last = Some((v.to_bits(), k.abs().to_bits(), p));
-                }
+                self.last = Some((
+                    v[RUN - 1].to_bits(),
+                    k[RUN - 1].abs().to_bits(),
+                    out[end - 1],
+                ));
             } else {
                 for ((p, &v), &k) in out[done..end].iter_mut().zip(v).zip(k) {
                     match self.power_loss_w(v, k) {

@@ -687,19 +687,20 @@ impl PartGrid {
     pub(super) fn extend_local_s(&self, first: usize, count: usize, out: &mut Vec<f64>) {
         let grid = self.grid;
         let regular = count.min(grid.first_special.saturating_sub(first).div_ceil(2));
+        // past an i32's offsets (never, at the lanes' bound) every index
+        // goes by `local_s`
+        let regular = if i32::try_from(2 * regular).is_ok() {
+            regular
+        } else {
+            0
+        };
         let (half, start, length) = (grid.half, self.start_m, self.length_m);
         let base = first as i64 as f64;
         let from = out.len();
         out.resize(from + count, 0.0);
         let (head, tail) = out[from..].split_at_mut(regular);
-        if i32::try_from(2 * regular).is_ok() {
-            for (m, s) in head.iter_mut().enumerate() {
-                *s = within((base + f64::from(2 * m as i32)) * half - start, length);
-            }
-        } else {
-            for (m, s) in head.iter_mut().enumerate() {
-                *s = self.local_s(first + 2 * m);
-            }
+        for (m, s) in head.iter_mut().enumerate() {
+            *s = within((base + f64::from(2 * m as i32)) * half - start, length);
         }
         for (m, s) in tail.iter_mut().enumerate() {
             *s = self.local_s(first + 2 * (regular + m));

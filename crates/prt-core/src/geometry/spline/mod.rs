@@ -167,7 +167,7 @@ impl Spline {
                 if t < k {
                     let j = k - 1 - t;
                     let m0 = if j > 0 {
-                        system.substitute_above(j, h[j], above)
+                        system.substitute(j, h[j], above)
                     } else {
                         [0.0; 3]
                     };
@@ -176,7 +176,7 @@ impl Spline {
                 }
                 let j = k + t;
                 let m1 = if j + 1 < n {
-                    system.substitute_below(j + 1, h[j], below)
+                    system.substitute(j + 1, h[j], below)
                 } else {
                     [0.0; 3]
                 };

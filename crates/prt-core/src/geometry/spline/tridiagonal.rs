@@ -75,34 +75,46 @@ impl NaturalSystem {
         )
     }
 
+    /// A row's diagonal and right-hand sides eliminated against its
+    /// neighbour row `other` (already eliminated, the other way), whose
+    /// off-diagonal towards this row, like this row's towards it, is `h`.
+    #[inline(always)]
+    fn eliminate(&self, (diag, rhs): (f64, [f64; 3]), other: usize, h: f64) -> (f64, [f64; 3]) {
+        let (theirs, w) = (self.rhs[other], h * self.inv_diag[other]);
+        (
+            diag - w * h,
+            std::array::from_fn(|c| rhs[c] - w * theirs[c]),
+        )
+    }
+
+    /// Row j's eliminated diagonal (as its reciprocal) and right-hand
+    /// sides into the columns.
+    #[inline(always)]
+    fn take(&mut self, j: usize, (diag, rhs): (f64, [f64; 3])) {
+        self.inv_diag[j] = 1.0 / diag;
+        self.rhs[j] = rhs;
+    }
+
     /// Row j (1 ≤ j < k), eliminated against row j − 1 above it (whose
     /// upper diagonal, like this row's lower, is h_{j−1}).
     #[inline(always)]
     pub(super) fn push_above(&mut self, j: usize, h: [f64; 2], s: [[f64; 3]; 2]) {
-        let (mut diag, mut rhs) = Self::row(h, s);
+        let mut row = Self::row(h, s);
         if j > 1 {
-            let prev = self.rhs[j - 1];
-            let w = h[0] * self.inv_diag[j - 1];
-            diag -= w * h[0];
-            rhs = std::array::from_fn(|c| rhs[c] - w * prev[c]);
+            row = self.eliminate(row, j - 1, h[0]);
         }
-        self.inv_diag[j] = 1.0 / diag;
-        self.rhs[j] = rhs;
+        self.take(j, row);
     }
 
     /// Row j (k < j < n), eliminated against row j + 1 below it (whose
     /// lower diagonal, like this row's upper, is h_j).
     #[inline(always)]
     pub(super) fn push_below(&mut self, j: usize, h: [f64; 2], s: [[f64; 3]; 2]) {
-        let (mut diag, mut rhs) = Self::row(h, s);
+        let mut row = Self::row(h, s);
         if j + 1 < self.n {
-            let next = self.rhs[j + 1];
-            let w = h[1] * self.inv_diag[j + 1];
-            diag -= w * h[1];
-            rhs = std::array::from_fn(|c| rhs[c] - w * next[c]);
+            row = self.eliminate(row, j + 1, h[1]);
         }
-        self.inv_diag[j] = 1.0 / diag;
-        self.rhs[j] = rhs;
+        self.take(j, row);
     }
 
     /// m_k of the middle row, between chords k − 1 and k of widths `h` and
@@ -110,35 +122,26 @@ impl NaturalSystem {
     #[inline(always)]
     pub(super) fn solve_twist(&self, h: [f64; 2], s: [[f64; 3]; 2]) -> [f64; 3] {
         let k = self.twist;
-        let (mut diag, mut rhs) = Self::row(h, s);
+        let mut row = Self::row(h, s);
         if k > 1 {
-            let (prev, w) = (self.rhs[k - 1], h[0] * self.inv_diag[k - 1]);
-            diag -= w * h[0];
-            rhs = std::array::from_fn(|c| rhs[c] - w * prev[c]);
+            row = self.eliminate(row, k - 1, h[0]);
         }
         if k + 1 < self.n {
-            let (next, w) = (self.rhs[k + 1], h[1] * self.inv_diag[k + 1]);
-            diag -= w * h[1];
-            rhs = std::array::from_fn(|c| rhs[c] - w * next[c]);
+            row = self.eliminate(row, k + 1, h[1]);
         }
+        let (diag, rhs) = row;
         let inv_diag = 1.0 / diag;
         rhs.map(|r| r * inv_diag)
     }
 
-    /// m_j above the middle row (1 ≤ j < k) from m_{j+1}: `h` is the width
-    /// of chord j, the row's upper diagonal.
+    /// m_j of a row other than the middle one, from the m of the neighbour
+    /// nearer the middle, `nearer`: above the middle (1 ≤ j < k) that is
+    /// m_{j+1} and `h` the width of chord j, the row's upper diagonal; below
+    /// it (k < j < n) m_{j−1} and `h` the width of chord j − 1, its lower.
     #[inline(always)]
-    pub(super) fn substitute_above(&self, j: usize, h: f64, next: [f64; 3]) -> [f64; 3] {
+    pub(super) fn substitute(&self, j: usize, h: f64, nearer: [f64; 3]) -> [f64; 3] {
         let (rhs, inv_diag) = (self.rhs[j], self.inv_diag[j]);
-        std::array::from_fn(|c| (rhs[c] - h * next[c]) * inv_diag)
-    }
-
-    /// m_j below the middle row (k < j < n) from m_{j−1}: `h` is the width
-    /// of chord j − 1, the row's lower diagonal.
-    #[inline(always)]
-    pub(super) fn substitute_below(&self, j: usize, h: f64, prev: [f64; 3]) -> [f64; 3] {
-        let (rhs, inv_diag) = (self.rhs[j], self.inv_diag[j]);
-        std::array::from_fn(|c| (rhs[c] - h * prev[c]) * inv_diag)
+        std::array::from_fn(|c| (rhs[c] - h * nearer[c]) * inv_diag)
     }
 }
 
@@ -169,10 +172,10 @@ mod tests {
         let (hk, sk) = row(k);
         m[k] = system.solve_twist(hk, sk);
         for j in (1..k).rev() {
-            m[j] = system.substitute_above(j, h[j], m[j + 1]);
+            m[j] = system.substitute(j, h[j], m[j + 1]);
         }
         for j in k + 1..n {
-            m[j] = system.substitute_below(j, h[j - 1], m[j - 1]);
+            m[j] = system.substitute(j, h[j - 1], m[j - 1]);
         }
         m
     }
