@@ -29,7 +29,7 @@ mod width;
 
 pub(super) use width::{Avx2, Avx512, Width};
 
-use super::walk::{Heading, InSpan, Slope, SpanCursor, plan_curvature};
+use super::walk::{Heading, InSpan, Slope, plan_curvature};
 use super::{PartColumns, Span, Spline};
 use crate::arith::Fused;
 use crate::geometry::sampler::{JointSample, PartGrid};
@@ -47,7 +47,6 @@ pub(super) const MAX_GRID_POINTS: usize = 1 << 17;
 #[derive(Default)]
 struct Scratch {
     targets: [Vec<f64>; 2],
-    runs: [Vec<Run>; 2],
     lanes: Vec<Lane>,
     /// The samples' tangents (x, y) and 1/σ, for their headings.
     tangent: [Vec<f64>; 2],
@@ -77,7 +76,6 @@ pub(super) fn fill_summary<W: Width>(
     let mut scratch = SCRATCH.with_borrow_mut(std::mem::take);
     let Scratch {
         targets,
-        runs,
         lanes,
         tangent,
         inv_speed,
@@ -107,7 +105,7 @@ pub(super) fn fill_summary<W: Width>(
             inv_speed: &mut [],
         },
     ];
-    solve(w, spline, [sample_s, middle_s], runs, lanes, points);
+    solve(w, spline, [sample_s, middle_s], lanes, points);
     // the headings in order, each the last one turned by the angle between
     // their tangents
     let mut heading = Heading::default();
@@ -146,16 +144,6 @@ impl Points<'_> {
             self.inv_speed[i] = inv_speed;
         }
     }
-}
-
-/// A span that holds targets: its index, its targets' range and where it
-/// starts along the spline.
-#[derive(Clone, Copy)]
-pub(super) struct Run {
-    j: usize,
-    first: usize,
-    end: usize,
-    start_m: f64,
 }
 
 /// The spans' fields the short Newton step reads, a lane each.
@@ -276,21 +264,16 @@ fn ints<W: Width>(w: W, f: impl Fn(usize) -> i64) -> W::I {
 
 /// The two walks to each of their targets (each ascending, along the
 /// spline from its start), as [`super::walk::Walk::to`] gives them one by
-/// one, into `out`; `runs` and `lanes` are room for the spans that hold
-/// them.
+/// one, into `out`; `lanes` is room for the spans that hold them.
 #[inline(always)]
 fn solve<W: Width>(
     w: W,
     spline: &Spline,
     targets: [&[f64]; 2],
-    runs: &mut [Vec<Run>; 2],
     lanes: &mut Vec<Lane>,
     mut out: [Points; 2],
 ) {
-    for (k, runs) in runs.iter_mut().enumerate() {
-        spans_of(spline, targets[k], runs);
-    }
-    merge(&runs[0], &runs[1], lanes);
+    lanes_of(spline, targets, lanes);
     for group in lanes.chunks(W::LANES) {
         solve_group(w, &spline.spans, spline.length_m, targets, group, &mut out);
     }
@@ -326,28 +309,9 @@ fn solve_group<W: Width>(
         }
     }
 }
-/// The spans that hold targets, in order, as the scalar walk moves on to
-/// them (by its [`SpanCursor`]).
-fn spans_of(spline: &Spline, targets: &[f64], runs: &mut Vec<Run>) {
-    let mut cursor = SpanCursor::new(&spline.spans);
-    runs.clear();
-    for (i, &target) in targets.iter().enumerate() {
-        cursor.advance(&spline.spans, target);
-        let j = cursor.j;
-        match runs.last_mut() {
-            Some(run) if run.j == j => run.end = i + 1,
-            _ => runs.push(Run {
-                j,
-                first: i,
-                end: i + 1,
-                start_m: cursor.start_m,
-            }),
-        }
-    }
-}
-
-/// A span that holds targets of either walk, and each walk's range there
-/// (empty where it has none).
+/// A span that holds targets of either walk: its index, where it starts
+/// along the spline, and each walk's range of targets there (empty where
+/// it has none).
 #[derive(Clone, Copy)]
 pub(super) struct Lane {
     j: usize,
@@ -355,38 +319,43 @@ pub(super) struct Lane {
     ranges: [(usize, usize); 2],
 }
 
-/// The two walks' runs merged by span (both are in span order; a span both
-/// walks reach starts at the same s in each, as both add the same lengths).
-fn merge(samples: &[Run], middles: &[Run], lanes: &mut Vec<Lane>) {
+/// The spans that hold targets of either walk (each walk's ascending), in
+/// order, as each walk's [`SpanCursor`] moves on to them: a target belongs
+/// to the span it is below the end of (one at a span's end to the next),
+/// and past the last span's end to the last. Both walks are taken in one
+/// pass over the spans, each span's end the one before it plus its length,
+/// as the cursor adds them: on dense waypoints a walk has a point or two a
+/// span, and a pass over the targets that asked each one whether it was in
+/// the last one's span mispredicted that branch about once a span.
+fn lanes_of(spline: &Spline, targets: [&[f64]; 2], lanes: &mut Vec<Lane>) {
     lanes.clear();
-    let (mut a, mut b) = (0, 0);
-    let lane = |run: &Run, w: usize| {
-        let mut ranges = [(0, 0); 2];
-        ranges[w] = (run.first, run.end);
-        Lane {
-            j: run.j,
-            start_m: run.start_m,
-            ranges,
+    let [samples, middles] = targets;
+    let last = spline.spans.len() - 1;
+    let (mut i, mut k, mut start_m) = (0, 0, 0.0);
+    for (j, span) in spline.spans.iter().enumerate() {
+        if i == samples.len() && k == middles.len() {
+            break;
         }
-    };
-    while a < samples.len() || b < middles.len() {
-        match (samples.get(a), middles.get(b)) {
-            (Some(x), Some(y)) if x.j == y.j => {
-                let mut both = lane(x, 0);
-                both.ranges[1] = (y.first, y.end);
-                lanes.push(both);
-                (a, b) = (a + 1, b + 1);
+        let end_m = start_m + span.length_m;
+        let (i0, k0) = (i, k);
+        if j == last {
+            (i, k) = (samples.len(), middles.len());
+        } else {
+            while i < samples.len() && samples[i] < end_m {
+                i += 1;
             }
-            (Some(x), y) if y.is_none_or(|y| x.j < y.j) => {
-                lanes.push(lane(x, 0));
-                a += 1;
+            while k < middles.len() && middles[k] < end_m {
+                k += 1;
             }
-            (_, Some(y)) => {
-                lanes.push(lane(y, 1));
-                b += 1;
-            }
-            (_, None) => unreachable!("a sample run is taken above"),
         }
+        if i > i0 || k > k0 {
+            lanes.push(Lane {
+                j,
+                start_m,
+                ranges: [(i0, i), (k0, k)],
+            });
+        }
+        start_m = end_m;
     }
 }
 
@@ -708,7 +677,7 @@ struct Stepped<W: Width> {
 mod tests {
     use super::*;
     use crate::error::RouteId;
-    use crate::geometry::spline::walk::Walk;
+    use crate::geometry::spline::walk::{SpanCursor, Walk};
 
     /// Waypoint sets: synthesized routes (gentle and tight), dense ones a
     /// metre apart, three-point splines that turn back by 150–178° (where
@@ -758,16 +727,14 @@ mod tests {
         t
     }
 
-    type Runs = [Vec<Run>; 2];
-
     #[target_feature(enable = "avx2,fma")]
-    fn solve_avx2(s: &Spline, t: [&[f64]; 2], r: &mut Runs, l: &mut Vec<Lane>, o: [Points; 2]) {
-        solve(Avx2::detect().unwrap(), s, t, r, l, o)
+    fn solve_avx2(s: &Spline, t: [&[f64]; 2], l: &mut Vec<Lane>, o: [Points; 2]) {
+        solve(Avx2::detect().unwrap(), s, t, l, o)
     }
 
     #[target_feature(enable = "avx2,fma,avx512f")]
-    fn solve_avx512(s: &Spline, t: [&[f64]; 2], r: &mut Runs, l: &mut Vec<Lane>, o: [Points; 2]) {
-        solve(Avx512::detect().unwrap(), s, t, r, l, o)
+    fn solve_avx512(s: &Spline, t: [&[f64]; 2], l: &mut Vec<Lane>, o: [Points; 2]) {
+        solve(Avx512::detect().unwrap(), s, t, l, o)
     }
 
     /// Both walks in lanes give the columns the scalar walk's points give,
@@ -783,12 +750,12 @@ mod tests {
         let mut widths = vec![];
         if Avx2::detect().is_some() {
             // SAFETY: the processor has AVX2 and FMA
-            same_as_scalar(|s, t, r, l, o| unsafe { solve_avx2(s, t, r, l, o) });
+            same_as_scalar(|s, t, l, o| unsafe { solve_avx2(s, t, l, o) });
             widths.push(Avx2::LANES);
         }
         if Avx512::detect().is_some() {
             // SAFETY: the processor has AVX-512F, AVX2 and FMA
-            same_as_scalar(|s, t, r, l, o| unsafe { solve_avx512(s, t, r, l, o) });
+            same_as_scalar(|s, t, l, o| unsafe { solve_avx512(s, t, l, o) });
             widths.push(Avx512::LANES);
         }
         eprintln!("lanes checked at widths {widths:?}");
@@ -797,9 +764,7 @@ mod tests {
         assert!(!has_avx2 || !widths.is_empty());
     }
 
-    fn same_as_scalar(
-        solve: impl Fn(&Spline, [&[f64]; 2], &mut Runs, &mut Vec<Lane>, [Points; 2]),
-    ) {
+    fn same_as_scalar(solve: impl Fn(&Spline, [&[f64]; 2], &mut Vec<Lane>, [Points; 2])) {
         let mut points = 0usize;
         LEFT.set(0);
         for spline in splines() {
@@ -830,7 +795,7 @@ mod tests {
             cases.push((ends.clone(), vec![]));
             cases.push((vec![], ends));
             for (samples, middles) in cases {
-                let (mut runs, mut lanes) = ([vec![], vec![]], vec![]);
+                let mut lanes = vec![];
                 let column = |n: usize| vec![f64::NAN; n];
                 let (n, m) = (samples.len(), middles.len());
                 let (mut limit, mut z, mut tx, mut ty, mut inv) =
@@ -850,7 +815,8 @@ mod tests {
                         inv_speed: &mut [],
                     },
                 ];
-                solve(&spline, [&samples, &middles], &mut runs, &mut lanes, out);
+                solve(&spline, [&samples, &middles], &mut lanes, out);
+                each_target_in_its_cursors_span(&spline, [&samples, &middles], &lanes);
                 let same = |a: f64, b: f64, what: &str, at: f64| {
                     assert_eq!(a.to_bits(), b.to_bits(), "{what} at {at}: {a} vs {b}");
                 };
@@ -877,5 +843,26 @@ mod tests {
             points > 100_000 && (2_000..points / 2).contains(&left),
             "{left} of {points} points left"
         );
+    }
+
+    /// Every lane's targets are those a walk's own [`SpanCursor`] puts in
+    /// its span, every target in one lane, each walk's in order, and no
+    /// lane without targets.
+    fn each_target_in_its_cursors_span(spline: &Spline, targets: [&[f64]; 2], lanes: &[Lane]) {
+        for (w, targets) in targets.into_iter().enumerate() {
+            let mut cursor = SpanCursor::new(&spline.spans);
+            let mut of_lanes = lanes
+                .iter()
+                .flat_map(|lane| (lane.ranges[w].0..lane.ranges[w].1).map(move |i| (i, lane)));
+            for (i, &target) in targets.iter().enumerate() {
+                cursor.advance(&spline.spans, target);
+                let (at, lane) = of_lanes.next().expect("every target in a lane");
+                assert_eq!((at, lane.j), (i, cursor.j), "target {target}");
+                assert_eq!(lane.start_m.to_bits(), cursor.start_m.to_bits());
+            }
+            assert!(of_lanes.next().is_none());
+        }
+        assert!(lanes.iter().all(|l| l.ranges.iter().any(|(a, b)| b > a)));
+        assert!(lanes.windows(2).all(|p| p[0].j < p[1].j));
     }
 }
