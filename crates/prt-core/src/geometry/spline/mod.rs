@@ -1048,6 +1048,70 @@ mod tests {
         }
     }
 
+    /// The setup compiled for AVX2 (`Spline::new` where the processor has
+    /// it) gives the plain build's spans bit for bit, as `new_wide` says:
+    /// on synthesized routes and on dense ones that turn up to 0.6 rad a
+    /// span.
+    #[test]
+    fn the_wide_setup_is_the_plain_one_bit_for_bit() {
+        let mut routes = fixtures::synth_waypoints(60, 5, 20.0, 900.0);
+        let mut rng = crate::synth::Rng::new(3);
+        routes.extend((0..60).map(|_| {
+            let (spacing, turn) = (rng.uniform(0.2, 3.0), rng.uniform(-0.6, 0.6));
+            let (mut x, mut y, mut h) = (0.0, 0.0, 0.0);
+            (0..rng.uniform(2.0, 90.0) as usize)
+                .map(|_| {
+                    let p = [x, y, rng.uniform(-0.5, 0.5)];
+                    h += turn * rng.uniform(0.0, 1.0);
+                    (x, y) = (x + spacing * h.cos(), y + spacing * h.sin());
+                    p
+                })
+                .collect()
+        }));
+        let bits = |s: &Span| {
+            let Span {
+                coef,
+                speed2,
+                d1,
+                d2,
+                width,
+                length_m,
+            } = s;
+            let mut v: Vec<u64> = coef
+                .iter()
+                .chain(d1)
+                .chain(d2)
+                .flatten()
+                .map(|x| x.to_bits())
+                .collect();
+            v.extend(speed2.iter().chain([width, length_m]).map(|x| x.to_bits()));
+            v
+        };
+        let mut spans = 0;
+        for points in &routes {
+            let route = RouteId::from("r");
+            let (wide, plain) = (
+                Spline::new(&route, points),
+                Spline::new_with(&route, points),
+            );
+            let (wide, plain) = match (wide, plain) {
+                (Ok(wide), Ok(plain)) => (wide, plain),
+                (Err(a), Err(b)) => {
+                    assert_eq!(a.to_string(), b.to_string());
+                    continue;
+                }
+                (a, b) => panic!("one refused: {:?} {:?}", a.err(), b.err()),
+            };
+            assert_eq!(plain.length_m.to_bits(), wide.length_m.to_bits());
+            assert_eq!(plain.spans.len(), wide.spans.len());
+            for (a, b) in plain.spans.iter().zip(&wide.spans) {
+                assert_eq!(bits(a), bits(b));
+            }
+            spans += wide.spans.len();
+        }
+        assert!(spans > 3000, "{spans} spans");
+    }
+
     /// Where a span's single Gauss–Legendre rule is taken (its speed²
     /// quartic varies by at most 1 %), it gives the adaptive rule's length to
     /// 1e-12 (5e-13 seen): on dense waypoints (0.1–2 m apart, turning up to 0.3 rad a
