@@ -237,7 +237,8 @@ impl McapFile {
         let shown = || format!("cannot write {}", self.path.display());
         let written = self.sink.finish().with_context(shown)?;
         let (handle, _) = written.into_parts();
-        handle.0.sync_all().with_context(shown)?;
+        // the data before the rename, as `AtomicFile::commit` syncs it
+        handle.0.sync_data().with_context(shown)?;
         drop(handle);
         self.file.commit(Written::Output)
     }
