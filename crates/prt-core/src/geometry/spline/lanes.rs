@@ -252,6 +252,16 @@ impl<W: Width> StateArrays<W> {
     }
 }
 
+/// An f64 a lane, lane r's `f(r)`.
+#[inline(always)]
+fn floats<W: Width>(w: W, f: impl Fn(usize) -> f64) -> W::F {
+    let mut v = W::Floats::default();
+    for (r, x) in v.as_mut().iter_mut().enumerate() {
+        *x = f(r);
+    }
+    w.load(&v)
+}
+
 /// An i64 a lane, lane r's `f(r)`.
 #[inline(always)]
 fn ints<W: Width>(w: W, f: impl Fn(usize) -> i64) -> W::I {
@@ -395,12 +405,25 @@ impl<W: Width> Group<W> {
                 field(std::mem::offset_of!(Span, coef) + (3 * p + 2) * f64s)
             }),
         };
-        let mut starts = StateArrays::<W>::default();
-        for r in 0..W::LANES {
-            let lane = lane(r);
-            starts.set(r, &InSpan::start(&spans[lane.j], lane.start_m));
-        }
-        let start = starts.load(w);
+        // each lane at its span's start, as `InSpan::start` puts a walk
+        // there, with `Slope::at_start`'s operations on the lanes of the
+        // span's dp/du and d²p/du² at u = 0 (b and 2c), just gathered
+        let start = {
+            let [b, c2, _] = &span.d1;
+            let (add, mul) = (|a, b| w.add(a, b), |a, b| w.mul(a, b));
+            let speed = w.sqrt(add(mul(b[0], b[0]), mul(b[1], b[1])));
+            let tiny = w.splat(1e-300);
+            let inv_speed = w.div(w.splat(1.0), w.blend(w.gt(speed, tiny), tiny, speed));
+            let zero = w.splat(0.0);
+            StateLanes {
+                u: zero,
+                s_at_u: floats(w, |r| lane(r).start_m),
+                inv_speed,
+                accel: mul(add(mul(b[0], c2[0]), mul(b[1], c2[1])), inv_speed),
+                before: [zero; 2],
+                count: zero,
+            }
+        };
         // a walk with no targets is not stepped at all (`solve_group`)
         let walks: [Chain<W>; 2] = std::array::from_fn(|k| Chain {
             state: start,
