@@ -195,14 +195,22 @@ impl RouteFields {
         dir: &Path,
     ) -> Option<Route> {
         let id = self.id?;
-        let route = RouteId::route(id.as_str());
+        // made only where an error could name it: a route of waypoints,
+        // the plainest and most common, has no need of it
+        let route = || RouteId::route(id.as_str());
         let geometry = match (self.waypoints, self.elements, self.links) {
             (Some(points), None, None) if self.start.is_none() => Geometry::Waypoints(points),
-            (None, Some(elements), None) => {
-                geometry_of(&route, Some(index), None, Some(&elements), self.start, None).ok()?
-            }
+            (None, Some(elements), None) => geometry_of(
+                &route(),
+                Some(index),
+                None,
+                Some(&elements),
+                self.start,
+                None,
+            )
+            .ok()?,
             (None, None, Some(ids)) if self.start.is_none() => {
-                Geometry::Chain(network?.chain(&route, Some(index), &ids).ok()?)
+                Geometry::Chain(network?.chain(&route(), Some(index), &ids).ok()?)
             }
             _ => return None,
         };
@@ -211,7 +219,7 @@ impl RouteFields {
         }
         let speed_trace = match &self.speed_trace {
             Some(value) => {
-                let trace = super::trace::speed_trace_of(value, &route, dir).ok()?;
+                let trace = super::trace::speed_trace_of(value, &route(), dir).ok()?;
                 trace.validate(&id).ok()?;
                 Some(trace)
             }
