@@ -29,7 +29,7 @@ mod width;
 
 pub(super) use width::{Avx2, Avx512, Width};
 
-use super::walk::{Heading, InSpan, Slope, plan_curvature};
+use super::walk::{InSpan, Slope, headings_into, plan_curvature};
 use super::{PartColumns, Span, Spline};
 use crate::arith::Fused;
 use crate::geometry::sampler::{JointSample, PartGrid};
@@ -51,6 +51,8 @@ struct Scratch {
     /// The samples' tangents (x, y) and 1/σ, for their headings.
     tangent: [Vec<f64>; 2],
     inv_speed: Vec<f64>,
+    /// The turns between them ([`headings_into`]).
+    turns: Vec<f64>,
 }
 
 thread_local! {
@@ -79,6 +81,7 @@ pub(super) fn fill_summary<W: Width>(
         lanes,
         tangent,
         inv_speed,
+        turns,
     } = &mut scratch;
     let cols = PartColumns::grow(at, t);
     let [sample_s, middle_s] = targets;
@@ -108,11 +111,13 @@ pub(super) fn fill_summary<W: Width>(
     solve(w, spline, [sample_s, middle_s], lanes, points);
     // the headings in order, each the last one turned by the angle between
     // their tangents
-    let mut heading = Heading::default();
-    let tangents = tangent_x.iter().zip(&*tangent_y).zip(&*inv_speed);
-    for (h, ((&x, &y), &inv)) in cols.heading.iter_mut().zip(tangents) {
-        *h = heading.next([x, y], inv) + at.heading_offset;
-    }
+    headings_into(
+        [tangent_x, tangent_y],
+        inv_speed,
+        at.heading_offset,
+        turns,
+        cols.heading,
+    );
     cols.check_joint(at, joints);
     SCRATCH.with_borrow_mut(|kept| *kept = scratch);
 }

@@ -509,24 +509,113 @@ impl Heading {
 /// at the end of every sample would hold the processor up).
 #[inline(always)]
 fn turn_angle(a: [f64; 2], b: [f64; 2], inv_lengths: f64) -> f64 {
+    small_turn(a, b, inv_lengths).unwrap_or_else(|| large_turn(a, b))
+}
+
+/// [`turn_angle`] where the turn is small (by the series), else `None`:
+/// no branch, so that a loop of them runs in vector lanes.
+#[inline(always)]
+fn small_turn(a: [f64; 2], b: [f64; 2], inv_lengths: f64) -> Option<f64> {
     let cross = a[0] * b[1] - a[1] * b[0];
     let dot = a[0] * b[0] + a[1] * b[1];
     let sin = cross * inv_lengths;
-    if dot > 0.0 && sin.abs() <= 0.03 {
-        // the first term left out, 231/13312 x¹³, is below 1e-20 |x|
-        let x2 = sin * sin;
-        sin * (1.0
+    // the first term left out, 231/13312 x¹³, is below 1e-20 |x|
+    let x2 = sin * sin;
+    let series = sin
+        * (1.0
             + x2 * (1.0 / 6.0
                 + x2 * (3.0 / 40.0
-                    + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))))
-    } else {
-        cross.atan2(dot)
+                    + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 + x2 * (63.0 / 2816.0))))));
+    (dot > 0.0 && sin.abs() <= 0.03).then_some(series)
+}
+
+/// [`turn_angle`] where the turn is not small.
+#[inline(never)]
+fn large_turn(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let cross = a[0] * b[1] - a[1] * b[0];
+    let dot = a[0] * b[0] + a[1] * b[1];
+    cross.atan2(dot)
+}
+
+/// The headings at tangents (`x`, `y`) of lengths 1 / `inv_length`, plus
+/// `offset`, into `out`: what [`Heading::next`] gives one by one, bit for
+/// bit. The turns come first, in a loop over the tangents with no branch
+/// (which the compiler runs in vector lanes), each small one by the series
+/// and the rest marked NaN; then the headings, each the last one turned,
+/// in order, a large turn taken by atan2 there. A turn by the series is
+/// finite (|sin| ≤ 0.03), so NaN marks only the large ones.
+#[inline(always)]
+pub(super) fn headings_into(
+    [x, y]: [&[f64]; 2],
+    inv_length: &[f64],
+    offset: f64,
+    turns: &mut Vec<f64>,
+    out: &mut [f64],
+) {
+    let n = out.len();
+    let (x, y, inv_length) = (&x[..n], &y[..n], &inv_length[..n]);
+    if n == 0 {
+        return;
+    }
+    crate::numeric::zeroed(turns, n);
+    let pairs = x.windows(2).zip(y.windows(2)).zip(inv_length.windows(2));
+    for (turn, ((x, y), inv)) in turns[1..].iter_mut().zip(pairs) {
+        *turn = small_turn([x[0], y[0]], [x[1], y[1]], inv[0] * inv[1]).unwrap_or(f64::NAN);
+    }
+    let mut heading = y[0].atan2(x[0]);
+    out[0] = heading + offset;
+    for i in 1..n {
+        let turn = match turns[i] {
+            t if t.is_nan() => large_turn([x[i - 1], y[i - 1]], [x[i], y[i]]),
+            t => t,
+        };
+        heading += turn;
+        out[i] = heading + offset;
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The headings of a column of tangents are [`Heading::next`]'s one by
+    /// one, bit for bit: small turns (the series), large ones and reversals
+    /// (atan2), tangents of any length, a zero tangent, and columns of
+    /// every length from 0.
+    #[test]
+    fn headings_into_is_heading_next_bit_for_bit() {
+        let mut rng = crate::synth::Rng::new(17);
+        let (mut turns, mut large) = (Vec::new(), 0);
+        for n in (0..40).chain([300, 1000]) {
+            let (mut angle, mut x, mut y, mut inv) =
+                (rng.uniform(-3.0, 3.0), vec![], vec![], vec![]);
+            for k in 0..n {
+                // mostly small turns, now and then a large one
+                angle += match k % 23 {
+                    7 => rng.uniform(-3.1, 3.1),
+                    _ => rng.uniform(-0.04, 0.04),
+                };
+                let length = if k % 97 == 50 {
+                    0.0
+                } else {
+                    rng.uniform(0.5, 2.0)
+                };
+                x.push(length * angle.cos());
+                y.push(length * angle.sin());
+                inv.push(1.0 / length.max(1e-300));
+            }
+            let offset = rng.uniform(-10.0, 10.0);
+            let mut out = vec![f64::NAN; n];
+            headings_into([&x, &y], &inv, offset, &mut turns, &mut out);
+            let mut heading = Heading::default();
+            for k in 0..n {
+                let one = heading.next([x[k], y[k]], inv[k]) + offset;
+                assert_eq!(out[k].to_bits(), one.to_bits(), "{n} tangents, at {k}");
+                large += usize::from(k > 0 && turns[k].is_nan());
+            }
+        }
+        assert!(large > 50, "{large} large turns");
+    }
     use crate::arith::{Fused, Plain};
     use crate::error::RouteId;
     use crate::geometry::Geometry;
