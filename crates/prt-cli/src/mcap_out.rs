@@ -232,13 +232,13 @@ impl McapFile {
         add(&mut self.sink).with_context(|| format!("cannot write {}", self.path.display()))
     }
 
-    /// Completes the file, syncs it and puts it in place.
+    /// Completes the file, and syncs it and puts it in place (`commit`).
     pub fn finish(self) -> Result<()> {
         let shown = || format!("cannot write {}", self.path.display());
         let written = self.sink.finish().with_context(shown)?;
         let (handle, _) = written.into_parts();
-        // the data before the rename, as `AtomicFile::commit` syncs it
-        handle.0.sync_data().with_context(shown)?;
+        // the handle is the temporary's own file (a second descriptor of
+        // it), so `commit`'s sync takes what was written through it
         drop(handle);
         self.file.commit(Written::Output)
     }

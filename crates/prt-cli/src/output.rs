@@ -164,6 +164,15 @@ impl AtomicFile {
             .into_inner()
             .map_err(|e| e.into_error())
             .with_context(|| format!("cannot write {shown}"))?;
+        // a file written anew keeps the permissions of the one it replaces
+        // (not through a link: the target is a regular file or none here),
+        // given before the sync and the rename, so that a journal that
+        // keeps the rename keeps them too
+        if let Ok(meta) = std::fs::symlink_metadata(&self.target)
+            && meta.is_file()
+        {
+            let _ = file.as_file().set_permissions(meta.permissions());
+        }
         // the data and what finds it (the size, the blocks) on the disk
         // before the rename puts it in place, so that even after a power
         // cut the name holds the whole file or the old one; `fdatasync`,
@@ -172,13 +181,6 @@ impl AtomicFile {
         file.as_file()
             .sync_data()
             .with_context(|| format!("cannot write {shown}"))?;
-        // a file written anew keeps the permissions of the one it replaces
-        // (not through a link: the target is a regular file or none here)
-        if let Ok(meta) = std::fs::symlink_metadata(&self.target)
-            && meta.is_file()
-        {
-            let _ = file.as_file().set_permissions(meta.permissions());
-        }
         let (target, temporary) = (&self.target, &self.temporary);
         stop::with_registry(|r| {
             // a signal that came while this file was written: not into place

@@ -356,10 +356,12 @@ fn lanes_of(spline: &Spline, targets: [&[f64]; 2], lanes: &mut Vec<Lane>) {
         if j == last {
             (i, k) = (samples.len(), middles.len());
         } else {
-            while i < samples.len() && samples[i] < end_m {
+            // not below the end, as the cursor moves on: a NaN target
+            // stays where the cursor stands
+            while i < samples.len() && !(end_m <= samples[i]) {
                 i += 1;
             }
-            while k < middles.len() && middles[k] < end_m {
+            while k < middles.len() && !(end_m <= middles[k]) {
                 k += 1;
             }
         }
@@ -440,7 +442,8 @@ impl<W: Width> Group<W> {
                     0
                 }
             }),
-            // an empty range reads the walk's first target, and keeps nothing
+            // an empty range (i, i) reads the target before it (the walk's
+            // first where i is 0), one of the walk's, and keeps nothing
             last: ints(w, |r| (lane(r).ranges[k].1 as i64 - 1).max(0)),
         });
         let longest = group
@@ -457,8 +460,8 @@ impl<W: Width> Group<W> {
 }
 
 /// One walk's chain through a group's lanes: its state, and in each lane
-/// its range of targets (`last` the range's last, or the walk's first
-/// target where the range is empty).
+/// its range of targets (`last` the range's last, or where the range is
+/// empty a target of the walk's that it only reads).
 struct Chain<W: Width> {
     state: StateLanes<W>,
     first: W::I,
@@ -763,6 +766,47 @@ mod tests {
     #[target_feature(enable = "avx2,fma,avx512f")]
     fn solve_avx512(s: &Spline, t: [&[f64]; 2], l: &mut Vec<Lane>, o: [Points; 2]) {
         solve(Avx512::detect().unwrap(), s, t, l, o)
+    }
+
+    /// The lanes hold each target where a walk's own cursor puts it, also
+    /// where the targets stop short of the spline's end (the early stop),
+    /// go on past it (all on the last span), are at the spans' ends, are
+    /// one walk's only, or are none at all.
+    #[test]
+    fn lanes_are_the_cursors_spans() {
+        let mut cases = 0;
+        for spline in splines() {
+            let length = spline.length_m();
+            let grid = |from: f64, to: f64, hop: f64| -> Vec<f64> {
+                (0..)
+                    .map(|k| from + k as f64 * hop)
+                    .take_while(|&s| s <= to)
+                    .collect()
+            };
+            let ends: Vec<f64> = spline
+                .spans
+                .iter()
+                .scan(0.0, |s, span| {
+                    *s += span.length_m;
+                    Some(*s)
+                })
+                .collect();
+            for (samples, middles) in [
+                (grid(0.0, 0.4 * length, 0.5), grid(0.25, 0.3 * length, 0.5)),
+                (grid(0.0, 0.4 * length, 0.5), vec![]),
+                (vec![], grid(0.1, 0.2 * length, 0.7)),
+                (grid(0.0, length + 7.0, 0.5), grid(0.25, length + 3.0, 0.5)),
+                (grid(length, length + 2.0, 0.5), vec![length + 1.0]),
+                (ends.clone(), ends[..ends.len() / 2].to_vec()),
+                (vec![], vec![]),
+            ] {
+                let mut lanes = vec![];
+                lanes_of(&spline, [&samples, &middles], &mut lanes);
+                each_target_in_its_cursors_span(&spline, [&samples, &middles], &lanes);
+                cases += 1;
+            }
+        }
+        assert!(cases > 100, "{cases} cases");
     }
 
     /// Both walks in lanes give the columns the scalar walk's points give,

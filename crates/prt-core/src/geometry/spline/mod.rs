@@ -1051,7 +1051,7 @@ mod tests {
     /// The setup compiled for AVX2 (`Spline::new` where the processor has
     /// it) gives the plain build's spans bit for bit, as `new_wide` says:
     /// on synthesized routes and on dense ones that turn up to 0.6 rad a
-    /// span.
+    /// span. On a processor without AVX2 there is nothing to compare.
     #[test]
     fn the_wide_setup_is_the_plain_one_bit_for_bit() {
         let mut routes = fixtures::synth_waypoints(60, 5, 20.0, 900.0);
@@ -1087,13 +1087,23 @@ mod tests {
             v.extend(speed2.iter().chain([width, length_m]).map(|x| x.to_bits()));
             v
         };
+        #[cfg(target_arch = "x86_64")]
+        let wide_checked = std::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let wide_checked = false;
+        eprintln!("the AVX2 setup checked: {wide_checked}");
+        let wide_setup = |route: &RouteId, points: &[[f64; 3]]| {
+            #[cfg(target_arch = "x86_64")]
+            if wide_checked {
+                // SAFETY: the processor has AVX2, all `new_wide` is compiled for
+                return unsafe { Spline::new_wide(route, points) };
+            }
+            Spline::new_with(route, points)
+        };
         let mut spans = 0;
         for points in &routes {
             let route = RouteId::from("r");
-            let (wide, plain) = (
-                Spline::new(&route, points),
-                Spline::new_with(&route, points),
-            );
+            let (wide, plain) = (wide_setup(&route, points), Spline::new_with(&route, points));
             let (wide, plain) = match (wide, plain) {
                 (Ok(wide), Ok(plain)) => (wide, plain),
                 (Err(a), Err(b)) => {
