@@ -78,6 +78,11 @@ pub fn evaluate_all_with_progress(
             result,
         }
     };
+    // a batch of routes each a run of its own (no two share a first link)
+    // goes straight into the batch's vector, in input order
+    if runs.iter().all(|run| run.len() == 1) {
+        return runs.par_iter().map(|run| evaluate(run[0], None)).collect();
+    }
     // each run's outcomes into its own slot (an indexed collect, written in
     // place), then one pass into a vector of the batch's length
     let by_run: Vec<RunOutcomes> = runs
