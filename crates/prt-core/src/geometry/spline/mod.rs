@@ -784,6 +784,32 @@ mod tests {
     use approx::assert_relative_eq;
     use std::f64::consts::PI;
 
+    /// Every field of every span, then the length, as bits: two splines
+    /// with the same are the same spline.
+    fn bits(s: &Spline) -> Vec<u64> {
+        let span = |span: &Span| {
+            let Span {
+                coef,
+                speed2,
+                d1,
+                d2,
+                width,
+                length_m,
+            } = span;
+            let columns = coef.iter().chain(d1).chain(d2).flatten();
+            columns
+                .chain(speed2)
+                .chain([width, length_m])
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        };
+        s.spans
+            .iter()
+            .flat_map(span)
+            .chain([s.length_m.to_bits()])
+            .collect()
+    }
+
     /// A spline set up in a thread's kept buffers, after longer and
     /// shorter ones and one refused, is the one set up on a fresh thread,
     /// bit for bit.
@@ -796,14 +822,6 @@ mod tests {
                     let a = k as f64 / r;
                     [r * a.sin(), r * (1.0 - a.cos()), 0.01 * k as f64]
                 })
-                .collect()
-        };
-        let bits = |s: &Spline| -> Vec<u64> {
-            s.spans
-                .iter()
-                .flat_map(|span| span.coef.iter().flatten().chain([&span.length_m]))
-                .map(|v| v.to_bits())
-                .chain([s.length_m.to_bits()])
                 .collect()
         };
         let shapes = [
@@ -1068,25 +1086,6 @@ mod tests {
                 })
                 .collect()
         }));
-        let bits = |s: &Span| {
-            let Span {
-                coef,
-                speed2,
-                d1,
-                d2,
-                width,
-                length_m,
-            } = s;
-            let mut v: Vec<u64> = coef
-                .iter()
-                .chain(d1)
-                .chain(d2)
-                .flatten()
-                .map(|x| x.to_bits())
-                .collect();
-            v.extend(speed2.iter().chain([width, length_m]).map(|x| x.to_bits()));
-            v
-        };
         #[cfg(target_arch = "x86_64")]
         let wide_checked = std::is_x86_feature_detected!("avx2");
         #[cfg(not(target_arch = "x86_64"))]
@@ -1112,11 +1111,7 @@ mod tests {
                 }
                 (a, b) => panic!("one refused: {:?} {:?}", a.err(), b.err()),
             };
-            assert_eq!(plain.length_m.to_bits(), wide.length_m.to_bits());
-            assert_eq!(plain.spans.len(), wide.spans.len());
-            for (a, b) in plain.spans.iter().zip(&wide.spans) {
-                assert_eq!(bits(a), bits(b));
-            }
+            assert_eq!(bits(&plain), bits(&wide));
             spans += wide.spans.len();
         }
         assert!(spans > 3000, "{spans} spans");

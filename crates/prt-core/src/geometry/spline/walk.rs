@@ -577,6 +577,10 @@ pub(super) fn headings_into(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::arith::{Fused, Plain};
+    use crate::error::RouteId;
+    use crate::geometry::Geometry;
+    use crate::numeric::{integrate, unwrap_angle};
 
     /// The headings of a column of tangents are [`Heading::next`]'s one by
     /// one, bit for bit: small turns (the series), large ones and reversals
@@ -616,10 +620,6 @@ mod tests {
         }
         assert!(large > 50, "{large} large turns");
     }
-    use crate::arith::{Fused, Plain};
-    use crate::error::RouteId;
-    use crate::geometry::Geometry;
-    use crate::numeric::{integrate, unwrap_angle};
 
     /// A walk of either arithmetic (fused outside an FMA-compiled function
     /// is the C library's `fma`: slow, and rounded the same).
