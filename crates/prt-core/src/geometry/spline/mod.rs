@@ -192,22 +192,16 @@ impl Spline {
             }
             _ => Vec::with_capacity(n),
         };
-        let slots = &mut spans.spare_capacity_mut()[..n];
-        let mut first_cusp: Option<(usize, f64)> = None;
-        let mut build = |j: usize, m0: [f64; 3], m1: [f64; 3]| match span_at(
-            points[j], slopes[j], h[j], inv_h[j], m0, m1,
-        ) {
-            Ok(span) => {
-                slots[j].write(span);
-            }
-            Err(ratio) => {
-                if first_cusp.is_none_or(|(first, _)| j < first) {
-                    first_cusp = Some((j, ratio));
-                }
-            }
+        let mut spans_out = SpanSlots {
+            points,
+            h,
+            inv_h,
+            slopes,
+            slots: &mut spans.spare_capacity_mut()[..n],
+            first_cusp: None,
         };
         if k == 0 {
-            build(0, [0.0; 3], [0.0; 3]);
+            spans_out.build(0, [0.0; 3], [0.0; 3]);
         } else {
             let mk = system.solve_twist([h[k - 1], h[k]], [slopes[k - 1], slopes[k]]);
             // m_{j+1} of the next span above the middle, m_j of the next below
@@ -220,7 +214,7 @@ impl Spline {
                     } else {
                         [0.0; 3]
                     };
-                    build(j, m0, above);
+                    spans_out.build(j, m0, above);
                     above = m0;
                 }
                 let j = k + t;
@@ -229,11 +223,11 @@ impl Spline {
                 } else {
                     [0.0; 3]
                 };
-                build(j, below, m1);
+                spans_out.build(j, below, m1);
                 below = m1;
             }
         }
-        if let Some((index, ratio)) = first_cusp {
+        if let Some((index, ratio)) = spans_out.first_cusp {
             return Err(ErrorKind::WaypointCusp {
                 route: rid(),
                 index,
@@ -504,6 +498,41 @@ impl Span {
     fn z_at(&self, u: f64) -> f64 {
         let [a, b, c, d] = &self.coef;
         a[2] + u * (b[2] + u * (c[2] + u * d[2]))
+    }
+}
+
+/// Where a spline's setup writes its spans, each to its own slot as the
+/// substitution gives its ends' second derivatives, from the chords'
+/// widths, reciprocals and slopes; and the first span along the route that
+/// doubles back, if any.
+struct SpanSlots<'a> {
+    points: &'a [[f64; 3]],
+    h: &'a [f64],
+    inv_h: &'a [f64],
+    slopes: &'a [[f64; 3]],
+    slots: &'a mut [std::mem::MaybeUninit<Span>],
+    first_cusp: Option<(usize, f64)>,
+}
+
+impl SpanSlots<'_> {
+    /// Span `j`, of second derivatives `m0` and `m1` at its ends, written to
+    /// its slot, or its cusp kept if it is the first one along the route.
+    /// A method inlined into the setup rather than a closure, whose body
+    /// the compiler keeps out of line and so builds without the setup's
+    /// AVX2 (plain SSE2: two lanes, and a register copy per operation).
+    #[inline(always)]
+    fn build(&mut self, j: usize, m0: [f64; 3], m1: [f64; 3]) {
+        let (h, inv_h) = (self.h[j], self.inv_h[j]);
+        match span_at(self.points[j], self.slopes[j], h, inv_h, m0, m1) {
+            Ok(span) => {
+                self.slots[j].write(span);
+            }
+            Err(ratio) => {
+                if self.first_cusp.is_none_or(|(first, _)| j < first) {
+                    self.first_cusp = Some((j, ratio));
+                }
+            }
+        }
     }
 }
 
