@@ -47,7 +47,9 @@ pub(super) const MAX_GRID_POINTS: usize = 1 << 17;
 #[derive(Default)]
 struct Scratch {
     targets: [Vec<f64>; 2],
+    /// The spans that hold targets, in order, and the same grouped by length.
     lanes: Vec<Lane>,
+    grouped: Vec<Lane>,
     /// The samples' tangents (x, y) and 1/σ, for their headings.
     tangent: [Vec<f64>; 2],
     inv_speed: Vec<f64>,
@@ -79,6 +81,7 @@ pub(super) fn fill_summary<W: Width>(
     let Scratch {
         targets,
         lanes,
+        grouped,
         tangent,
         inv_speed,
         turns,
@@ -108,7 +111,7 @@ pub(super) fn fill_summary<W: Width>(
             inv_speed: &mut [],
         },
     ];
-    solve(w, spline, [sample_s, middle_s], lanes, points);
+    solve(w, spline, [sample_s, middle_s], [lanes, grouped], points);
     // the headings in order, each the last one turned by the angle between
     // their tangents
     headings_into(
@@ -279,20 +282,57 @@ fn ints<W: Width>(w: W, f: impl Fn(usize) -> i64) -> W::I {
 
 /// The two walks to each of their targets (each ascending, along the
 /// spline from its start), as [`super::walk::Walk::to`] gives them one by
-/// one, into `out`; `lanes` is room for the spans that hold them.
+/// one, into `out`; `lanes` is room for the spans that hold them, in order
+/// and grouped by length ([`by_length`]).
 #[inline(always)]
 fn solve<W: Width>(
     w: W,
     spline: &Spline,
     targets: [&[f64]; 2],
-    lanes: &mut Vec<Lane>,
+    [lanes, grouped]: [&mut Vec<Lane>; 2],
     mut out: [Points; 2],
 ) {
     lanes_of(spline, targets, lanes);
-    for group in lanes.chunks(W::LANES) {
+    by_length(lanes, grouped);
+    for group in grouped.chunks(W::LANES) {
         solve_group(w, &spline.spans, spline.length_m, targets, group, &mut out);
     }
 }
+
+/// `lanes` reordered, longest first, by the points they hold (a walk's
+/// lanes are each stepped as often as the longest of its group's):
+/// counted out into buckets, one for each number of points up to
+/// [`LENGTH_BUCKETS`], the longer ones together in the last, each bucket in
+/// span order. On dense waypoints most spans hold two of each walk's
+/// points and a few one or three (where a sample falls on a span's end),
+/// so in span order most groups would take a third step for one or two of
+/// their lanes. Each lane is solved from its own span's state alone and its
+/// points are written by their indices, so the order changes no result.
+fn by_length(lanes: &[Lane], grouped: &mut Vec<Lane>) {
+    let bucket = |lane: &Lane| {
+        let [(a, b), (c, d)] = lane.ranges;
+        (b - a + d - c).min(LENGTH_BUCKETS - 1)
+    };
+    let mut start = [0usize; LENGTH_BUCKETS];
+    for lane in lanes {
+        start[bucket(lane)] += 1;
+    }
+    let mut at = 0;
+    for slot in start.iter_mut().rev() {
+        (*slot, at) = (at, at + *slot);
+    }
+    grouped.clear();
+    grouped.resize(lanes.len(), Lane::default());
+    for lane in lanes {
+        let slot = &mut start[bucket(lane)];
+        grouped[*slot] = *lane;
+        *slot += 1;
+    }
+}
+
+/// The buckets [`by_length`] counts lanes into: a lane of both walks'
+/// points together, up to one less than this.
+const LENGTH_BUCKETS: usize = 16;
 
 /// A group's spans' points of both walks (a span a lane), solved a point
 /// of each walk in every lane at a time.
@@ -308,18 +348,17 @@ fn solve_group<W: Width>(
     let Group {
         span,
         mut walks,
-        longest,
+        longest: [samples_longest, middles_longest],
     } = Group::new(w, spans, group);
     // the two walks stepped by name, not by a loop over the pair: compiled
     // so, a dense route costs 0.7 µs less (measured in turn, three times)
     let [samples, middles] = &mut walks;
     let [sample_out, middle_out] = out;
-    let (has_samples, has_middles) = (!targets[0].is_empty(), !targets[1].is_empty());
-    for t in 0..longest {
-        if has_samples {
+    for t in 0..samples_longest.max(middles_longest) {
+        if t < samples_longest {
             samples.next::<true>(w, t, spans, group, &span, length_m, targets[0], sample_out);
         }
-        if has_middles {
+        if t < middles_longest {
             middles.next::<false>(w, t, spans, group, &span, length_m, targets[1], middle_out);
         }
     }
@@ -327,7 +366,7 @@ fn solve_group<W: Width>(
 /// A span that holds targets of either walk: its index, where it starts
 /// along the spline, and each walk's range of targets there (empty where
 /// it has none).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 pub(super) struct Lane {
     j: usize,
     start_m: f64,
@@ -381,8 +420,9 @@ fn lanes_of(spline: &Spline, targets: [&[f64]; 2], lanes: &mut Vec<Lane>) {
 struct Group<W: Width> {
     span: SpanLanes<W>,
     walks: [Chain<W>; 2],
-    /// The most points a walk has in one of the lanes.
-    longest: usize,
+    /// The most points each walk has in one of the lanes (none for a walk
+    /// with no targets, which is then not stepped at all).
+    longest: [usize; 2],
 }
 
 impl<W: Width> Group<W> {
@@ -431,7 +471,6 @@ impl<W: Width> Group<W> {
                 count: zero,
             }
         };
-        // a walk with no targets is not stepped at all (`solve_group`)
         let walks: [Chain<W>; 2] = std::array::from_fn(|k| Chain {
             state: start,
             first: ints(w, |r| lane(r).ranges[k].0 as i64),
@@ -446,11 +485,13 @@ impl<W: Width> Group<W> {
             // first where i is 0), one of the walk's, and keeps nothing
             last: ints(w, |r| (lane(r).ranges[k].1 as i64 - 1).max(0)),
         });
-        let longest = group
-            .iter()
-            .flat_map(|lane| lane.ranges.map(|(first, end)| end - first))
-            .max()
-            .unwrap_or(0);
+        let longest = std::array::from_fn(|k| {
+            group
+                .iter()
+                .map(|lane| lane.ranges[k].1 - lane.ranges[k].0)
+                .max()
+                .unwrap_or(0)
+        });
         Group {
             span,
             walks,
@@ -759,12 +800,12 @@ mod tests {
     }
 
     #[target_feature(enable = "avx2,fma")]
-    fn solve_avx2(s: &Spline, t: [&[f64]; 2], l: &mut Vec<Lane>, o: [Points; 2]) {
+    fn solve_avx2(s: &Spline, t: [&[f64]; 2], l: [&mut Vec<Lane>; 2], o: [Points; 2]) {
         solve(Avx2::detect().unwrap(), s, t, l, o)
     }
 
     #[target_feature(enable = "avx2,fma,avx512f")]
-    fn solve_avx512(s: &Spline, t: [&[f64]; 2], l: &mut Vec<Lane>, o: [Points; 2]) {
+    fn solve_avx512(s: &Spline, t: [&[f64]; 2], l: [&mut Vec<Lane>; 2], o: [Points; 2]) {
         solve(Avx512::detect().unwrap(), s, t, l, o)
     }
 
@@ -809,6 +850,48 @@ mod tests {
         assert!(cases > 100, "{cases} cases");
     }
 
+    /// The lanes grouped by length are the same lanes, each once, longest
+    /// first (by both walks' points, the longest past the last bucket
+    /// together), each bucket in span order.
+    #[test]
+    fn lanes_grouped_by_length_are_the_lanes_longest_first() {
+        let lane = |j: usize, samples: usize, middles: usize| Lane {
+            j,
+            start_m: j as f64,
+            ranges: [(0, samples), (1, 1 + middles)],
+        };
+        let mut rng = crate::synth::Rng::new(11);
+        for n in [0, 1, 7, 150, 400] {
+            let lanes: Vec<Lane> = (0..n)
+                .map(|j| {
+                    // mostly two of each walk's, some one or three, a few long
+                    let pick = rng.next_u64() % 20;
+                    let samples = match pick {
+                        0 => 40 + (rng.next_u64() % 30) as usize,
+                        1..=3 => 1,
+                        4..=6 => 3,
+                        _ => 2,
+                    };
+                    lane(j, samples, (rng.next_u64() % 3) as usize)
+                })
+                .collect();
+            let mut grouped = vec![lane(99, 9, 9); 3];
+            by_length(&lanes, &mut grouped);
+            let length = |l: &Lane| l.ranges.map(|(a, b)| b - a).iter().sum::<usize>();
+            let bucket = |l: &Lane| length(l).min(LENGTH_BUCKETS - 1);
+            let mut spans: Vec<usize> = grouped.iter().map(|l| l.j).collect();
+            spans.sort_unstable();
+            assert_eq!(spans, (0..n).collect::<Vec<_>>());
+            for l in &grouped {
+                assert_eq!(l.ranges, lanes[l.j].ranges);
+                assert_eq!(l.start_m.to_bits(), lanes[l.j].start_m.to_bits());
+            }
+            assert!(grouped.windows(2).all(|p| {
+                bucket(&p[0]) > bucket(&p[1]) || (bucket(&p[0]) == bucket(&p[1]) && p[0].j < p[1].j)
+            }));
+        }
+    }
+
     /// Both walks in lanes give the columns the scalar walk's points give,
     /// bit for bit (the samples' |κ|, z, tangent and 1/σ, the middles' κ),
     /// on hops the short step takes
@@ -836,7 +919,7 @@ mod tests {
         assert!(!has_avx2 || !widths.is_empty());
     }
 
-    fn same_as_scalar(solve: impl Fn(&Spline, [&[f64]; 2], &mut Vec<Lane>, [Points; 2])) {
+    fn same_as_scalar(solve: impl Fn(&Spline, [&[f64]; 2], [&mut Vec<Lane>; 2], [Points; 2])) {
         let mut points = 0usize;
         LEFT.set(0);
         for spline in splines() {
@@ -887,7 +970,13 @@ mod tests {
                         inv_speed: &mut [],
                     },
                 ];
-                solve(&spline, [&samples, &middles], &mut lanes, out);
+                let mut grouped = vec![];
+                solve(
+                    &spline,
+                    [&samples, &middles],
+                    [&mut lanes, &mut grouped],
+                    out,
+                );
                 each_target_in_its_cursors_span(&spline, [&samples, &middles], &lanes);
                 let same = |a: f64, b: f64, what: &str, at: f64| {
                     assert_eq!(a.to_bits(), b.to_bits(), "{what} at {at}: {a} vs {b}");
