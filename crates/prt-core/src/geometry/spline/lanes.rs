@@ -308,25 +308,45 @@ fn solve<W: Width>(
 /// so in span order most groups would take a third step for one or two of
 /// their lanes. Each lane is solved from its own span's state alone and its
 /// points are written by their indices, so the order changes no result.
+///
+/// The lanes' two halves are counted and placed side by side, each with
+/// its own counts and places: most lanes fall in one bucket, and a single
+/// count would be one chain of increments through memory, a lane a link.
 fn by_length(lanes: &[Lane], grouped: &mut Vec<Lane>) {
     let bucket = |lane: &Lane| {
         let [(a, b), (c, d)] = lane.ranges;
         (b - a + d - c).min(LENGTH_BUCKETS - 1)
     };
-    let mut start = [0usize; LENGTH_BUCKETS];
-    for lane in lanes {
-        start[bucket(lane)] += 1;
+    let (front, back) = lanes.split_at(lanes.len() / 2);
+    let mut count = [[0usize; LENGTH_BUCKETS]; 2];
+    for (a, b) in front.iter().zip(back) {
+        count[0][bucket(a)] += 1;
+        count[1][bucket(b)] += 1;
     }
-    let mut at = 0;
-    for slot in start.iter_mut().rev() {
-        (*slot, at) = (at, at + *slot);
+    if let Some(odd) = back.get(front.len()) {
+        count[1][bucket(odd)] += 1;
     }
     grouped.clear();
-    grouped.resize(lanes.len(), Lane::default());
-    for lane in lanes {
-        let slot = &mut start[bucket(lane)];
-        grouped[*slot] = *lane;
-        *slot += 1;
+    grouped.extend_from_slice(lanes);
+    let mut start = [[0usize; LENGTH_BUCKETS]; 2];
+    let mut at = 0;
+    for k in (0..LENGTH_BUCKETS).rev() {
+        let [ahead, behind] = [count[0][k], count[1][k]];
+        if ahead + behind == lanes.len() {
+            // all in one bucket: span order is the grouping
+            return;
+        }
+        (start[0][k], start[1][k]) = (at, at + ahead);
+        at += ahead + behind;
+    }
+    let [start_front, start_back] = &mut start;
+    for (a, b) in front.iter().zip(back) {
+        let (p, q) = (&mut start_front[bucket(a)], &mut start_back[bucket(b)]);
+        (grouped[*p], grouped[*q]) = (*a, *b);
+        (*p, *q) = (*p + 1, *q + 1);
+    }
+    if let Some(odd) = back.get(front.len()) {
+        grouped[start_back[bucket(odd)]] = *odd;
     }
 }
 
