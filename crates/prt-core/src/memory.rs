@@ -16,7 +16,8 @@ use crate::geometry::{Route, Track};
 /// it counts is the sampled columns; the prepared geometry (~150 B a
 /// waypoint), traces kept after their route is done, and each thread's
 /// reused buffers (at most [`RETAINED_SAMPLES`] samples' worth, and the
-/// spline lanes' 3.7 MB) come on top.
+/// spline lanes' 2.6 MB and up to 7.3 MB more: see `MAX_GRID_POINTS` in
+/// `geometry/spline/lanes.rs`) come on top.
 pub const WORKING_MEMORY_BYTES: u64 = 2 << 30;
 
 /// Working memory per sample for a summary: five track columns and v².

@@ -39,7 +39,10 @@ use crate::numeric::{GL3_X, zeroed};
 /// The most grid points (samples and middles) of a part the lanes take:
 /// their buffers, kept by each thread from part to part, hold a sample's
 /// target, tangent and 1/σ (32 bytes) and a middle's target (8 bytes),
-/// about 2.6 MB at this bound (a 6.5 km part at step 0.1 m).
+/// about 2.6 MB at this bound (a 6.5 km part at step 0.1 m), and each span
+/// that holds targets and its place in the order (56 bytes): 0.4 MB for
+/// such a part of waypoints a metre apart, at most 7.3 MB where every
+/// target is in a span of its own.
 pub(super) const MAX_GRID_POINTS: usize = 1 << 17;
 
 /// A thread's buffers for the targets and what the walks give there, kept
@@ -47,9 +50,10 @@ pub(super) const MAX_GRID_POINTS: usize = 1 << 17;
 #[derive(Default)]
 struct Scratch {
     targets: [Vec<f64>; 2],
-    /// The spans that hold targets, in order, and the same grouped by length.
+    /// The spans that hold targets, in order, and their indices grouped by
+    /// length.
     lanes: Vec<Lane>,
-    grouped: Vec<Lane>,
+    order: Vec<usize>,
     /// The samples' tangents (x, y) and 1/σ, for their headings.
     tangent: [Vec<f64>; 2],
     inv_speed: Vec<f64>,
@@ -81,7 +85,7 @@ pub(super) fn fill_summary<W: Width>(
     let Scratch {
         targets,
         lanes,
-        grouped,
+        order,
         tangent,
         inv_speed,
         turns,
@@ -111,7 +115,7 @@ pub(super) fn fill_summary<W: Width>(
             inv_speed: &mut [],
         },
     ];
-    solve(w, spline, [sample_s, middle_s], [lanes, grouped], points);
+    solve(w, spline, [sample_s, middle_s], (lanes, order), points);
     // the headings in order, each the last one turned by the angle between
     // their tangents
     headings_into(
@@ -282,28 +286,38 @@ fn ints<W: Width>(w: W, f: impl Fn(usize) -> i64) -> W::I {
 
 /// The two walks to each of their targets (each ascending, along the
 /// spline from its start), as [`super::walk::Walk::to`] gives them one by
-/// one, into `out`; `lanes` is room for the spans that hold them, in order
-/// and grouped by length ([`by_length`]).
+/// one, into `out`; `lanes` is room for the spans that hold them, in order,
+/// and `order` for their indices grouped by length ([`by_length`]).
 #[inline(always)]
 fn solve<W: Width>(
     w: W,
     spline: &Spline,
     targets: [&[f64]; 2],
-    [lanes, grouped]: [&mut Vec<Lane>; 2],
+    (lanes, order): (&mut Vec<Lane>, &mut Vec<usize>),
     mut out: [Points; 2],
 ) {
     lanes_of(spline, targets, lanes);
-    by_length(lanes, grouped);
-    for group in grouped.chunks(W::LANES) {
+    by_length(lanes, order);
+    for indices in order.chunks(W::LANES) {
+        let mut group = [Lane::default(); WIDEST];
+        for (lane, &i) in group.iter_mut().zip(indices) {
+            *lane = lanes[i];
+        }
+        let group = &group[..indices.len()];
         solve_group(w, &spline.spans, spline.length_m, targets, group, &mut out);
     }
 }
 
-/// `lanes` reordered, longest first, by the points they hold (a walk's
-/// lanes are each stepped as often as the longest of its group's):
-/// counted out into buckets, one for each number of points up to
-/// [`LENGTH_BUCKETS`], the longer ones together in the last, each bucket in
-/// span order. On dense waypoints most spans hold two of each walk's
+/// The most lanes of any width: a group's lanes are copied out of
+/// [`by_length`]'s order into an array this long.
+const WIDEST: usize = 8;
+const _: () = assert!(<Avx2 as Width>::LANES <= WIDEST && <Avx512 as Width>::LANES <= WIDEST);
+
+/// The indices of `lanes` into `order`, longest first by the points they
+/// hold (a walk's lanes are each stepped as often as the longest of its
+/// group's): counted out into buckets, one for each number of points below
+/// [`LENGTH_BUCKETS`] − 1 and the longer ones together in the last, each
+/// bucket in span order. On dense waypoints most spans hold two of each walk's
 /// points and a few one or three (where a sample falls on a span's end),
 /// so in span order most groups would take a third step for one or two of
 /// their lanes. Each lane is solved from its own span's state alone and its
@@ -312,7 +326,7 @@ fn solve<W: Width>(
 /// The lanes' two halves are counted and placed side by side, each with
 /// its own counts and places: most lanes fall in one bucket, and a single
 /// count would be one chain of increments through memory, a lane a link.
-fn by_length(lanes: &[Lane], grouped: &mut Vec<Lane>) {
+fn by_length(lanes: &[Lane], order: &mut Vec<usize>) {
     let bucket = |lane: &Lane| {
         let [(a, b), (c, d)] = lane.ranges;
         (b - a + d - c).min(LENGTH_BUCKETS - 1)
@@ -326,8 +340,8 @@ fn by_length(lanes: &[Lane], grouped: &mut Vec<Lane>) {
     if let Some(odd) = back.get(front.len()) {
         count[1][bucket(odd)] += 1;
     }
-    grouped.clear();
-    grouped.extend_from_slice(lanes);
+    order.clear();
+    order.extend(0..lanes.len());
     let mut start = [[0usize; LENGTH_BUCKETS]; 2];
     let mut at = 0;
     for k in (0..LENGTH_BUCKETS).rev() {
@@ -340,13 +354,14 @@ fn by_length(lanes: &[Lane], grouped: &mut Vec<Lane>) {
         at += ahead + behind;
     }
     let [start_front, start_back] = &mut start;
-    for (a, b) in front.iter().zip(back) {
+    let half = front.len();
+    for (i, (a, b)) in front.iter().zip(back).enumerate() {
         let (p, q) = (&mut start_front[bucket(a)], &mut start_back[bucket(b)]);
-        (grouped[*p], grouped[*q]) = (*a, *b);
+        (order[*p], order[*q]) = (i, half + i);
         (*p, *q) = (*p + 1, *q + 1);
     }
-    if let Some(odd) = back.get(front.len()) {
-        grouped[start_back[bucket(odd)]] = *odd;
+    if let Some(odd) = back.get(half) {
+        order[start_back[bucket(odd)]] = 2 * half;
     }
 }
 
@@ -440,8 +455,9 @@ fn lanes_of(spline: &Spline, targets: [&[f64]; 2], lanes: &mut Vec<Lane>) {
 struct Group<W: Width> {
     span: SpanLanes<W>,
     walks: [Chain<W>; 2],
-    /// The most points each walk has in one of the lanes (none for a walk
-    /// with no targets, which is then not stepped at all).
+    /// The most points each walk has in one of the lanes: none for a walk
+    /// with no targets in this group, which is then not stepped here (and
+    /// so never gathers from an empty walk's targets).
     longest: [usize; 2],
 }
 
@@ -819,13 +835,16 @@ mod tests {
         t
     }
 
+    /// [`solve`]'s room for the lanes and their order.
+    type Room<'a> = (&'a mut Vec<Lane>, &'a mut Vec<usize>);
+
     #[target_feature(enable = "avx2,fma")]
-    fn solve_avx2(s: &Spline, t: [&[f64]; 2], l: [&mut Vec<Lane>; 2], o: [Points; 2]) {
+    fn solve_avx2(s: &Spline, t: [&[f64]; 2], l: Room, o: [Points; 2]) {
         solve(Avx2::detect().unwrap(), s, t, l, o)
     }
 
     #[target_feature(enable = "avx2,fma,avx512f")]
-    fn solve_avx512(s: &Spline, t: [&[f64]; 2], l: [&mut Vec<Lane>; 2], o: [Points; 2]) {
+    fn solve_avx512(s: &Spline, t: [&[f64]; 2], l: Room, o: [Points; 2]) {
         solve(Avx512::detect().unwrap(), s, t, l, o)
     }
 
@@ -870,44 +889,49 @@ mod tests {
         assert!(cases > 100, "{cases} cases");
     }
 
-    /// The lanes grouped by length are the same lanes, each once, longest
-    /// first (by both walks' points, the longest past the last bucket
-    /// together), each bucket in span order.
+    /// The lanes' order by length holds each lane once, longest first (by
+    /// both walks' points, the longest past the last bucket together),
+    /// each bucket in span order; lanes all of one length keep span order.
     #[test]
-    fn lanes_grouped_by_length_are_the_lanes_longest_first() {
+    fn lanes_ordered_by_length_are_each_lane_once_longest_first() {
         let lane = |j: usize, samples: usize, middles: usize| Lane {
             j,
             start_m: j as f64,
             ranges: [(0, samples), (1, 1 + middles)],
         };
         let mut rng = crate::synth::Rng::new(11);
-        for n in [0, 1, 7, 150, 400] {
-            let lanes: Vec<Lane> = (0..n)
-                .map(|j| {
-                    // mostly two of each walk's, some one or three, a few long
-                    let pick = rng.next_u64() % 20;
-                    let samples = match pick {
-                        0 => 40 + (rng.next_u64() % 30) as usize,
-                        1..=3 => 1,
-                        4..=6 => 3,
-                        _ => 2,
-                    };
-                    lane(j, samples, (rng.next_u64() % 3) as usize)
-                })
-                .collect();
-            let mut grouped = vec![lane(99, 9, 9); 3];
-            by_length(&lanes, &mut grouped);
-            let length = |l: &Lane| l.ranges.map(|(a, b)| b - a).iter().sum::<usize>();
-            let bucket = |l: &Lane| length(l).min(LENGTH_BUCKETS - 1);
-            let mut spans: Vec<usize> = grouped.iter().map(|l| l.j).collect();
-            spans.sort_unstable();
-            assert_eq!(spans, (0..n).collect::<Vec<_>>());
-            for l in &grouped {
-                assert_eq!(l.ranges, lanes[l.j].ranges);
-                assert_eq!(l.start_m.to_bits(), lanes[l.j].start_m.to_bits());
-            }
-            assert!(grouped.windows(2).all(|p| {
-                bucket(&p[0]) > bucket(&p[1]) || (bucket(&p[0]) == bucket(&p[1]) && p[0].j < p[1].j)
+        let mut cases: Vec<Vec<Lane>> = [0, 1, 7, 150, 400]
+            .into_iter()
+            .map(|n| {
+                (0..n)
+                    .map(|j| {
+                        // samples mostly two, some one or three, a few long;
+                        // middles none to two
+                        let samples = match rng.next_u64() % 20 {
+                            0 => 40 + (rng.next_u64() % 30) as usize,
+                            1..=3 => 1,
+                            4..=6 => 3,
+                            _ => 2,
+                        };
+                        lane(j, samples, (rng.next_u64() % 3) as usize)
+                    })
+                    .collect()
+            })
+            .collect();
+        cases.push((0..9).map(|j| lane(j, 2, 2)).collect());
+        for lanes in cases {
+            let n = lanes.len();
+            let mut order = vec![99; 3];
+            by_length(&lanes, &mut order);
+            let bucket = |i: usize| {
+                let length: usize = lanes[i].ranges.map(|(a, b)| b - a).iter().sum();
+                length.min(LENGTH_BUCKETS - 1)
+            };
+            let mut each = order.clone();
+            each.sort_unstable();
+            assert_eq!(each, (0..n).collect::<Vec<_>>());
+            assert!(order.windows(2).all(|p| {
+                bucket(p[0]) > bucket(p[1]) || (bucket(p[0]) == bucket(p[1]) && p[0] < p[1])
             }));
         }
     }
@@ -939,7 +963,7 @@ mod tests {
         assert!(!has_avx2 || !widths.is_empty());
     }
 
-    fn same_as_scalar(solve: impl Fn(&Spline, [&[f64]; 2], [&mut Vec<Lane>; 2], [Points; 2])) {
+    fn same_as_scalar(solve: impl Fn(&Spline, [&[f64]; 2], Room, [Points; 2])) {
         let mut points = 0usize;
         LEFT.set(0);
         for spline in splines() {
@@ -990,13 +1014,8 @@ mod tests {
                         inv_speed: &mut [],
                     },
                 ];
-                let mut grouped = vec![];
-                solve(
-                    &spline,
-                    [&samples, &middles],
-                    [&mut lanes, &mut grouped],
-                    out,
-                );
+                let mut order = vec![];
+                solve(&spline, [&samples, &middles], (&mut lanes, &mut order), out);
                 each_target_in_its_cursors_span(&spline, [&samples, &middles], &lanes);
                 let same = |a: f64, b: f64, what: &str, at: f64| {
                     assert_eq!(a.to_bits(), b.to_bits(), "{what} at {at}: {a} vs {b}");
