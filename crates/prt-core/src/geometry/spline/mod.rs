@@ -517,9 +517,11 @@ struct SpanSlots<'a> {
 impl SpanSlots<'_> {
     /// Span `j`, of second derivatives `m0` and `m1` at its ends, written to
     /// its slot, or its cusp kept if it is the first one along the route.
-    /// A method inlined into the setup rather than a closure, whose body
-    /// the compiler keeps out of line and so builds without the setup's
-    /// AVX2 (plain SSE2: two lanes, and a register copy per operation).
+    /// A method inlined into the setup, not a closure: a closure takes the
+    /// target features of the function it is written in, here `new_with`,
+    /// which has none, and the compiler keeps this one out of line, so it
+    /// would build without `new_wide`'s AVX2 (as plain SSE2: two lanes, and
+    /// a register copy an operation).
     #[inline(always)]
     fn build(&mut self, j: usize, m0: [f64; 3], m1: [f64; 3]) {
         let (h, inv_h) = (self.h[j], self.inv_h[j]);
