@@ -317,11 +317,12 @@ const _: () = assert!(<Avx2 as Width>::LANES <= WIDEST && <Avx512 as Width>::LAN
 /// hold (a walk's lanes are each stepped as often as the longest of its
 /// group's): counted out into buckets, one for each number of points below
 /// [`LENGTH_BUCKETS`] − 1 and the longer ones together in the last, each
-/// bucket in span order. On dense waypoints most spans hold two of each walk's
-/// points and a few one or three (where a sample falls on a span's end),
-/// so in span order most groups would take a third step for one or two of
-/// their lanes. Each lane is solved from its own span's state alone and its
-/// points are written by their indices, so the order changes no result.
+/// bucket in span order. On dense waypoints most spans hold two of each
+/// walk's points and a few one or three (where a sample falls on a span's
+/// end), so in span order most groups would take a third step for one or
+/// two of their lanes. Each lane is solved from its own span's state alone
+/// and its points are written by their indices, so the order changes no
+/// result.
 ///
 /// The lanes' two halves are counted and placed side by side, each with
 /// its own counts and places: most lanes fall in one bucket, and a single
