@@ -80,14 +80,17 @@ pub fn evaluate_all_with_progress(
     };
     // a batch of routes each a run of its own (no two share a first link)
     // goes straight into the batch's vector, in input order
-    if runs.iter().all(|run| run.len() == 1) {
-        return runs.par_iter().map(|run| evaluate(run[0], None)).collect();
+    if runs.all_single() {
+        return (0..routes.len())
+            .into_par_iter()
+            .map(|index| evaluate(index, None))
+            .collect();
     }
     // each run's outcomes into its own slot (an indexed collect, written in
     // place), then one pass into a vector of the batch's length
-    let by_run: Vec<RunOutcomes> = runs
-        .par_iter()
-        .map(|run| match run.as_slice() {
+    let by_run: Vec<RunOutcomes> = (0..runs.len())
+        .into_par_iter()
+        .map(|r| match runs.run(r) {
             [index] => RunOutcomes::One(evaluate(*index, None)),
             run => RunOutcomes::Many(sweep::with_sweep(|sweep| {
                 run.iter()

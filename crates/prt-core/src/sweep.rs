@@ -231,7 +231,7 @@ pub(crate) fn runs(
     routes: &[std::result::Result<Route, (String, crate::Error)>],
     sweepable: impl Fn(&Route) -> bool,
     max_run: usize,
-) -> Vec<Vec<usize>> {
+) -> Runs {
     let keys: Vec<Option<Vec<&str>>> = routes
         .iter()
         .map(|r| match r {
@@ -239,24 +239,67 @@ pub(crate) fn runs(
             _ => None,
         })
         .collect();
-    let mut out = Vec::new();
+    let mut out = Runs {
+        order: Vec::with_capacity(routes.len()),
+        ends: Vec::new(),
+    };
     let mut k = 0;
     while k < routes.len() {
         let Some(first) = keys[k].as_ref().map(|key| key[0]) else {
-            out.push(vec![k]);
+            out.order.push(k);
+            out.ends.push(out.order.len());
             k += 1;
             continue;
         };
         let end = (k..routes.len())
             .find(|&j| keys[j].as_ref().is_none_or(|key| key[0] != first))
             .unwrap_or(routes.len());
-        let mut group: Vec<usize> = (k..end).collect();
+        let from = out.order.len();
+        out.order.extend(k..end);
         // depth first over the links: each route after the one it shares most with
-        group.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
-        out.extend(group.chunks(max_run.max(1)).map(<[usize]>::to_vec));
+        out.order[from..].sort_by(|&a, &b| keys[a].cmp(&keys[b]));
+        let run = max_run.max(1);
+        out.ends.extend(
+            (from.saturating_add(run)..out.order.len())
+                .step_by(run)
+                .chain([out.order.len()]),
+        );
         k = end;
     }
     out
+}
+
+/// A batch's runs ([`runs`]): every route's index once, in the order the
+/// runs take them, and where each run ends in that order.
+#[derive(Debug, PartialEq)]
+pub(crate) struct Runs {
+    order: Vec<usize>,
+    ends: Vec<usize>,
+}
+
+impl Runs {
+    /// How many runs there are.
+    pub(crate) fn len(&self) -> usize {
+        self.ends.len()
+    }
+
+    /// Run `r`'s indices, in its order.
+    pub(crate) fn run(&self, r: usize) -> &[usize] {
+        let start = if r == 0 { 0 } else { self.ends[r - 1] };
+        &self.order[start..self.ends[r]]
+    }
+
+    /// Each run's indices, in turn.
+    #[cfg(test)]
+    pub(crate) fn iter(&self) -> impl Iterator<Item = &[usize]> {
+        (0..self.len()).map(|r| self.run(r))
+    }
+
+    /// Whether every run is a route of its own (then the order is the
+    /// routes' own).
+    pub(crate) fn all_single(&self) -> bool {
+        self.ends.len() == self.order.len()
+    }
 }
 
 #[cfg(test)]
@@ -271,6 +314,11 @@ mod tests {
     use crate::{Driving, Limits, Vehicle};
 
     type Parsed = std::result::Result<Route, (String, crate::Error)>;
+
+    /// Each run's indices as a vector of its own.
+    fn as_vecs(runs: &Runs) -> Vec<Vec<usize>> {
+        runs.iter().map(<[usize]>::to_vec).collect()
+    }
 
     /// The station pairs of a generated network, every third link with a
     /// top speed of its own when `zones`, and its straight links given as
@@ -366,7 +414,7 @@ mod tests {
         }"#;
         let input = Input::from_json_str(json, "net", std::path::Path::new("."));
         let routes = input.unwrap().routes;
-        assert_eq!(runs(&routes, |_| true, 100), vec![vec![0, 1, 2]]);
+        assert_eq!(as_vecs(&runs(&routes, |_| true, 100)), vec![vec![0, 1, 2]]);
         for step_m in [0.5, 0.3] {
             let settings = Settings {
                 step_m,
@@ -427,7 +475,7 @@ mod tests {
             chain("first", vec![straight, b]),
             chain("second", vec![curved, c]),
         ];
-        assert_eq!(runs(&routes, |_| true, 100), vec![vec![0, 1]]);
+        assert_eq!(as_vecs(&runs(&routes, |_| true, 100)), vec![vec![0, 1]]);
         in_order_matches_alone(&routes, &Settings::default());
     }
 
@@ -641,7 +689,7 @@ mod tests {
     /// route's own evaluation bit for bit; returns the share of segments
     /// the power loop ran, and how many routes failed.
     fn sweep_matches_alone(routes: &[Parsed], settings: &Settings, max_run: usize) -> (f64, usize) {
-        let runs = runs(routes, |_| true, max_run);
+        let runs = as_vecs(&runs(routes, |_| true, max_run));
         let mut order: Vec<usize> = runs.iter().flatten().copied().collect();
         order.sort_unstable();
         assert_eq!(
@@ -668,6 +716,74 @@ mod tests {
             sweep.run_segments as f64 / sweep.all_segments as f64,
             failed,
         )
+    }
+
+    /// The runs, cut from one order, are those of vectors cut one by one
+    /// (each group sorted, then cut into runs of at most `max_run`, every
+    /// other route alone), for short, long and unbounded runs, routes that
+    /// follow links and routes that do not, and routes out of order.
+    #[test]
+    fn runs_are_the_groups_cut_to_length() {
+        fn one_by_one(routes: &[Parsed], max_run: usize) -> Vec<Vec<usize>> {
+            let keys: Vec<Option<Vec<&str>>> = routes
+                .iter()
+                .map(|r| r.as_ref().ok().and_then(links_of).filter(|k| !k.is_empty()))
+                .collect();
+            let (mut out, mut k) = (Vec::new(), 0);
+            while k < routes.len() {
+                let Some(first) = keys[k].as_ref().map(|key| key[0]) else {
+                    out.push(vec![k]);
+                    k += 1;
+                    continue;
+                };
+                let end = (k..routes.len())
+                    .find(|&j| keys[j].as_ref().is_none_or(|key| key[0] != first))
+                    .unwrap_or(routes.len());
+                let mut group: Vec<usize> = (k..end).collect();
+                group.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
+                out.extend(group.chunks(max_run.max(1)).map(<[usize]>::to_vec));
+                k = end;
+            }
+            out
+        }
+        let mut routes = pairs(12, 3, false, false);
+        let n = routes.len();
+        // a route of waypoints, alone, between two of a station's pairs
+        routes.insert(
+            n / 3,
+            Ok(Route::from_waypoints_2d(
+                "alone",
+                &[[0.0, 0.0], [30.0, 0.0]],
+            )),
+        );
+        let mut shuffled = routes.clone();
+        let mut rng = Rng::new(4);
+        for i in (1..shuffled.len()).rev() {
+            shuffled.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+        }
+        for routes in [&routes, &shuffled] {
+            for max_run in [0, 1, 7, 11, 50, usize::MAX] {
+                let runs = runs(routes, |_| true, max_run);
+                assert_eq!(
+                    as_vecs(&runs),
+                    one_by_one(routes, max_run),
+                    "max_run {max_run}"
+                );
+                assert_eq!(runs.all_single(), runs.len() == routes.len());
+            }
+        }
+        let alone: Vec<Parsed> = (0..5)
+            .map(|k| {
+                Ok(Route::from_waypoints_2d(
+                    format!("w{k}"),
+                    &[[0.0, 0.0], [9.0, 1.0]],
+                ))
+            })
+            .collect();
+        let runs = runs(&alone, |_| true, 32);
+        assert!(runs.all_single());
+        assert_eq!(as_vecs(&runs), (0..5).map(|k| vec![k]).collect::<Vec<_>>());
+        assert!(!self::runs(&routes, |_| true, 32).all_single());
     }
 
     /// Every station pair of generated networks, swept, is the same bit for
