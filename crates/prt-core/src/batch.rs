@@ -78,7 +78,8 @@ pub fn evaluate_all_with_progress(
             result,
         }
     };
-    // a batch of routes each a run of its own (no two share a first link)
+    // a batch of routes each a run of its own (no two neighbours that
+    // follow links share their first)
     // goes straight into the batch's vector, in input order
     if runs.all_single() {
         return (0..routes.len())

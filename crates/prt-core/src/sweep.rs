@@ -295,8 +295,7 @@ impl Runs {
         (0..self.len()).map(|r| self.run(r))
     }
 
-    /// Whether every run is a route of its own (then the order is the
-    /// routes' own).
+    /// Whether every run is a route of its own.
     pub(crate) fn all_single(&self) -> bool {
         self.ends.len() == self.order.len()
     }
@@ -769,7 +768,12 @@ mod tests {
                     one_by_one(routes, max_run),
                     "max_run {max_run}"
                 );
-                assert_eq!(runs.all_single(), runs.len() == routes.len());
+                let single = runs.iter().all(|run| run.len() == 1);
+                assert_eq!(runs.all_single(), single, "max_run {max_run}");
+                // with runs of two allowed, a group of two or more is one
+                if single && max_run >= 2 {
+                    assert!(runs.iter().flatten().copied().eq(0..routes.len()));
+                }
             }
         }
         let alone: Vec<Parsed> = (0..5)
