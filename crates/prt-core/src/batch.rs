@@ -78,9 +78,9 @@ pub fn evaluate_all_with_progress(
             result,
         }
     };
-    // a batch of routes each a run of its own (no two neighbours that
-    // follow links share their first)
-    // goes straight into the batch's vector, in input order
+    // a batch whose routes are each a run of their own (no two neighbours
+    // that follow links share a first link) goes straight into the batch's
+    // vector, in input order
     if runs.all_single() {
         return (0..routes.len())
             .into_par_iter()
@@ -176,11 +176,12 @@ pub fn thread_pool_on_caller(threads: Option<usize>) -> Result<rayon::ThreadPool
     // counted here once, for rayon not to count again
     let workers = workers_of(threads, |name| std::env::var_os(name), cores);
     let builder = rayon::ThreadPoolBuilder::new();
-    if workers == 1 {
-        build_pool(n, 1, builder.use_current_thread())
+    let builder = if workers == 1 {
+        builder.use_current_thread()
     } else {
-        build_pool(n, workers, builder)
-    }
+        builder
+    };
+    build_pool(n, workers, builder)
 }
 
 /// `builder` with `workers` workers (0: rayon's own count) for the flag's

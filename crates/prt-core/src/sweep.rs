@@ -271,7 +271,6 @@ pub(crate) fn runs(
 
 /// A batch's runs ([`runs`]): every route's index once, in the order the
 /// runs take them, and where each run ends in that order.
-#[derive(Debug, PartialEq)]
 pub(crate) struct Runs {
     order: Vec<usize>,
     ends: Vec<usize>,
